@@ -1,0 +1,50 @@
+"""pathstop: stop an industrial robot on its path, within joint acceleration and jerk limits.
+
+Implements the methods of Lange & Albu-Schaeffer, "Trajectory Generation for Immediate
+Path-Accurate Jerk-Limited Stopping of Industrial Robots": direct pose interpolation (DPI) and
+arc-length interpolation (ALI), with the final stop without rebound.
+"""
+
+from __future__ import annotations
+
+from pathstop.checks import (
+    LimitReport,
+    backward_differences,
+    check_limits,
+    has_rebound,
+    path_deviation,
+    standstill_index,
+)
+from pathstop.errors import InvalidInputError, MissingExtraError, PathstopError
+from pathstop.limits import Limits
+from pathstop.methods import METHODS
+from pathstop.simulate import StopReport, StopResult, StopStatus, simulate_stop
+from pathstop.status import ActiveConstraint, ConstraintKind, StepInfo, StepStatus, StopperState
+from pathstop.stopper import Stopper
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "ActiveConstraint",
+    "ConstraintKind",
+    "InvalidInputError",
+    "LimitReport",
+    "Limits",
+    "METHODS",
+    "MissingExtraError",
+    "PathstopError",
+    "StepInfo",
+    "StepStatus",
+    "StopReport",
+    "StopResult",
+    "StopStatus",
+    "Stopper",
+    "StopperState",
+    "backward_differences",
+    "check_limits",
+    "has_rebound",
+    "path_deviation",
+    "simulate_stop",
+    "standstill_index",
+    "__version__",
+]

@@ -1,0 +1,186 @@
+"""Offline stops: the whole desired array in, a checked result out, by the online Stopper itself."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Any
+
+import numpy as np
+
+from pathstop._validation import FloatArray, as_trajectory, check_choice, check_index
+from pathstop.checks import LimitReport, check_limits, has_rebound, path_deviation
+from pathstop.limits import Limits
+from pathstop.methods import METHODS
+from pathstop.status import StepInfo, StepStatus, StopperState
+from pathstop.stopper import DEFAULT_MARGIN, Stopper
+
+__all__ = ["StopStatus", "StopResult", "StopReport", "simulate_stop", "DEFAULT_EXTRA_STEPS"]
+
+DEFAULT_EXTRA_STEPS = 100_000
+"""Cycles simulated past the end of the desired array before giving up (``NOT_STOPPED``)."""
+
+
+class StopStatus(Enum):
+    """How an offline stop ended."""
+
+    STOPPED = "stopped"
+    """Standstill reached, every braking step feasible."""
+    INFEASIBLE = "infeasible"
+    """Standstill reached, but at least one braking step found no command within the limits."""
+    PATH_END = "path_end"
+    """The desired array ended (was held at its last sample) before standstill."""
+    NOT_STOPPED = "not_stopped"
+    """No standstill within the simulated cycles."""
+
+
+@dataclass(frozen=True)
+class StopReport:
+    """Limit and path report of a stop (from the trigger on)."""
+
+    limits: LimitReport
+    max_path_deviation: float
+    rebound: bool
+
+    @property
+    def ok(self) -> bool:
+        """True if within every limit, without rebound (path deviation is reported only)."""
+        return self.limits.ok and not self.rebound
+
+
+@dataclass(frozen=True)
+class StopResult:
+    """Result of :func:`simulate_stop`.
+
+    Attributes
+    ----------
+    q
+        Commanded positions [rad] from sample 0 to standstill, shape ``(stop_index + 1, n)``
+        (to the last simulated cycle if no standstill was reached).
+    s
+        Path parameter per row in samples; ``s[k] = k`` before the trigger; ``nan`` while
+        braking with DPI, which has no path parameter.
+    trigger
+        Index of the first braking step.
+    stop_index
+        Index of standstill (the first braking step with ``q(k) = q(k-1) = q(k-2)``), or the
+        last simulated index if none was reached.
+    status
+        How the stop ended.
+    steps
+        Step diagnostics per braking row, from ``trigger`` to ``stop_index``.
+    """
+
+    q: FloatArray
+    s: FloatArray
+    trigger: int
+    stop_index: int
+    status: StopStatus
+    q_desired: FloatArray = field(repr=False)
+    limits: Limits = field(repr=False)
+    steps: tuple[StepInfo, ...] = field(repr=False, default=())
+
+    @property
+    def stop_steps(self) -> int:
+        """Cycles from the trigger to standstill: ``stop_index - trigger``."""
+        return self.stop_index - self.trigger
+
+    @property
+    def stop_time(self) -> float:
+        """Stopping time [s]: :attr:`stop_steps` times the cycle time."""
+        return self.stop_steps * self.limits.cycle_time
+
+    @property
+    def infeasible_steps(self) -> int:
+        """Number of braking steps that found no command within the limits."""
+        return sum(1 for step in self.steps if not step.feasible)
+
+    def check(self) -> StopReport:
+        """Limits (from the trigger on), deviation from the desired polyline, and rebound."""
+        limit_report = check_limits(self.q, self.limits, start=self.trigger)
+        deviation = path_deviation(self.q[self.trigger :], self.q_desired)
+        return StopReport(
+            limit_report, float(deviation.max()), has_rebound(self.q, start=self.trigger)
+        )
+
+
+def simulate_stop(
+    q_desired: Any,
+    trigger: int,
+    limits: Limits,
+    method: str = "ali",
+    final_stop: bool = True,
+    margin: float = DEFAULT_MARGIN,
+    extra_steps: int = DEFAULT_EXTRA_STEPS,
+) -> StopResult:
+    """Run a stop offline by feeding ``q_desired`` to a :class:`~pathstop.Stopper`.
+
+    Parameters
+    ----------
+    q_desired
+        Desired joint positions [rad], shape ``(N, n_axes)``, one row per cycle. After the last
+        row the desired position is held at it.
+    trigger
+        Index of the first braking step, ``1 <= trigger <= N - 1``.
+    limits
+        Acceleration and jerk limits and the cycle time.
+    method, final_stop, margin
+        As for :class:`~pathstop.Stopper`.
+    extra_steps
+        Cycles simulated beyond the end of ``q_desired`` before the stop is given up as
+        ``NOT_STOPPED``.
+
+    Returns
+    -------
+    StopResult
+        Offline equals online bit for bit: ``q`` is what the online stopper returns.
+    """
+    if not isinstance(limits, Limits):
+        from pathstop.errors import InvalidInputError
+
+        raise InvalidInputError(f"limits must be a pathstop.Limits, got {type(limits).__name__}")
+    check_choice(method, "method", tuple(METHODS))
+    q_desired = as_trajectory(q_desired, "q_desired", limits.n_axes)
+    n_samples = q_desired.shape[0]
+    if n_samples < 2:
+        from pathstop.errors import InvalidInputError
+
+        raise InvalidInputError(f"q_desired needs at least 2 samples, got {n_samples}")
+    trigger = check_index(trigger, "trigger", 1, n_samples - 1)
+    extra_steps = check_index(extra_steps, "extra_steps", 0, 10**9)
+    stopper = Stopper(limits, method=method, final_stop=final_stop, margin=margin)
+    rows: list[FloatArray] = []
+    s_values: list[float] = []
+    steps: list[StepInfo] = []
+    held = q_desired[-1]
+    path_end = False
+    for k in range(n_samples + extra_steps):
+        if k == trigger:
+            stopper.trigger()
+        sample = q_desired[k] if k < n_samples else held
+        rows.append(stopper.update(sample))
+        info = stopper.last_step
+        assert info is not None
+        s_values.append(info.s)
+        if k >= trigger:
+            steps.append(info)
+            if k >= n_samples and stopper.state is StopperState.BRAKING:
+                path_end = True
+            if info.status is StepStatus.PATH_END:
+                path_end = True
+        if stopper.state is StopperState.STOPPED:
+            break
+    stopped = stopper.state is StopperState.STOPPED
+    if not stopped:
+        status = StopStatus.NOT_STOPPED
+    elif path_end:
+        status = StopStatus.PATH_END
+    elif any(not step.feasible for step in steps):
+        status = StopStatus.INFEASIBLE
+    else:
+        status = StopStatus.STOPPED
+    q = np.array(rows)
+    q.setflags(write=False)
+    s = np.array(s_values)
+    s.setflags(write=False)
+    return StopResult(q, s, trigger, len(rows) - 1, status, q_desired, limits, tuple(steps))

@@ -1,0 +1,235 @@
+"""The online stopper: one :meth:`Stopper.update` per control cycle."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from pathstop._validation import FloatArray, check_choice
+from pathstop.errors import InvalidInputError
+from pathstop.final_stop import reduced_acceleration_limits
+from pathstop.limits import Limits
+from pathstop.methods import METHODS, make_method
+from pathstop.methods.base import StepLimits
+from pathstop.path import DesiredPath
+from pathstop.status import StepInfo, StepStatus, StopperState
+
+__all__ = ["Stopper", "DEFAULT_MARGIN"]
+
+DEFAULT_MARGIN = 1e-7
+"""Relative margin inside the limits: the paper's epsilon, as a fraction of each limit."""
+
+
+class Stopper:
+    """Follow a stream of desired joint positions and, once triggered, stop on the path.
+
+    Parameters
+    ----------
+    limits
+        Joint acceleration and jerk limits and the cycle time.
+    method
+        ``"ali"`` (default, the project's best arc-length interpolation), ``"ali-paper"``
+        (Section III-A exactly as printed) or ``"dpi"`` (Section II-A).
+    final_stop
+        Apply the reduced acceleration limit of Section II-B, eqs. (5)-(10), so that the
+        robot reaches standstill without rebound. With ``False`` the paper's Fig. 8 rebound
+        appears.
+    margin
+        Relative margin epsilon inside every limit (the paper's ``abar - epsilon``). The method
+        aims at ``(1 - 2 margin)`` times each limit and accepts a step up to ``(1 - margin)``
+        times it, so rounding never crosses a limit. Must lie in ``[0, 1e-3]``.
+
+    Examples
+    --------
+    >>> import numpy as np, pathstop
+    >>> limits = pathstop.Limits([5.0, 5.0], [50.0, 50.0], cycle_time=0.004)
+    >>> stopper = pathstop.Stopper(limits)
+    >>> for k in range(200):
+    ...     if k == 50:
+    ...         stopper.trigger()
+    ...     q_c = stopper.update(np.array([0.004 * k, 0.002 * k]))
+    >>> stopper.state
+    <StopperState.STOPPED: 'stopped'>
+
+    Notes
+    -----
+    Before the trigger the command equals the desired sample. ``trigger()`` makes the next
+    ``update`` the first braking step. From then on each command depends only on the samples
+    received so far, so an offline run (:func:`pathstop.simulate_stop`) gives the same bits.
+    Standstill is the first braking step ``k`` with ``q_c(k) = q_c(k-1) = q_c(k-2)``; the
+    command is held there.
+    """
+
+    def __init__(
+        self,
+        limits: Limits,
+        method: str = "ali",
+        final_stop: bool = True,
+        margin: float = DEFAULT_MARGIN,
+    ) -> None:
+        if not isinstance(limits, Limits):
+            raise InvalidInputError(
+                f"limits must be a pathstop.Limits, got {type(limits).__name__}"
+            )
+        check_choice(method, "method", tuple(METHODS))
+        if not isinstance(final_stop, (bool, np.bool_)):
+            raise InvalidInputError(f"final_stop must be True or False, got {final_stop!r}")
+        if not (isinstance(margin, (int, float)) and 0.0 <= margin <= 1e-3):
+            raise InvalidInputError(f"margin must be a number in [0, 1e-3], got {margin!r}")
+        self.limits = limits
+        self.method = method
+        self.final_stop = bool(final_stop)
+        self.margin = float(margin)
+        self._method = make_method(method)
+        n = limits.n_axes
+        self._abar_target = [float(x) * (1.0 - 2.0 * margin) for x in limits.abar]
+        self._jbar_target = [float(x) * (1.0 - 2.0 * margin) for x in limits.jbar]
+        self._check_factor = (1.0 - margin) / (1.0 - 2.0 * margin) if margin < 0.5 else 1.0
+        self._jbar_check = [x * self._check_factor for x in self._jbar_target]
+        self._n = n
+        self.reset()
+
+    # ----------------------------------------------------------------------------------------
+    # public interface
+
+    @property
+    def n_axes(self) -> int:
+        """Number of axes."""
+        return self._n
+
+    @property
+    def state(self) -> StopperState:
+        """Following, braking or stopped."""
+        return self._state
+
+    @property
+    def last_step(self) -> StepInfo | None:
+        """Diagnostics of the last :meth:`update`, ``None`` before the first."""
+        return self._last
+
+    @property
+    def k(self) -> int:
+        """Index of the last cycle (-1 before the first update)."""
+        return self._path.newest
+
+    @property
+    def s(self) -> float:
+        """Path parameter of the last command in samples (``nan`` for DPI while braking)."""
+        return self._s
+
+    @property
+    def path(self) -> DesiredPath:
+        """The desired samples received so far (read it; change it only through the API)."""
+        return self._path
+
+    def reset(self) -> None:
+        """Forget every sample and return to following."""
+        self._path = DesiredPath(self._n)
+        self._state = StopperState.FOLLOWING
+        self._trigger_pending = False
+        self._q1: list[float] = []
+        self._q2: list[float] = []
+        self._q3: list[float] = []
+        self._s = math.nan
+        self._last: StepInfo | None = None
+        self._method.reset()
+
+    def trigger(self) -> None:
+        """Request a stop: the next :meth:`update` is the first braking step."""
+        if self._state is StopperState.FOLLOWING:
+            self._trigger_pending = True
+
+    def update(self, q_d_k: Any) -> FloatArray:
+        """Take the desired sample of this cycle and return the commanded position.
+
+        Parameters
+        ----------
+        q_d_k
+            Desired joint position ``q_d(k)`` [rad], shape ``(n_axes,)``.
+
+        Returns
+        -------
+        numpy.ndarray
+            Commanded position ``q_c(k)`` [rad], shape ``(n_axes,)``.
+
+        Notes
+        -----
+        Never raises on a bad sample inside the loop: a non-finite or wrongly shaped sample is
+        ignored (the previous one is repeated), reported as ``StepStatus.INVALID_SAMPLE``, and,
+        while following, starts a stop on the path known so far.
+        """
+        sample = self._read_sample(q_d_k)
+        invalid = sample is None
+        if sample is None:
+            if not self._path.samples:
+                raise InvalidInputError(
+                    f"the first sample must be finite with shape ({self._n},), got {q_d_k!r}"
+                )
+            sample = list(self._path.samples[-1])
+            if self._state is StopperState.FOLLOWING:
+                self._trigger_pending = True
+        self._path.append(sample)
+        k = self._path.newest
+        if k == 0:
+            self._q1 = self._q2 = self._q3 = sample
+        if self._trigger_pending:
+            self._trigger_pending = False
+            self._state = StopperState.BRAKING
+            self._s = float(k - 1) if k > 0 else 0.0
+            self._method.reset()
+        if self._state is StopperState.FOLLOWING:
+            q = sample
+            self._s = float(k)
+            info = StepInfo(k, float(k), StepStatus.FOLLOWING)
+        elif self._state is StopperState.STOPPED:
+            q = self._q1
+            info = StepInfo(k, self._s, StepStatus.STOPPED)
+        else:
+            q, info = self._brake(k)
+        if invalid:
+            info = StepInfo(
+                k, info.s, StepStatus.INVALID_SAMPLE, info.active, info.iterations, info.feasible
+            )
+        self._q3, self._q2, self._q1 = self._q2, self._q1, q
+        self._last = info
+        return np.array(q)
+
+    # ----------------------------------------------------------------------------------------
+    # internals
+
+    def _read_sample(self, q_d_k: Any) -> list[float] | None:
+        """The sample as a list of finite floats, or ``None`` if it is not one."""
+        try:
+            sample = [float(x) for x in q_d_k]
+        except (TypeError, ValueError):
+            return None
+        if len(sample) != self._n or not all(math.isfinite(x) for x in sample):
+            return None
+        return sample
+
+    def _brake(self, k: int) -> tuple[list[float], StepInfo]:
+        q1, q2, q3 = self._q1, self._q2, self._q3
+        v1 = [a - b for a, b in zip(q1, q2)]
+        a1 = [(a - b) - (b - c) for a, b, c in zip(q1, q2, q3)]
+        if self.final_stop:
+            acc_target = reduced_acceleration_limits(v1, a1, self._abar_target, self._jbar_target)
+        else:
+            acc_target = self._abar_target
+        limits = StepLimits(
+            acc_target,
+            self._jbar_target,
+            [x * self._check_factor for x in acc_target],
+            self._jbar_check,
+        )
+        outcome = self._method.step(self._path, q1, v1, a1, self._s, limits)
+        q = outcome.q
+        self._s = outcome.s
+        status = StepStatus.BRAKING if outcome.feasible else StepStatus.INFEASIBLE
+        if q == q1 and q1 == q2:
+            self._state = StopperState.STOPPED
+            if outcome.feasible:
+                status = StepStatus.STOPPED
+        info = StepInfo(k, outcome.s, status, outcome.active, outcome.iterations, outcome.feasible)
+        return q, info
