@@ -54,7 +54,12 @@ class Limits:
         jerk = as_float_array(max_jerk, "max_jerk")
         if n_axes is None:
             sizes = {a.size for a in (acc, jerk) if a.ndim == 1}
-            n_axes = sizes.pop() if len(sizes) == 1 else None
+            if len(sizes) > 1:
+                raise InvalidInputError(
+                    f"max_jerk must have {acc.size} entries (one per axis, as max_acceleration), "
+                    f"got {jerk.size}"
+                )
+            n_axes = sizes.pop() if sizes else None
             if n_axes is None and acc.ndim == 0 and jerk.ndim == 0:
                 raise InvalidInputError("n_axes is required when both limits are scalars")
         acc = as_per_axis(acc, "max_acceleration", n_axes)

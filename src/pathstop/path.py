@@ -3,17 +3,26 @@
 The desired trajectory is a sequence of joint positions ``q_d(0), q_d(1), ...``, one per cycle.
 The path parameter ``s`` is a real number in samples: ``s = m`` is sample ``m``. Samples are kept
 as plain Python floats: the per-step code works on short vectors, where floats beat numpy calls.
+
+Only a window of recent samples is kept, so that an online stopper runs for days in constant
+memory: sample ``m`` is ``samples[m - offset]``. Methods index with absolute sample numbers, so
+results never depend on how much was dropped.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 
-__all__ = ["DesiredPath"]
+__all__ = ["DesiredPath", "KEEP_BEHIND"]
+
+KEEP_BEHIND = 4
+"""Samples kept before ``floor(s)``: context for curves through the samples."""
+
+_TRIM_SLACK = 256  # drop old samples in batches of at least this many
 
 
 class DesiredPath:
-    """Samples ``q_d(0..k)`` received so far.
+    """Samples ``q_d(offset..k)`` received so far.
 
     Parameters
     ----------
@@ -21,31 +30,49 @@ class DesiredPath:
         Number of axes of every sample.
     """
 
-    __slots__ = ("n_axes", "samples", "revision")
+    __slots__ = ("n_axes", "samples", "offset", "revision")
 
     def __init__(self, n_axes: int) -> None:
         self.n_axes = n_axes
         self.samples: list[list[float]] = []
+        self.offset = 0  # absolute index of samples[0]
         self.revision = 0  # incremented whenever received samples are replaced
 
     def __len__(self) -> int:
-        return len(self.samples)
+        """Number of samples received, including those no longer kept."""
+        return self.offset + len(self.samples)
 
     @property
     def newest(self) -> int:
-        """Index ``k`` of the newest sample."""
-        return len(self.samples) - 1
+        """Index ``k`` of the newest sample (-1 before the first)."""
+        return self.offset + len(self.samples) - 1
+
+    def sample(self, m: int) -> list[float]:
+        """Sample ``q_d(m)``; ``m`` must not be older than the kept window."""
+        return self.samples[m - self.offset]
 
     def append(self, sample: list[float]) -> None:
         """Append the next sample (a list of ``n_axes`` finite floats)."""
         self.samples.append(sample)
 
-    def replace(self, start: int, samples: Sequence[list[float]]) -> None:
-        """Replace samples from index ``start`` on by ``samples`` (a sensor correction).
+    def extend_tail(self, tail: list[list[float]], received: int) -> None:
+        """Record ``received`` new samples of which only the last ``len(tail)`` are given."""
+        dropped = received - len(tail)
+        if dropped > 0:
+            self.offset += len(self.samples) + dropped
+            self.samples = tail
+        else:
+            self.samples.extend(tail)
 
-        Samples beyond the end of ``samples`` are dropped only if they were replaced; the
-        buffer keeps its length when ``samples`` is shorter than the part it replaces.
-        """
-        end = start + len(samples)
-        self.samples[start:end] = [list(s) for s in samples]
+    def forget_before(self, m: int) -> None:
+        """Allow samples older than ``m`` to be dropped (done in batches)."""
+        excess = m - self.offset
+        if excess >= _TRIM_SLACK:
+            del self.samples[:excess]
+            self.offset = m
+
+    def replace(self, start: int, samples: Sequence[list[float]]) -> None:
+        """Replace samples from index ``start`` on by ``samples`` (a sensor correction)."""
+        begin = start - self.offset
+        self.samples[begin : begin + len(samples)] = [list(s) for s in samples]
         self.revision += 1

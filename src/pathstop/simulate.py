@@ -154,7 +154,10 @@ def simulate_stop(
     steps: list[StepInfo] = []
     held = q_desired[-1]
     path_end = False
-    for k in range(n_samples + extra_steps):
+    stopper.follow(q_desired[: trigger - 1])
+    rows.extend(q_desired[: trigger - 1])
+    s_values.extend(float(k) for k in range(trigger - 1))
+    for k in range(trigger - 1, n_samples + extra_steps):
         if k == trigger:
             stopper.trigger()
         sample = q_desired[k] if k < n_samples else held

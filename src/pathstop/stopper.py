@@ -7,13 +7,13 @@ from typing import Any
 
 import numpy as np
 
-from pathstop._validation import FloatArray, check_choice
+from pathstop._validation import FloatArray, as_trajectory, check_choice
 from pathstop.errors import InvalidInputError
 from pathstop.final_stop import reduced_acceleration_limits
 from pathstop.limits import Limits
 from pathstop.methods import METHODS, make_method
 from pathstop.methods.base import StepLimits
-from pathstop.path import DesiredPath
+from pathstop.path import KEEP_BEHIND, DesiredPath
 from pathstop.status import StepInfo, StepStatus, StopperState
 
 __all__ = ["Stopper", "DEFAULT_MARGIN"]
@@ -183,6 +183,7 @@ class Stopper:
             q = sample
             self._s = float(k)
             info = StepInfo(k, float(k), StepStatus.FOLLOWING)
+            self._path.forget_before(k - KEEP_BEHIND)
         elif self._state is StopperState.STOPPED:
             q = self._q1
             info = StepInfo(k, self._s, StepStatus.STOPPED)
@@ -195,6 +196,43 @@ class Stopper:
         self._q3, self._q2, self._q1 = self._q2, self._q1, q
         self._last = info
         return np.array(q)
+
+    def follow(self, q_desired: Any) -> None:
+        """Feed many samples while following, as ``update`` on each would, in one call.
+
+        Parameters
+        ----------
+        q_desired
+            Desired positions [rad], shape ``(M, n_axes)``, all finite.
+
+        Notes
+        -----
+        Equivalent, bit for bit, to calling :meth:`update` on every row while following, but
+        without the per-row cost: only the last samples are kept, so an offline stop or a stop
+        map costs the length of the stop, not the position of its trigger. Raises
+        :class:`InvalidInputError` on a non-finite row or when not following (it is meant for
+        offline use, not the control loop).
+        """
+        if self._state is not StopperState.FOLLOWING or self._trigger_pending:
+            raise InvalidInputError(
+                f"follow() needs the stopper to be following, it is {self._state.value}"
+                + (" with a trigger pending" if self._trigger_pending else "")
+            )
+        rows = as_trajectory(q_desired, "q_desired", self._n)
+        if rows.shape[0] == 0:
+            return
+        tail = rows[-(KEEP_BEHIND + 1) :].tolist()
+        if self._path.newest < 0:
+            first = rows[0].tolist()
+            history = [first, first, first] + tail
+        else:
+            history = [self._q3, self._q2, self._q1] + tail
+        history = history[-3:]
+        self._q3, self._q2, self._q1 = history[0], history[1], history[2]
+        self._path.extend_tail(tail, rows.shape[0])
+        k = self._path.newest
+        self._s = float(k)
+        self._last = StepInfo(k, float(k), StepStatus.FOLLOWING)
 
     # ----------------------------------------------------------------------------------------
     # internals
@@ -226,6 +264,8 @@ class Stopper:
         outcome = self._method.step(self._path, q1, v1, a1, self._s, limits)
         q = outcome.q
         self._s = outcome.s
+        oldest_needed = k if math.isnan(outcome.s) else math.floor(outcome.s)
+        self._path.forget_before(oldest_needed - KEEP_BEHIND)
         status = StepStatus.BRAKING if outcome.feasible else StepStatus.INFEASIBLE
         if q == q1 and q1 == q2:
             self._state = StopperState.STOPPED

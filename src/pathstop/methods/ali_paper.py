@@ -52,8 +52,8 @@ class AliPaper(BrakingMethod):
         limits: StepLimits,
     ) -> StepOutcome:
         """Compute the braking step by the iteration of Fig. 3; see the class docstring."""
-        samples = path.samples
-        k = len(samples) - 1
+        samples, off = path.samples, path.offset
+        k = path.newest
         m1 = math.floor(s_prev) + 1  # end of the first piece, floor(s(k-1)) + 1
         acc_t, jerk_t = limits.acc_target, limits.jerk_target
         acc_c, jerk_c = limits.acc_check, limits.jerk_check
@@ -73,7 +73,7 @@ class AliPaper(BrakingMethod):
                     v = v1[i]
                     sign = math.copysign(1.0, v if v != 0.0 else acc)
                     target = qc + v - sign * acc_t[i]  # (13)
-                    s_i = _smallest_s(i, target, s, s_prev, m1, q1, samples, k)
+                    s_i = _smallest_s(i, target, s, s_prev, m1, q1, samples, off, k)
                     if s_i > s_next:
                         s_next, active = s_i, ActiveConstraint(i, _ACC)
                 if abs(jerk) > jerk_c[i]:  # (21)
@@ -81,31 +81,38 @@ class AliPaper(BrakingMethod):
                     w = v1[i] + a1[i]
                     sign = math.copysign(1.0, w if w != 0.0 else jerk)
                     target = qc + w - sign * jerk_t[i]  # (14)
-                    s_i = _smallest_s(i, target, s, s_prev, m1, q1, samples, k)
+                    s_i = _smallest_s(i, target, s, s_prev, m1, q1, samples, off, k)
                     if s_i > s_next:
                         s_next, active = s_i, ActiveConstraint(i, _JERK)
             if not violated:
                 return StepOutcome(list(q), s, active, iterations, True)
             if s >= k:
-                return StepOutcome(list(samples[k]), float(k), active, iterations, False)
+                return StepOutcome(list(samples[k - off]), float(k), active, iterations, False)
             if s_next <= s or iterations >= self.max_iterations:
                 s_next = float(k)
             s = s_next  # (12)
-            q = _point(s, s_prev, m1, q1, samples, k)
+            q = _point(s, s_prev, m1, q1, samples, off, k)
 
 
 def _point(
-    s: float, s_prev: float, m1: int, q1: list[float], samples: list[list[float]], k: int
+    s: float,
+    s_prev: float,
+    m1: int,
+    q1: list[float],
+    samples: list[list[float]],
+    off: int,
+    k: int,
 ) -> list[float]:
     """Interpolated position ``q_I(s)`` on the linear path of this step, eqs. (18), (19)."""
     if s <= m1:
         t = (s - s_prev) / (m1 - s_prev)
-        return [qa + t * (qb - qa) for qa, qb in zip(q1, samples[m1])]  # (19)
+        return [qa + t * (qb - qa) for qa, qb in zip(q1, samples[m1 - off])]  # (19)
     m = math.floor(s)
     if m >= k:
-        return list(samples[k])
+        return list(samples[k - off])
     t = s - m
-    return [qa + t * (qb - qa) for qa, qb in zip(samples[m], samples[m + 1])]  # (18)
+    qa_row, qb_row = samples[m - off], samples[m + 1 - off]
+    return [qa + t * (qb - qa) for qa, qb in zip(qa_row, qb_row)]  # (18)
 
 
 def _smallest_s(
@@ -116,6 +123,7 @@ def _smallest_s(
     m1: int,
     q1: list[float],
     samples: list[list[float]],
+    off: int,
     k: int,
 ) -> float:
     """Smallest ``s`` in ``[s_low, k]`` where axis ``axis`` of the path reaches ``target``.
@@ -124,7 +132,7 @@ def _smallest_s(
     under (17) and (22). Returns ``k`` when no piece reaches the target.
     """
     if s_low < m1:
-        qa, qb = q1[axis], samples[m1][axis]
+        qa, qb = q1[axis], samples[m1 - off][axis]
         if qb != qa:
             s = s_prev + (target - qa) * (m1 - s_prev) / (qb - qa)  # (15)
             if s_low <= s < m1:  # (22)
@@ -133,7 +141,7 @@ def _smallest_s(
             return s_low
     m = max(m1, math.floor(s_low))
     while m < k:
-        qa, qb = samples[m][axis], samples[m + 1][axis]
+        qa, qb = samples[m - off][axis], samples[m + 1 - off][axis]
         if qb != qa:
             s = m + (target - qa) / (qb - qa)  # (16)
             if m <= s < m + 1 and s >= s_low:  # (17), (22)

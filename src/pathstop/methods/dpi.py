@@ -35,7 +35,7 @@ class Dpi(BrakingMethod):
         limits: StepLimits,
     ) -> StepOutcome:
         """Compute the braking step by eqs. (1)-(4); see the class docstring."""
-        q_d = path.samples[-1]
+        q_d = path.samples[-1]  # q_d(k)
         alpha = 0.0
         active: ActiveConstraint | None = None
         for i, (qd, qc) in enumerate(zip(q_d, q1)):
