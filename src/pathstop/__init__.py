@@ -7,6 +7,7 @@ arc-length interpolation (ALI), with the final stop without rebound.
 
 from __future__ import annotations
 
+from pathstop.bounds import lower_bound_steps
 from pathstop.checks import (
     LimitReport,
     backward_differences,
@@ -43,6 +44,7 @@ __all__ = [
     "backward_differences",
     "check_limits",
     "has_rebound",
+    "lower_bound_steps",
     "path_deviation",
     "simulate_stop",
     "standstill_index",
