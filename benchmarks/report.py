@@ -72,7 +72,7 @@ def fmt(value: Any, digits: int = 3) -> str:
     if value == 0.0:
         return "0"
     magnitude = abs(value)
-    if magnitude >= 1e4 or magnitude < 10 ** -(digits):
+    if magnitude >= 1e4 or magnitude < 10**-(digits):
         return f"{value:.{max(digits - 1, 1)}e}"
     return f"{value:.{digits}g}" if magnitude < 1 else f"{value:.{digits}g}"
 
@@ -125,7 +125,9 @@ def main_table(summaries: dict[str, dict[str, Any]]) -> list[str]:
     return table(header, rows)
 
 
-def family_table(by_family: dict[str, dict[str, dict[str, Any]]], methods: Sequence[str]) -> list[str]:
+def family_table(
+    by_family: dict[str, dict[str, dict[str, Any]]], methods: Sequence[str]
+) -> list[str]:
     header = ["family", "quantity", *[f"`{m}`" for m in methods]]
     rows = []
     for family, summaries in by_family.items():

@@ -23,7 +23,6 @@ from typing import Any
 
 import numpy as np
 
-import pathstop
 from benchmarks import report, timing
 from benchmarks.cases import BenchCase, corpus_cases, scenario_cases, tcp_function
 from benchmarks.evaluate import PATHSTOP_METHODS, Evaluator, available_methods
@@ -137,7 +136,8 @@ def targets(
         median = line_summary["stop_time_ratio"]["median"]
         rows.append(
             {
-                "target": f"`ali`: stop-time ratio median <= {TARGET_RATIO_LINES} on straight lines",
+                "target": f"`ali`: stop-time ratio median <= {TARGET_RATIO_LINES} "
+                "on straight lines",
                 "measured": f"{median:.4f} ({line_summary['ratio_stops']} stops)",
                 "pass": median is not None and median <= TARGET_RATIO_LINES,
             }
@@ -200,8 +200,7 @@ def write_markdown(path: Path, data: dict[str, Any], methods: Sequence[str]) -> 
         "stopping time-optimally in discrete time from its state at the trigger; exact). Stops "
         "whose bound is 0 are left out of the ratio. Classic scaling ignores the jerk limit and "
         "can therefore be faster than the bound.",
-        "- Stop distance is the joint-space path length travelled from q(trigger-1) to "
-        "standstill.",
+        "- Stop distance is the joint-space path length travelled from q(trigger-1) to standstill.",
         "- Ruckig plans in continuous time. Its state at the trigger is the velocity and "
         "acceleration of the cubic through the last four commanded positions; its trajectory "
         "is sampled once per cycle by its own online loop, and the samples are checked with "
@@ -211,7 +210,10 @@ def write_markdown(path: Path, data: dict[str, Any], methods: Sequence[str]) -> 
     lines += ["", "## Targets (issue 5)", ""]
     lines += report.table(
         ["target", "measured", "result"],
-        [[t["target"], t["measured"], "pass" if t["pass"] else "**FAIL**"] for t in data["targets"]],
+        [
+            [t["target"], t["measured"], "pass" if t["pass"] else "**FAIL**"]
+            for t in data["targets"]
+        ],
     )
     for case_set, title in (("corpus", "Corpus"), ("scenario", "KR 16-2 scenarios")):
         if case_set not in data["summary"]:
@@ -315,7 +317,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         notes.append(note)
     methods = available_methods(with_ruckig)
     tcp, tcp_note = tcp_function()
-    notes.append(tcp_note + (" Applied to the 6-axis stops, read as KR 16-2 joints." if tcp else ""))
+    notes.append(
+        tcp_note + (" Applied to the 6-axis stops, read as KR 16-2 joints." if tcp else "")
+    )
     corpus = corpus_cases(n_cases, args.seed)
     scenarios, scenario_notes = scenario_cases()
     notes += scenario_notes
@@ -339,7 +343,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         for case_set, set_records in by_set.items()
     }
     by_family: dict[str, dict[str, Any]] = {}
-    for family, family_records in report.group(by_set.get("corpus", []), lambda r: r["family"]).items():
+    for family, family_records in report.group(
+        by_set.get("corpus", []), lambda r: r["family"]
+    ).items():
         by_family[family] = {
             m: report.summarize(rs)
             for m, rs in report.group(family_records, lambda r: r["method"]).items()
@@ -376,7 +382,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     write_markdown(args.out / "RESULTS.md", data, methods)
     print(f"wrote {args.out / 'RESULTS.md'} in {wall:.0f} s")
     for target in data["targets"]:
-        print(("pass " if target["pass"] else "FAIL ") + target["target"] + ": " + target["measured"])
+        print(
+            ("pass " if target["pass"] else "FAIL ") + target["target"] + ": " + target["measured"]
+        )
     return 0
 
 

@@ -105,9 +105,7 @@ class _OnlineBaseline:
         """Take the desired sample ``q_d(k)`` [rad], shape ``(n_axes,)``; return ``q_c(k)``."""
         sample = [float(x) for x in q_d_k]
         if len(sample) != self._n or not all(math.isfinite(x) for x in sample):
-            raise InvalidInputError(
-                f"q_d_k must be finite with shape ({self._n},), got {q_d_k!r}"
-            )
+            raise InvalidInputError(f"q_d_k must be finite with shape ({self._n},), got {q_d_k!r}")
         self._k += 1
         if self._trigger_pending:
             self._trigger_pending = False

@@ -190,7 +190,7 @@ def _stop_time(speeds: FloatArray, limits: Limits) -> float:
 def _time_grid(duration: float, cycle_time: float) -> tuple[int, FloatArray]:
     """Number of samples and the cycle midpoints [s] of a trajectory lasting ``duration``."""
     n_samples = int(math.ceil(duration / cycle_time)) + 1
-    return n_samples, (np.arange(n_samples - 1) + 0.5) * cycle_time
+    return n_samples, (np.arange(n_samples - 1, dtype=np.float64) + 0.5) * cycle_time
 
 
 def _index(time: float, cycle_time: float, n_samples: int) -> int:
