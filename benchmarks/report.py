@@ -224,8 +224,22 @@ def scenario_table(records: Sequence[Record], methods: Sequence[str]) -> list[st
 # plots
 
 
+_STYLES = {
+    "ali": {"lw": 3.0, "ls": "-"},
+    "ali-paper": {"lw": 1.5, "ls": "--"},
+    "dpi": {"lw": 1.8, "ls": "-"},
+    "classic": {"lw": 1.5, "ls": "-."},
+    "ruckig-per-axis": {"lw": 3.0, "ls": "-", "alpha": 0.6},
+    "ruckig-sync": {"lw": 1.5, "ls": ":"},
+}
+
+
 def plots(records: Sequence[Record], methods: Sequence[str], out: Path) -> list[str]:
-    """Two PNGs: stop-time ratio and path deviation per method (ECDF). Returns file names."""
+    """Two PNGs: stop-time ratio and path deviation per method (ECDF). Returns file names.
+
+    Methods whose curves coincide (``ali`` and ``ali-paper`` while they are the same method)
+    are drawn with different line widths and styles so that both stay visible.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -239,7 +253,8 @@ def plots(records: Sequence[Record], methods: Sequence[str], out: Path) -> list[
         rs = by_method.get(method, [])
         ratio = np.sort([r["stop_steps"] / r["lower_bound"] for r in rs if r["lower_bound"] > 0])
         if ratio.size:
-            ax.step(ratio, np.arange(1, ratio.size + 1) / ratio.size, where="post", label=method)
+            fraction = np.arange(1, ratio.size + 1) / ratio.size
+            ax.step(ratio, fraction, where="post", label=method, **_STYLES.get(method, {}))
     ax.set_xscale("log")
     ax.axvline(1.0, color="grey", lw=0.8, ls="--")
     ax.set_xlabel("stop steps / per-axis lower bound")
@@ -265,7 +280,8 @@ def plots(records: Sequence[Record], methods: Sequence[str], out: Path) -> list[
             if not values:
                 continue
             dev = np.sort(np.maximum(scale * np.asarray(values), floor))
-            ax.step(dev, np.arange(1, dev.size + 1) / dev.size, where="post", label=method)
+            fraction = np.arange(1, dev.size + 1) / dev.size
+            ax.step(dev, fraction, where="post", label=method, **_STYLES.get(method, {}))
         ax.set_xscale("log")
         ax.set_xlabel(label + f" (values below {floor:g} drawn at {floor:g})")
         ax.set_ylabel("fraction of stops")

@@ -1,8 +1,8 @@
 """``make bench``: pathstop against classic scaling and Ruckig, on the same stops, in one run.
 
 Writes ``RESULTS.md``, ``results.json`` (the same numbers), ``stop_time_ratio.png`` and
-``path_deviation.png`` into ``--out`` (default: this folder). ``--quick`` runs a small corpus in
-under a minute.
+``path_deviation.png`` into ``--out`` (default: this folder; ``--quick`` writes to ``quick/``,
+which is not committed). ``--quick`` runs a small corpus in under a minute.
 """
 
 from __future__ import annotations
@@ -302,7 +302,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         "--timing-stops", type=int, default=None, help="6-axis stops timed (300; quick 30)"
     )
     parser.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1))
-    parser.add_argument("--out", type=Path, default=HERE, help="output folder (benchmarks/)")
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        help="output folder (default benchmarks/, with --quick benchmarks/quick/, not committed)",
+    )
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG files")
     args = parser.parse_args(argv)
     mode = "quick" if args.quick else "full"
@@ -310,6 +315,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     n_cases = defaults["cases"] if args.cases is None else args.cases
     n_timing = defaults["timing_stops"] if args.timing_stops is None else args.timing_stops
     started = time.perf_counter()
+    out = args.out
+    if out is None:
+        out = HERE / "quick" if args.quick else HERE
+        if args.quick:
+            out.mkdir(parents=True, exist_ok=True)
+            (out / ".gitignore").write_text("*\n")  # quick results are not the published ones
 
     notes: list[str] = []
     with_ruckig, note = _ruckig_available()
@@ -351,8 +362,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             for m, rs in report.group(family_records, lambda r: r["method"]).items()
         }
     line_summary = by_family.get("line", {}).get("ali")
-    args.out.mkdir(parents=True, exist_ok=True)
-    plot_files = [] if args.no_plots else report.plots(records, methods, args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    plot_files = [] if args.no_plots else report.plots(records, methods, out)
     wall = time.perf_counter() - started
     command = "make bench-quick" if args.quick and argv is None else "make bench"
     if argv is not None:
@@ -378,9 +389,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         "plots": plot_files,
         "scenario_records": by_set.get("scenario", []),
     }
-    (args.out / "results.json").write_text(json.dumps(data, indent=1, default=_json) + "\n")
-    write_markdown(args.out / "RESULTS.md", data, methods)
-    print(f"wrote {args.out / 'RESULTS.md'} in {wall:.0f} s")
+    (out / "results.json").write_text(json.dumps(data, indent=1, default=_json) + "\n")
+    write_markdown(out / "RESULTS.md", data, methods)
+    print(f"wrote {out / 'RESULTS.md'} in {wall:.0f} s")
     for target in data["targets"]:
         print(
             ("pass " if target["pass"] else "FAIL ") + target["target"] + ": " + target["measured"]
