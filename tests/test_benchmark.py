@@ -89,3 +89,13 @@ def test_format_of_missing_values(value):
     from benchmarks.report import fmt
 
     assert fmt(value) == "–"
+
+
+def test_benchmark_without_ruckig_says_so_and_runs_the_rest(tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "ruckig", None)
+    argv = ["--cases", "6", "--timing-stops", "1", "--jobs", "1", "--no-plots"]
+    assert run.main([*argv, "--out", str(tmp_path)]) == 0
+    data = json.loads((tmp_path / "results.json").read_text())
+    assert not any("ruckig" in m for m in data["methods"])
+    assert any("Ruckig is not installed" in note for note in data["notes"])
+    assert "classic" in data["summary"]["corpus"]

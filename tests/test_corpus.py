@@ -160,3 +160,15 @@ def test_ali_stays_within_the_limits_on_300_corpus_stops(cases, ali_results):
         if not pathstop.check_limits(result.q, case.limits, start=case.trigger).ok
     ]
     assert violating == []
+
+
+def test_the_axis_reverses_during_stops_triggered_just_before_the_reversal(cases, ali_results):
+    reversed_during_stop = []
+    for case, result in zip(cases, ali_results):
+        if case.parameters["phase"] != "just-before-reversal":
+            continue
+        v, _, _ = pathstop.backward_differences(result.q)
+        braking = v[case.trigger :, 0]
+        reversed_during_stop.append(bool(braking.max() > 0.0 > braking.min()))
+    assert len(reversed_during_stop) >= 5
+    assert sum(reversed_during_stop) >= 0.8 * len(reversed_during_stop)

@@ -102,7 +102,11 @@ class _OnlineBaseline:
         self._k += rows.shape[0]
 
     def update(self, q_d_k: Any) -> FloatArray:
-        """Take the desired sample ``q_d(k)`` [rad], shape ``(n_axes,)``; return ``q_c(k)``."""
+        """Take the desired sample ``q_d(k)`` [rad], shape ``(n_axes,)``; return ``q_c(k)``.
+
+        Unlike :class:`~pathstop.Stopper`, a baseline does not guard the control loop: a
+        non-finite or wrongly shaped sample raises :class:`~pathstop.InvalidInputError`.
+        """
         sample = [float(x) for x in q_d_k]
         if len(sample) != self._n or not all(math.isfinite(x) for x in sample):
             raise InvalidInputError(f"q_d_k must be finite with shape ({self._n},), got {q_d_k!r}")
