@@ -178,7 +178,9 @@ def write_markdown(path: Path, data: dict[str, Any], methods: Sequence[str]) -> 
         "# Benchmark results: pathstop against classic scaling and Ruckig",
         "",
         f"Produced by `{data['command']}` on {env['date']} in {data['wall_time_s']:.0f} s "
-        f"({data['jobs']} worker processes for the stops, one quiet process for the timings).",
+        f"({data['jobs']} worker processes for the stops; the timings afterwards in one process, "
+        f"1-minute load average {data['load_average_at_timing']:.2f} when they started, on a "
+        "machine shared with other work).",
         "",
         f"- Machine: {env['machine']}; {env['os']}",
         f"- Python {env['python']}; "
@@ -342,6 +344,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(f"stops evaluated in {evaluated - started:.0f} s")
 
     timing_cases = [c for c in corpus if c.q_desired.shape[1] == 6][:n_timing]
+    load_average = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     timing_summary = timing.measure(timing_cases, methods, with_ruckig)
     print(f"timing done in {time.perf_counter() - evaluated:.0f} s")
 
@@ -373,6 +376,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "mode": mode,
         "wall_time_s": wall,
         "jobs": args.jobs,
+        "load_average_at_timing": load_average,
         "environment": environment(),
         "notes": notes,
         "corpus": {
