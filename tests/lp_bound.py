@@ -12,6 +12,10 @@ from scipy.optimize import linprog
 
 
 def axis_feasible(history: np.ndarray, abar: float, jbar: float, steps: int) -> bool:
+    # HiGHS' tolerances are absolute (about 1e-7): work in units of abar, relative to q(t-1)
+    scale = abar
+    history = (np.asarray(history, dtype=float) - float(history[-1])) / scale
+    abar, jbar = 1.0, jbar / scale
     q3, q2, q1 = (float(x) for x in history)
     n = steps + 1  # unknowns q(t..t+K)
     rows, lo_hi = [], []

@@ -34,9 +34,17 @@ def straight_cases(draw):
 
 
 def binding_axis_bound(q, trigger, limits):
+    """LP bound under limits slightly inside the true ones.
+
+    The stopper aims 2e-7 inside every limit (the paper's epsilon) and HiGHS accepts constraint
+    violations of about 1e-9 in the scaled problem, so the bound is computed 1e-6 inside:
+    otherwise a stop whose speed is an exact multiple of abar looks one step slower than it.
+    """
     history = q[trigger - 3 : trigger]
+    inside = 1.0 - 1e-6
     return max(
-        lp_stop_steps(history[:, i], limits.abar[i], limits.jbar[i]) for i in range(q.shape[1])
+        lp_stop_steps(history[:, i], limits.abar[i] * inside, limits.jbar[i] * inside)
+        for i in range(q.shape[1])
     )
 
 
@@ -45,20 +53,24 @@ def test_straight_lines_stop_on_the_line_within_limits_nearly_time_optimally(cas
     q, trigger, limits = case
     results = {m: pathstop.simulate_stop(q, trigger, limits, method=m) for m in METHODS}
     bound = binding_axis_bound(q, trigger, limits)
+    scale = max(1.0, float(np.abs(q).max()))
     for method, result in results.items():
         report = result.check()
         assert result.status is pathstop.StopStatus.STOPPED, method
         assert report.limits.ok, (method, report.limits.worst_ratio)
         assert not report.rebound
-        scale = max(1.0, float(np.abs(q).max()))
         assert report.max_path_deviation <= 1e-12 * scale, method
-        assert result.stop_steps <= 1.02 * bound, (method, result.stop_steps, bound)
         assert result.stop_steps >= bound
-    # DPI and ALI give the same stop on a straight line
+    # the paper's methods: the per-axis time-optimal stop of the binding axis, within 2 %
+    for method in ("dpi", "ali-paper"):
+        assert results[method].stop_steps <= 1.02 * bound, (method, results[method].stop_steps)
+    # the robust ALI does not assume that the unknown path ahead stays straight: it may be
+    # slower, by a bounded amount (measured: median 1.02, max 1.10 on random lines)
+    assert results["ali"].stop_steps <= 1.15 * bound + 2, (results["ali"].stop_steps, bound)
+    # DPI and the paper's ALI give the same stop on a straight line
     ref = results["dpi"]
-    for method in ("ali-paper", "ali"):
-        assert results[method].stop_index == ref.stop_index
-        np.testing.assert_allclose(results[method].q, ref.q, rtol=0, atol=1e-12 * scale)
+    assert results["ali-paper"].stop_index == ref.stop_index
+    np.testing.assert_allclose(results["ali-paper"].q, ref.q, rtol=0, atol=1e-12 * scale)
 
 
 @st.composite

@@ -251,7 +251,7 @@ class Stopper:
         q1, q2, q3 = self._q1, self._q2, self._q3
         v1 = [a - b for a, b in zip(q1, q2)]
         a1 = [(a - b) - (b - c) for a, b, c in zip(q1, q2, q3)]
-        if self.final_stop:
+        if self.final_stop and not self._method.own_final_stop:
             acc_target = reduced_acceleration_limits(v1, a1, self._abar_target, self._jbar_target)
         else:
             acc_target = self._abar_target
@@ -260,6 +260,7 @@ class Stopper:
             self._jbar_target,
             [x * self._check_factor for x in acc_target],
             self._jbar_check,
+            self.final_stop,
         )
         outcome = self._method.step(self._path, q1, v1, a1, self._s, limits)
         q = outcome.q

@@ -2,16 +2,17 @@
 
 from __future__ import annotations
 
+from pathstop.methods.ali import Ali
 from pathstop.methods.ali_paper import AliPaper
 from pathstop.methods.base import BrakingMethod, StepOutcome
 from pathstop.methods.dpi import Dpi
 
-__all__ = ["AliPaper", "BrakingMethod", "Dpi", "StepOutcome", "METHODS", "make_method"]
+__all__ = ["Ali", "AliPaper", "BrakingMethod", "Dpi", "StepOutcome", "METHODS", "make_method"]
 
 METHODS: dict[str, type[BrakingMethod]] = {
     "dpi": Dpi,
     "ali-paper": AliPaper,
-    "ali": AliPaper,
+    "ali": Ali,
 }
 """Available methods by name. ``"ali"`` is the project's best arc-length interpolation."""
 

@@ -26,6 +26,9 @@ class StepLimits:
     jerk_target: list[float]
     acc_check: list[float]
     jerk_check: list[float]
+    final_stop: bool = False
+    """For methods with ``own_final_stop``: apply their own final stop (the others get
+    ``acc_target`` already reduced by Section II-B)."""
 
 
 @dataclass(frozen=True)
@@ -57,6 +60,8 @@ class BrakingMethod(ABC):
 
     name: str = ""
     uses_path_parameter: bool = True
+    own_final_stop: bool = False
+    """True if the method applies the final stop itself instead of per axis."""
 
     def reset(self) -> None:  # noqa: B027 - optional hook
         """Forget anything kept from a previous stop."""

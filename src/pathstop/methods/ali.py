@@ -1,0 +1,464 @@
+"""The project's arc-length interpolation, ``"ali"``: the paper's idea, made robust.
+
+The paper's ALI (Section III-A, :mod:`pathstop.methods.ali_paper`) takes, each step, the
+smallest path parameter ``s`` that satisfies every axis, on straight segments between samples.
+Measured on blended corners it runs out of feasible answers and jumps (FINDINGS.md, points 2-5).
+This method keeps its representation -- the command is a point of the desired path at a path
+parameter ``s(k)`` that never decreases -- and changes how ``s(k)`` is chosen:
+
+1. **A smooth curve.** Between samples the path is the causal C2 quintic of
+   :mod:`pathstop.curve`, not a straight segment, so a step shorter than a sample no longer
+   takes a sample's whole turn (point 3).
+2. **Braking planned in the path parameter.** ``s`` moves like one axis with per-step velocity
+   ``sigma = s(k) - s(k-1)`` and acceleration ``alpha``. Each step, the curve is linearised at
+   the zero-jerk continuation ``sigma1 + alpha1`` and every axis' acceleration and jerk bounds
+   on ``v_c(k)`` (eqs. (20), (21)) are mapped onto ``sigma``: that gives this step's scalar
+   deceleration capacity and its jerk capacity down and up. The step brakes with them as the
+   paper's single axis would, with (13)/(14) in ``s``.
+3. **The final stop in the path parameter** (point 4). Eqs. (5)-(10) are applied to the scalar
+   ``s`` with the smallest upward jerk capacity of the last steps, the geometry of the rest of
+   the stop (each axis' jerk limit through its slope there, and beyond the newest sample a bound
+   on how fast a feasible desired trajectory can steepen) and a share ``final_share``.
+4. **Exact check.** The chosen ``s`` is checked on the exact backward differences of the
+   positions on the curve. If it fails, Newton steps on the linearised feasible range, then a
+   search, find the nearest feasible ``s``; if none exists the least bad one is taken and
+   reported with ``feasible=False``. It never jumps to ``q_d(k)``.
+5. **Look-ahead** (point 5). As soon as the rest of a stop fits into the received samples, the
+   scalar final stop from the new state is simulated to standstill and each of its steps checked
+   exactly. A step is only taken if such a checked plan continues from it; otherwise the next
+   step of the last checked plan is taken, which was checked with this very history, so once a
+   plan exists every later step is within the limits.
+
+Standstill within the step is taken whenever it and holding still are within the limits.
+The causal curve costs path accuracy against the straight segments only where the samples turn:
+the command is always on the curve, and the curve passes through every sample.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from pathstop.curve import SegmentCache
+from pathstop.final_stop import reduced_acceleration_limits
+from pathstop.methods.base import BrakingMethod, StepLimits, StepOutcome
+from pathstop.path import DesiredPath
+from pathstop.status import ActiveConstraint, ConstraintKind
+
+__all__ = ["Ali"]
+
+_ACC = ConstraintKind.ACCELERATION
+_JERK = ConstraintKind.JERK
+
+
+@dataclass
+class _Range:
+    """Bounds on a shift ``delta`` of ``s`` from a linearisation point, per constraint kind."""
+
+    acc_lo: float = -math.inf
+    acc_hi: float = math.inf
+    jerk_lo: float = -math.inf
+    jerk_hi: float = math.inf
+    acc_axis: int = 0
+    jerk_axis: int = 0
+    blocked: bool = False  # an axis that does not move along the path violates a bound
+
+    @property
+    def lo(self) -> float:
+        return max(self.acc_lo, self.jerk_lo)
+
+    @property
+    def hi(self) -> float:
+        return min(self.acc_hi, self.jerk_hi)
+
+
+class Ali(BrakingMethod):
+    """Robust arc-length interpolation; see the module docstring for the method."""
+
+    name = "ali"
+    own_final_stop = True
+
+    final_share = 0.9
+    """Share of the jerk capacity that the final ramp plans with; the rest absorbs changes of
+    the capacity from step to step."""
+    capacity_window = 10
+    """Steps over which the smallest upward jerk capacity is taken for the final ramp."""
+    newton_steps = 4
+    """Newton steps on the linearised feasible range when the planned ``s`` fails the check."""
+    search_points = 24
+    """Points per side of the search that follows the Newton steps."""
+    plan_jerk_factors = (1.0, 1.0 / 0.9, 0.6)
+    """Jerks tried for a look-ahead plan, as multiples of the final ramp's jerk."""
+    plan_max_steps = 2000
+    """Longest look-ahead plan simulated."""
+
+    def __init__(self) -> None:
+        self._cache = SegmentCache()
+        self._s_hist: list[float] | None = None
+        self._capacities: list[float] = []
+        self._plan: list[float] | None = None
+        self._plan_revision = -1
+
+    def reset(self) -> None:
+        """Forget the path parameter history, the look-ahead plan and cached segments."""
+        self._cache.clear()
+        self._s_hist = None
+        self._capacities = []
+        self._plan = None
+        self._plan_revision = -1
+
+    # -- the curve -------------------------------------------------------------------------
+
+    def _point(self, path: DesiredPath, s: float) -> list[float]:
+        """Position on the curve at ``s`` (the newest sample at and beyond ``s = k``)."""
+        k = path.newest
+        m = math.floor(s)
+        if m >= k:
+            return list(path.samples[k - path.offset])
+        c0, c1, c2, c3, c4, c5 = self._cache.get(path, m)
+        t = s - m
+        return [
+            a + t * (b + t * (c + t * (d + t * (e + t * f))))
+            for a, b, c, d, e, f in zip(c0, c1, c2, c3, c4, c5)
+        ]
+
+    def _slope(self, path: DesiredPath, s: float) -> list[float]:
+        """First derivative of the curve at ``s`` [rad/sample] (from the left at ``s = k``)."""
+        k = path.newest
+        if k == 0:
+            return [0.0] * path.n_axes
+        m = min(math.floor(s), k - 1)
+        _, c1, c2, c3, c4, c5 = self._cache.get(path, m)
+        t = s - m
+        return [
+            b + t * (2.0 * c + t * (3.0 * d + t * (4.0 * e + t * 5.0 * f)))
+            for b, c, d, e, f in zip(c1, c2, c3, c4, c5)
+        ]
+
+    def _bend(self, path: DesiredPath, s: float) -> list[float]:
+        """Second derivative of the curve at ``s`` [rad/sample^2]."""
+        k = path.newest
+        if k == 0:
+            return [0.0] * path.n_axes
+        m = min(math.floor(s), k - 1)
+        _, _, c2, c3, c4, c5 = self._cache.get(path, m)
+        t = s - m
+        return [
+            2.0 * c + t * (6.0 * d + t * (12.0 * e + t * 20.0 * f))
+            for c, d, e, f in zip(c2, c3, c4, c5)
+        ]
+
+    # -- one step --------------------------------------------------------------------------
+
+    def step(
+        self,
+        path: DesiredPath,
+        q1: list[float],
+        v1: list[float],
+        a1: list[float],
+        s_prev: float,
+        limits: StepLimits,
+    ) -> StepOutcome:
+        """Choose ``s(k)`` by steps 2-5 of the module docstring."""
+        k = path.newest
+        if self._s_hist is None:
+            # the command followed the desired samples until now: s(k-m) = k-m
+            self._s_hist = [s_prev, s_prev - 1.0, s_prev - 2.0]
+        s1, s2, s3 = self._s_hist
+        sigma1 = s1 - s2
+        alpha1 = sigma1 - (s2 - s3)
+        s_top = float(k)
+
+        # (2.) capacities of this step, from the curve linearised at the zero-jerk continuation
+        nat = sigma1 + alpha1
+        s_lin = min(max(s1 + nat, s1), s_top)
+        sigma_lin = s_lin - s1
+        q_lin = self._point(path, s_lin)
+        shift = self._shift_range(self._slope(path, s_lin), q_lin, q1, v1, a1, limits)
+        if math.isfinite(shift.acc_lo):
+            acc_s = max(sigma1 - (sigma_lin + shift.acc_lo), 0.0)  # deceleration, (13) in s
+        else:
+            acc_s = 1.0
+        if math.isfinite(shift.jerk_lo):
+            jerk_down = max(nat - (sigma_lin + shift.jerk_lo), 0.0)  # (14) in s
+            jerk_up = max((sigma_lin + shift.jerk_hi) - nat, 0.0)
+        else:
+            jerk_down = jerk_up = 1.0
+
+        # (3.) the final stop of Section II-B on the scalar s
+        jerk_final = self._final_jerk(path, jerk_up, sigma1, acc_s, s1, s_top, limits)
+        acc_plan = acc_s
+        if limits.final_stop and acc_s > 0.0 and jerk_final > 0.0:
+            acc_plan = reduced_acceleration_limits([sigma1], [alpha1], [acc_s], [jerk_final])[0]
+        sigma_acc = sigma1 - acc_plan
+        sigma_jerk = nat - jerk_down
+        if sigma_jerk >= sigma_acc:
+            sigma, active = sigma_jerk, ActiveConstraint(shift.jerk_axis, _JERK)
+        else:
+            sigma, active = sigma_acc, ActiveConstraint(shift.acc_axis, _ACC)
+        sigma = min(max(sigma, sigma_lin + shift.lo), sigma_lin + shift.hi)
+        if limits.final_stop:
+            sigma = max(sigma, 0.0)
+        sigma = min(sigma, s_top - s1)
+
+        # (4.) exact check, and the nearest feasible s if it fails
+        s, q, feasible, iterations = self._settle(path, s1 + sigma, s1, q1, v1, a1, limits)
+        if s != s1 and limits.final_stop and self._stops_here(path, s1, s2, q1, v1, a1, limits):
+            s, q, feasible = s1, q1, True
+            self._plan = None
+
+        # (5.) look-ahead: take a step only if a checked plan to standstill continues from it
+        plan = self._plan if self._plan_revision == path.revision else None
+        if plan is not None and not (feasible and s < plan[0]):
+            s, q = self._follow(path, plan, s1, q1)
+            feasible = True
+        elif feasible and jerk_final > 0.0 and acc_s > 0.0:
+            new_plan = None
+            for factor in self.plan_jerk_factors:
+                iterations += 1
+                new_plan = self._braking_plan(
+                    path, s, q, s1, s2, q1, v1, acc_s, factor * jerk_final, limits
+                )
+                if new_plan is not None:
+                    break
+            if new_plan is not None:
+                self._plan, self._plan_revision = new_plan or None, path.revision
+            elif plan is not None:  # no checked continuation from the candidate: keep the plan
+                s, q = self._follow(path, plan, s1, q1)
+        self._s_hist = [s, s1, s2]
+        if s == s1 and sigma1 == 0.0:
+            return StepOutcome(q, s, None, iterations, feasible)
+        return StepOutcome(q, s, active, iterations, feasible)
+
+    # -- pieces of a step ------------------------------------------------------------------
+
+    @staticmethod
+    def _shift_range(
+        slope: list[float],
+        q_at: list[float],
+        q1: list[float],
+        v1: list[float],
+        a1: list[float],
+        limits: StepLimits,
+    ) -> _Range:
+        """Shifts of ``s`` from the point ``q_at`` (slope ``slope``) that keep eqs. (20), (21).
+
+        Each axis bounds ``v_c(k) = q_i(s) - q_ci(k-1)`` to ``v1 +- abar`` and
+        ``v1 + a1 +- jbar`` (target limits); linearised, these bound the shift of ``s``.
+        """
+        out = _Range()
+        acc_t, jerk_t = limits.acc_target, limits.jerk_target
+        for i, g in enumerate(slope):
+            x = q_at[i] - q1[i]
+            v, w = v1[i], v1[i] + a1[i]
+            if g == 0.0:
+                if max(v - acc_t[i], w - jerk_t[i]) > x or min(v + acc_t[i], w + jerk_t[i]) < x:
+                    out.blocked = True
+                continue
+            lo_a, hi_a = (v - acc_t[i] - x) / g, (v + acc_t[i] - x) / g
+            lo_j, hi_j = (w - jerk_t[i] - x) / g, (w + jerk_t[i] - x) / g
+            if g < 0.0:
+                lo_a, hi_a, lo_j, hi_j = hi_a, lo_a, hi_j, lo_j
+            if lo_a > out.acc_lo:
+                out.acc_lo, out.acc_axis = lo_a, i
+            if lo_j > out.jerk_lo:
+                out.jerk_lo, out.jerk_axis = lo_j, i
+            out.acc_hi = min(out.acc_hi, hi_a)
+            out.jerk_hi = min(out.jerk_hi, hi_j)
+        return out
+
+    def _final_jerk(
+        self,
+        path: DesiredPath,
+        jerk_up: float,
+        sigma1: float,
+        acc_s: float,
+        s1: float,
+        s_top: float,
+        limits: StepLimits,
+    ) -> float:
+        """Jerk in ``s`` [samples/step^3] that the final ramp of (5)-(10) plans with.
+
+        The smallest upward capacity of the last ``capacity_window`` steps, no more than each
+        axis' jerk limit through its slope over the rest of the stop, times ``final_share``.
+        Beyond the newest sample the path is unknown; a desired trajectory within the limits
+        steepens by at most ``|q''| d + jbar d^2 / 2`` over ``d`` samples, which is used there.
+        """
+        self._capacities.append(jerk_up)
+        del self._capacities[: -self.capacity_window]
+        jerk = min(self._capacities)
+        if jerk > 0.0 and acc_s > 0.0:
+            jerk_t = limits.jerk_target
+            reach = sigma1 * (sigma1 / acc_s + acc_s / jerk + 2.0)  # more than the stop needs
+            beyond = max(s1 + reach - s_top, 0.0)
+            for fraction in (0.25, 0.5, 0.75, 1.0):
+                slopes = self._slope(path, min(s1 + fraction * reach, s_top))
+                if fraction == 1.0 and beyond > 0.0:
+                    bends = self._bend(path, s_top)
+                    slopes = [
+                        abs(g) + abs(b) * beyond + 0.5 * jerk_t[i] * beyond * beyond
+                        for i, (g, b) in enumerate(zip(slopes, bends))
+                    ]
+                for i, g in enumerate(slopes):
+                    if g != 0.0:
+                        jerk = min(jerk, jerk_t[i] / abs(g))
+        return jerk * self.final_share
+
+    def _stops_here(
+        self,
+        path: DesiredPath,
+        s1: float,
+        s2: float,
+        q1: list[float],
+        v1: list[float],
+        a1: list[float],
+        limits: StepLimits,
+    ) -> bool:
+        """True if standstill in this step, and holding it, are within the limits."""
+        if self._violation(path, s1, s1, q1, v1, a1, limits)[0] > 0.0:
+            return False
+        return self._braking_plan(path, s1, q1, s1, s2, q1, v1, 1.0, 1.0, limits) == [s1]
+
+    def _follow(
+        self, path: DesiredPath, plan: list[float], s1: float, q1: list[float]
+    ) -> tuple[float, list[float]]:
+        """Take the next step of the checked plan."""
+        s = plan[0]
+        self._plan = plan[1:] or None
+        return s, (q1 if s == s1 else self._point(path, s))
+
+    def _violation(
+        self,
+        path: DesiredPath,
+        s: float,
+        s1: float,
+        q1: list[float],
+        v1: list[float],
+        a1: list[float],
+        limits: StepLimits,
+    ) -> tuple[float, list[float]]:
+        """Largest excess over a check limit at ``s``, in units of that limit (<= 0: feasible)."""
+        q = q1 if s == s1 else self._point(path, s)
+        worst = -math.inf
+        acc_c, jerk_c = limits.acc_check, limits.jerk_check
+        for i, qi in enumerate(q):
+            acc = (qi - q1[i]) - v1[i]
+            worst = max(worst, abs(acc) / acc_c[i] - 1.0, abs(acc - a1[i]) / jerk_c[i] - 1.0)
+        return worst, q
+
+    def _braking_plan(
+        self,
+        path: DesiredPath,
+        s0: float,
+        q0: list[float],
+        s1: float,
+        s2: float,
+        q1: list[float],
+        v1: list[float],
+        acc_s: float,
+        jerk_s: float,
+        limits: StepLimits,
+    ) -> list[float] | None:
+        """Path parameters of a scalar final stop after step ``s0``, each step checked exactly.
+
+        The stop is the one-axis final stop of Section II-B in ``s`` with constant limits
+        ``acc_s`` and ``jerk_s``, from the state ``s(k) = s0``, ``s(k-1) = s1``, ``s(k-2) = s2``.
+        Returns the ``s`` of the steps after this one up to standstill, or ``None`` if a step
+        leaves the received path or exceeds a check limit. The checks use the arithmetic of a
+        later step exactly, so following the plan passes them.
+        """
+        acc_c, jerk_c = limits.acc_check, limits.jerk_check
+        s_top = float(path.newest)
+        qa = q0
+        va = [x - y for x, y in zip(q0, q1)]
+        aa = [x - y for x, y in zip(va, v1)]
+        sa, sb, sc = s0, s1, s2
+        plan: list[float] = []
+        for _ in range(self.plan_max_steps):
+            sigma = sa - sb
+            alpha = sigma - (sb - sc)
+            if sigma == 0.0 and alpha == 0.0:
+                return plan
+            acc_plan = reduced_acceleration_limits([sigma], [alpha], [acc_s], [jerk_s])[0]
+            sigma_next = max(sigma - acc_plan, sigma + alpha - jerk_s, 0.0)  # (13), (14)
+            sn = sa + sigma_next
+            if sigma_next > sigma + alpha + jerk_s or sn > s_top:
+                return None
+            qn = qa if sigma_next == 0.0 else self._point(path, sn)
+            for i, x in enumerate(qn):
+                acc = (x - qa[i]) - va[i]
+                if abs(acc) > acc_c[i] or abs(acc - aa[i]) > jerk_c[i]:
+                    return None
+            vn = [x - y for x, y in zip(qn, qa)]
+            aa = [x - y for x, y in zip(vn, va)]
+            va, qa = vn, qn
+            sc, sb, sa = sb, sa, sn
+            plan.append(sn)
+        return None
+
+    def _settle(
+        self,
+        path: DesiredPath,
+        s_plan: float,
+        s1: float,
+        q1: list[float],
+        v1: list[float],
+        a1: list[float],
+        limits: StepLimits,
+    ) -> tuple[float, list[float], bool, int]:
+        """The planned ``s`` if it passes the check, else the nearest that does, else the least bad.
+
+        Returns ``(s, q, feasible, iterations)``.
+        """
+        g, q = self._violation(path, s_plan, s1, q1, v1, a1, limits)
+        if g <= 0.0:
+            return s_plan, list(q), True, 1
+        iterations = 1
+        s_top = float(path.newest)
+        best = (g, s_plan, q)
+        # Newton steps: re-linearise at s and move to the nearest point of the feasible range,
+        # nudged inward
+        s = s_plan
+        for _ in range(self.newton_steps):
+            shift = self._shift_range(self._slope(path, s), q, q1, v1, a1, limits)
+            if shift.blocked or shift.lo > shift.hi:
+                break
+            if shift.lo > 0.0:
+                delta = shift.lo + 1e-3 * (shift.hi - shift.lo)
+            elif shift.hi < 0.0:
+                delta = shift.hi - 1e-3 * (shift.hi - shift.lo)
+            else:
+                delta = 0.0
+            s = min(max(s + delta, s1), s_top)
+            iterations += 1
+            g, q = self._violation(path, s, s1, q1, v1, a1, limits)
+            if g <= 0.0:
+                return s, list(q), True, iterations
+            if g < best[0]:
+                best = (g, s, q)
+        # a search on both sides of the plan, then bisection toward it
+        span = max(2.0 * (s_plan - s1), 1e-6)
+        previous = {1.0: s_plan, -1.0: s_plan}
+        for j in range(1, self.search_points + 1):
+            for side in (1.0, -1.0):
+                s = s_plan + side * span * j / self.search_points
+                if s < s1 or s > s_top:
+                    continue
+                iterations += 1
+                g, q = self._violation(path, s, s1, q1, v1, a1, limits)
+                if g < best[0]:
+                    best = (g, s, q)
+                if g <= 0.0:
+                    lo, hi, q_hi = previous[side], s, q
+                    for _ in range(30):
+                        mid = 0.5 * (lo + hi)
+                        iterations += 1
+                        g_mid, q_mid = self._violation(path, mid, s1, q1, v1, a1, limits)
+                        if g_mid <= 0.0:
+                            hi, q_hi = mid, q_mid
+                        else:
+                            lo = mid
+                    return hi, list(q_hi), True, iterations
+                previous[side] = s
+        _, s_best, q_best = best
+        return s_best, list(q_best), False, iterations

@@ -1,0 +1,64 @@
+"""The robust ALI on the blended corner of FINDINGS.md, where the paper's ALI fails."""
+
+import numpy as np
+import pytest
+from trajectories import blended_corner, corner_limits
+
+import pathstop
+from pathstop.methods.ali import Ali
+from pathstop.path import DesiredPath
+
+TRIGGERS = range(130, 380, 25)
+
+
+@pytest.fixture(scope="module")
+def corner():
+    return blended_corner(speed=0.004, blend_steps=125, n_samples=500), corner_limits()
+
+
+def test_paper_ali_fails_inside_the_blend(corner):
+    q, limits = corner
+    worst = max(
+        pathstop.simulate_stop(q, t, limits, method="ali-paper").check().limits.worst_ratio
+        for t in TRIGGERS
+    )
+    assert worst > 10.0  # FINDINGS.md point 2: jumps of many times the limits
+
+
+def test_robust_ali_stays_within_limits_on_the_path_and_stops(corner):
+    q, limits = corner
+    for trigger in TRIGGERS:
+        result = pathstop.simulate_stop(q, trigger, limits, method="ali")
+        report = result.check()
+        assert result.status is pathstop.StopStatus.STOPPED, trigger
+        assert report.limits.ok, (trigger, report.limits.worst_ratio)
+        assert not report.rebound
+        assert np.all(np.diff(result.s) >= 0.0)
+
+
+def test_commands_lie_on_the_curve_through_the_samples(corner):
+    q, limits = corner
+    trigger = 230
+    result = pathstop.simulate_stop(q, trigger, limits, method="ali")
+    path = DesiredPath(2)
+    for row in q:
+        path.append(row.tolist())
+    curve = Ali()
+    on_curve = np.array([curve._point(path, s) for s in result.s[trigger:]])
+    np.testing.assert_array_equal(on_curve, result.q[trigger:])
+    # and no farther from the sample polyline than the curve itself is
+    dense = np.array(
+        [curve._point(path, s) for s in np.linspace(trigger - 1, q.shape[0] - 2, 4000)]
+    )
+    curve_gap = pathstop.path_deviation(dense, q).max()
+    assert pathstop.path_deviation(result.q[trigger:], q).max() <= curve_gap + 1e-12
+
+
+def test_ali_is_at_most_ten_percent_slower_than_dpi_on_the_corner(corner):
+    q, limits = corner
+    ratios = [
+        pathstop.simulate_stop(q, t, limits, method="ali").stop_steps
+        / pathstop.simulate_stop(q, t, limits, method="dpi").stop_steps
+        for t in TRIGGERS
+    ]
+    assert np.median(ratios) <= 1.10
