@@ -1,0 +1,1 @@
+"""Benchmarks of pathstop (not tests): `make bench` runs them."""
