@@ -129,8 +129,11 @@ def test_ik_recovers_every_configuration_and_round_trips(robot):
         assert solutions.shape[0] >= 1
         positions = robot.fk(solutions)[:, :3, 3]
         assert np.abs(positions - pose[:3, 3]).max() <= 1e-9
-        np.testing.assert_allclose(robot.fk(solutions)[:, :3, :3], np.broadcast_to(
-            pose[:3, :3], (solutions.shape[0], 3, 3)), atol=1e-9)
+        np.testing.assert_allclose(
+            robot.fk(solutions)[:, :3, :3],
+            np.broadcast_to(pose[:3, :3], (solutions.shape[0], 3, 3)),
+            atol=1e-9,
+        )
         wrapped = np.abs((solutions - config + math.pi) % (2 * math.pi) - math.pi)
         assert wrapped.max(axis=1).min() < 1e-7
 
@@ -144,7 +147,8 @@ def test_ik_path_round_trip_and_continuity(robot):
     q = robot.ik_path(points)
     assert np.abs(robot.tcp_positions(q) - points).max() <= 1e-9
     np.testing.assert_allclose(
-        robot.fk(q)[:, :3, :3], np.broadcast_to(robot.tool_orientation, (q.shape[0], 3, 3)),
+        robot.fk(q)[:, :3, :3],
+        np.broadcast_to(robot.tool_orientation, (q.shape[0], 3, 3)),
         atol=1e-12,
     )
     assert np.abs(np.diff(q, axis=0)).max() < 0.02  # one branch: no jump between samples

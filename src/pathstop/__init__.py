@@ -16,8 +16,10 @@ from pathstop.checks import (
     standstill_index,
 )
 from pathstop.errors import InvalidInputError, MissingExtraError, PathstopError
+from pathstop.kinematics import KR16, Kinematics, tcp_deviation
 from pathstop.limits import Limits
 from pathstop.methods import METHODS
+from pathstop.scenarios import Scenario, blended_lin, sine_overlay
 from pathstop.simulate import StopReport, StopResult, StopStatus, simulate_stop
 from pathstop.status import ActiveConstraint, ConstraintKind, StepInfo, StepStatus, StopperState
 from pathstop.stopper import Stopper
@@ -28,11 +30,14 @@ __all__ = [
     "ActiveConstraint",
     "ConstraintKind",
     "InvalidInputError",
+    "KR16",
+    "Kinematics",
     "LimitReport",
     "Limits",
     "METHODS",
     "MissingExtraError",
     "PathstopError",
+    "Scenario",
     "StepInfo",
     "StepStatus",
     "StopReport",
@@ -41,10 +46,13 @@ __all__ = [
     "Stopper",
     "StopperState",
     "backward_differences",
+    "blended_lin",
     "check_limits",
     "has_rebound",
     "path_deviation",
     "simulate_stop",
+    "sine_overlay",
     "standstill_index",
+    "tcp_deviation",
     "__version__",
 ]

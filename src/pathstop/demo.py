@@ -283,9 +283,7 @@ def format_table(summary: Mapping[str, Any]) -> str:
 def _run(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else None
     summary = run_demo(out, methods=tuple(args.methods), figures=not args.no_figures)
-    print(
-        "Paper experiments on a simulated KUKA KR 16-2 (default limits of the data file, 250 Hz)"
-    )
+    print("Paper experiments on a simulated KUKA KR 16-2 (default limits of the data file, 250 Hz)")
     print(format_table(summary))
     if out is not None:
         written = ", ".join(summary["figures"].values()) or "no figures"

@@ -116,7 +116,7 @@ class Joint:
 
 def load_kr16_data() -> dict[str, Any]:
     """The bundled KR 16-2 data file (``pathstop/data/kuka_kr16_2.json``) as a dictionary."""
-    text = resources.files("pathstop").joinpath("data", _KR16_RESOURCE).read_text("utf-8")
+    text = resources.files("pathstop").joinpath("data").joinpath(_KR16_RESOURCE).read_text("utf-8")
     data: dict[str, Any] = json.loads(text)
     return data
 
@@ -218,7 +218,9 @@ class KR16(Kinematics):
             home_tcp = np.array(workspace["home_tcp_xyz"], dtype=np.float64)
             cycle_time = float(raw["sample_time"])
         except (KeyError, TypeError, ValueError) as error:
-            raise InvalidInputError(f"robot data is missing or has a malformed field: {error}")
+            raise InvalidInputError(
+                f"robot data is missing or has a malformed field: {error}"
+            ) from error
         if len(joints) != 6:
             raise InvalidInputError(f"robot data must describe 6 joints, got {len(joints)}")
         for joint in joints:
@@ -533,9 +535,7 @@ class KR16(Kinematics):
         nearest: FloatArray = solutions[np.argmin(np.abs(solutions - reference).max(axis=1))]
         return nearest
 
-    def ik_path(
-        self, positions: Any, orientation: Any = None, q_start: Any = None
-    ) -> FloatArray:
+    def ik_path(self, positions: Any, orientation: Any = None, q_start: Any = None) -> FloatArray:
         """Joint samples for a sampled Cartesian path at fixed tool orientation.
 
         Each sample takes the closed-form solution nearest to the previous one (the first,

@@ -111,16 +111,23 @@ def plot_tcp_stop(
         braking = tcp[result.trigger :]
         for axes in (survey, detail):
             axes.plot(
-                braking[:, 1], braking[:, 2], color=style["color"], ls=style["linestyle"],
-                lw=1.6, label=style["label"],
+                braking[:, 1],
+                braking[:, 2],
+                color=style["color"],
+                ls=style["linestyle"],
+                lw=1.6,
+                label=style["label"],
             )
             axes.plot(braking[-1, 1], braking[-1, 2], "o", color=style["color"], ms=6, mfc="none")
         distance = 1e3 * tcp_deviation(robot, result.q[result.trigger :], scenario.q)
         ends.append((style["label"], braking[-1], float(distance[-1])))
         steps = np.arange(distance.size)
         deviation_axes.semilogy(
-            steps, np.maximum(distance, _DEVIATION_FLOOR_MM), color=style["color"],
-            ls=style["linestyle"], lw=1.6,
+            steps,
+            np.maximum(distance, _DEVIATION_FLOOR_MM),
+            color=style["color"],
+            ls=style["linestyle"],
+            lw=1.6,
             label=f"{style['label']}: max {distance.max():.3g} mm, final {distance[-1]:.3g} mm",
         )
     for axes in (survey, detail):
@@ -135,7 +142,10 @@ def plot_tcp_stop(
             continue
         labelled.append(end)
         survey.annotate(
-            f"end: {label}", tuple(end[1:]), textcoords="offset points", xytext=(6, -12),
+            f"end: {label}",
+            tuple(end[1:]),
+            textcoords="offset points",
+            xytext=(6, -12),
             fontsize=7,
         )
     if ends:
@@ -144,9 +154,7 @@ def plot_tcp_stop(
         detail.set_xlim(worst_end[1] - half, worst_end[1] + half)
         detail.set_ylim(worst_end[2] - half, worst_end[2] + half)
         detail.set_aspect("equal", adjustable="box")
-        detail.set_title(
-            f"(b) detail: {label} stops {worst:.3g} mm off the path"
-        )
+        detail.set_title(f"(b) detail: {label} stops {worst:.3g} mm off the path")
     survey.set_title("(a) survey (x marks the trigger, o the standstill)")
     survey.legend(loc="best", fontsize=8)
     span = desired.max(axis=0) - desired.min(axis=0)
@@ -303,14 +311,23 @@ def plot_normalised_limits(
             for index, axis in enumerate(shown):
                 ratio = values[start:stop, axis] / bound[axis]
                 colour = colours[index % len(colours)]
-                axes.plot(steps, np.clip(ratio, -_RATIO_AXIS_LIMIT, _RATIO_AXIS_LIMIT),
-                          color=colour, lw=1.3, drawstyle="steps-post", label=f"A{axis + 1}")
-                marked = [
-                    k - start for k in range(start, stop) if (k, axis, kind) in active
-                ]
+                axes.plot(
+                    steps,
+                    np.clip(ratio, -_RATIO_AXIS_LIMIT, _RATIO_AXIS_LIMIT),
+                    color=colour,
+                    lw=1.3,
+                    drawstyle="steps-post",
+                    label=f"A{axis + 1}",
+                )
+                marked = [k - start for k in range(start, stop) if (k, axis, kind) in active]
                 if marked:
-                    axes.plot(steps[marked], np.clip(ratio[marked], -_RATIO_AXIS_LIMIT,
-                              _RATIO_AXIS_LIMIT), "o", color=colour, ms=3)
+                    axes.plot(
+                        steps[marked],
+                        np.clip(ratio[marked], -_RATIO_AXIS_LIMIT, _RATIO_AXIS_LIMIT),
+                        "o",
+                        color=colour,
+                        ms=3,
+                    )
                 peak = float(np.abs(ratio).max())
                 if peak > _RATIO_AXIS_LIMIT:
                     notes.append(f"A{axis + 1} peak |{name}| = {peak:.3g}")
@@ -321,14 +338,18 @@ def plot_normalised_limits(
             axes.grid(True, alpha=0.3)
             if notes:
                 axes.text(
-                    0.02, 0.04, "off scale: " + "; ".join(notes), transform=axes.transAxes,
-                    fontsize=7, color="darkred", va="bottom",
+                    0.02,
+                    0.04,
+                    "off scale: " + "; ".join(notes),
+                    transform=axes.transAxes,
+                    fontsize=7,
+                    color="darkred",
+                    va="bottom",
                     bbox={"facecolor": "white", "edgecolor": "darkred", "alpha": 0.9},
                 )
             if row == 0:
                 axes.set_title(
-                    f"{_style(method)['label']}: {result.status.value}, "
-                    f"{result.stop_steps} steps"
+                    f"{_style(method)['label']}: {result.status.value}, {result.stop_steps} steps"
                 )
                 axes.legend(loc="upper right", fontsize=8)
         if show_velocity:
@@ -343,15 +364,15 @@ def plot_normalised_limits(
                     axes.plot(
                         np.concatenate([[extra[0] - 1], extra]),
                         np.concatenate([[v[first - 1, axis]], velocities[:, axis] / cycle_time]),
-                        color=colour, lw=1.0, ls="--",
+                        color=colour,
+                        lw=1.0,
+                        ls="--",
                         label=f"A{axis + 1}, jerk-limited continuation (illustration)",
                     )
             axes.axhline(0.0, color="black", lw=0.8)
             axes.set_ylabel("joint velocity [rad/s]")
             axes.grid(True, alpha=0.3)
             axes.legend(loc="upper right", fontsize=7)
-        grid[rows - 1, column].set_xlabel(
-            f"steps since the trigger (sample {result.trigger}) [-]"
-        )
+        grid[rows - 1, column].set_xlabel(f"steps since the trigger (sample {result.trigger}) [-]")
     figure.suptitle(title)
     return _save(figure, path)

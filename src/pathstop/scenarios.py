@@ -70,7 +70,7 @@ class Scenario:
     @property
     def time(self) -> FloatArray:
         """Time of each sample [s], shape ``(N,)``."""
-        return np.arange(self.n_samples) * self.cycle_time
+        return np.arange(self.n_samples, dtype=np.float64) * self.cycle_time
 
     def desired_limit_use(self) -> LimitReport:
         """How much of the limits the desired trajectory itself uses, over all samples."""
@@ -96,8 +96,9 @@ def smoothstep_distance(t: Any, duration: float) -> FloatArray:
     tau = np.asarray(t, dtype=np.float64)
     u = np.clip(tau / duration, 0.0, 1.0)
     inside = duration * (u**3 - 0.5 * u**4)
-    result: FloatArray = np.where(tau >= duration, tau - 0.5 * duration, inside)
-    return np.where(tau <= 0.0, 0.0, result)
+    ramped = np.where(tau >= duration, tau - 0.5 * duration, inside)
+    result: FloatArray = np.where(tau <= 0.0, 0.0, ramped).astype(np.float64)
+    return result
 
 
 def _lin_distance(
@@ -210,7 +211,7 @@ def blended_lin(
     blend_start = vertical_end - blend
     total = blend_start + horizontal_length / speed + 0.5 * (blend + ramp_time)
     n = int(math.ceil(total / t0 - 1e-9)) + 1
-    t = np.arange(n) * t0
+    t: FloatArray = np.arange(n, dtype=np.float64) * t0
     down = _lin_distance(t, 0.0, vertical_length, speed, ramp_time, blend)
     across = _lin_distance(t, blend_start, horizontal_length, speed, blend, ramp_time)
     tcp = np.repeat(origin[None, :], n, axis=0)
@@ -288,7 +289,7 @@ def sine_overlay(
     origin = _point(start, "start")
     total = length / speed + ramp_time
     n = int(math.ceil(total / t0 - 1e-9)) + 1
-    t = np.arange(n) * t0
+    t: FloatArray = np.arange(n, dtype=np.float64) * t0
     distance = _lin_distance(t, 0.0, length, speed, ramp_time, ramp_time)
     if trigger_distance is None:
         crossing = wavelength * round(0.5 * length / wavelength)
