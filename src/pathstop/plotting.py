@@ -365,7 +365,7 @@ def plot_normalised_limits(
                         np.concatenate([[extra[0] - 1], extra]),
                         np.concatenate([[v[first - 1, axis]], velocities[:, axis] / cycle_time]),
                         color=colour,
-                        lw=1.0,
+                        lw=1.5,
                         ls="--",
                         label=f"A{axis + 1}, jerk-limited continuation (illustration)",
                     )
