@@ -202,3 +202,19 @@ def test_kinematics_interface_works_for_any_robot():
 def test_kinematics_is_abstract():
     with pytest.raises(TypeError):
         Kinematics()  # type: ignore[abstract]
+
+
+def test_malformed_robot_data_is_rejected():
+    data = load_kr16_data()
+    del data["flange_xyz"]
+    with pytest.raises(pathstop.InvalidInputError, match="flange_xyz"):
+        KR16(data)
+    data = load_kr16_data()
+    data["joints"][1]["axis"] = [0, 2, 0]
+    with pytest.raises(pathstop.InvalidInputError, match="joint A2"):
+        KR16(data)
+
+
+def test_robot_arrays_are_read_only(robot):
+    with pytest.raises(ValueError):
+        robot.home_q[0] = 1.0

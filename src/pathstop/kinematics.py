@@ -252,6 +252,21 @@ class KR16(Kinematics):
         self._tool_offset = np.eye(4)
         self._tool_offset[:3, :3] = _rot_y(0.5 * math.pi)
         self._tool_offset[:3, 3] = flange
+        for joint in joints:
+            joint.origin.setflags(write=False)
+            joint.axis.setflags(write=False)
+        for array in (
+            flange,
+            max_acceleration,
+            max_jerk,
+            self.tool_orientation,
+            home_q,
+            home_tcp,
+            self.lower,
+            self.upper,
+            self._tool_offset,
+        ):
+            array.setflags(write=False)
         self._setup_closed_form()
 
     @property
