@@ -2,11 +2,11 @@
 
 import numpy as np
 import pytest
-from trajectories import blended_corner, corner_limits
 
 import pathstop
 from pathstop.methods.ali import Ali
 from pathstop.path import DesiredPath
+from trajectories import blended_corner, corner_limits
 
 TRIGGERS = range(130, 380, 25)
 

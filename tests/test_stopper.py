@@ -152,3 +152,15 @@ def test_final_stop_false_reproduces_the_rebound_of_fig_8():
     v2, _, _ = pathstop.backward_differences(with_stop.q)
     first_zero_with = np.flatnonzero(np.all(np.abs(v2[100:]) < 1e-12, axis=1))[0] + 100
     assert first_zero < first_zero_with  # v = 0 one step earlier (the paper: "one step")
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_results_do_not_depend_on_how_many_old_samples_were_dropped(method):
+    # long enough that the sample window is trimmed (in batches of 256) before and during the stop
+    k = np.arange(3000, dtype=float)
+    q = np.stack([0.002 * k + 0.05 * np.sin(0.01 * k), 0.03 * np.cos(0.013 * k)], axis=1)
+    limits = pathstop.Limits([5.0, 5.0], [50.0, 50.0], cycle_time=0.004)
+    for trigger in (1200, 2600):
+        offline = pathstop.simulate_stop(q, trigger, limits, method=method)
+        online, _ = run_online(q, trigger, limits, method)
+        assert np.array_equal(offline.q, online)

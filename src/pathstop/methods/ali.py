@@ -30,6 +30,10 @@ parameter ``s(k)`` that never decreases -- and changes how ``s(k)`` is chosen:
    plan exists every later step is within the limits.
 
 Standstill within the step is taken whenever it and holding still are within the limits.
+With ``final_stop=False`` there is no final ramp and no look-ahead: ``s`` still never
+decreases, so the velocity reaches zero with the deceleration still on, and the jerk limit is
+then exceeded in the step that holds the stop (the rebound of the paper's Fig. 8, reported as
+``feasible=False``) instead of the robot moving back along the path.
 The causal curve costs path accuracy against the straight segments only where the samples turn:
 the command is always on the curve, and the curve passes through every sample.
 """
@@ -197,9 +201,7 @@ class Ali(BrakingMethod):
         else:
             sigma, active = sigma_acc, ActiveConstraint(shift.acc_axis, _ACC)
         sigma = min(max(sigma, sigma_lin + shift.lo), sigma_lin + shift.hi)
-        if limits.final_stop:
-            sigma = max(sigma, 0.0)
-        sigma = min(sigma, s_top - s1)
+        sigma = min(max(sigma, 0.0), s_top - s1)  # s never decreases and stays on known samples
 
         # (4.) exact check, and the nearest feasible s if it fails
         s, q, feasible, iterations = self._settle(path, s1 + sigma, s1, q1, v1, a1, limits)
@@ -212,7 +214,7 @@ class Ali(BrakingMethod):
         if plan is not None and not (feasible and s < plan[0]):
             s, q = self._follow(path, plan, s1, q1)
             feasible = True
-        elif feasible and jerk_final > 0.0 and acc_s > 0.0:
+        elif feasible and limits.final_stop and jerk_final > 0.0 and acc_s > 0.0:
             new_plan = None
             for factor in self.plan_jerk_factors:
                 iterations += 1
