@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-__all__ = ["final_stop_steps", "reduced_acceleration_limits"]
+__all__ = ["final_stop_steps", "reduced_acceleration_limit", "reduced_acceleration_limits"]
 
 
 def final_stop_steps(v_prev: float, jbar: float) -> int:
@@ -65,3 +65,14 @@ def reduced_acceleration_limits(
             continue
         reduced.append(max(limit, abs(a) - jb))  # (10)
     return reduced
+
+
+def reduced_acceleration_limit(v_prev: float, a_prev: float, abar: float, jbar: float) -> float:
+    """:func:`reduced_acceleration_limits` for one axis, without lists (the same arithmetic)."""
+    kappa = final_stop_steps(v_prev, jbar)  # (7), (8)
+    if kappa <= 0:
+        return abar
+    limit = abs(v_prev) / (kappa + 1) + kappa / 2.0 * jbar  # (9)
+    if limit <= 0.0 or limit > abar:
+        return abar
+    return max(limit, abs(a_prev) - jbar)  # (10)

@@ -44,7 +44,7 @@ import math
 from dataclasses import dataclass
 
 from pathstop.curve import SegmentCache
-from pathstop.final_stop import reduced_acceleration_limits
+from pathstop.final_stop import reduced_acceleration_limit
 from pathstop.methods.base import BrakingMethod, StepLimits, StepOutcome
 from pathstop.path import DesiredPath
 from pathstop.status import ActiveConstraint, ConstraintKind
@@ -193,7 +193,7 @@ class Ali(BrakingMethod):
         jerk_final = self._final_jerk(path, jerk_up, sigma1, acc_s, s1, s_top, limits)
         acc_plan = acc_s
         if limits.final_stop and acc_s > 0.0 and jerk_final > 0.0:
-            acc_plan = reduced_acceleration_limits([sigma1], [alpha1], [acc_s], [jerk_final])[0]
+            acc_plan = reduced_acceleration_limit(sigma1, alpha1, acc_s, jerk_final)
         sigma_acc = sigma1 - acc_plan
         sigma_jerk = nat - jerk_down
         if sigma_jerk >= sigma_acc:
@@ -369,34 +369,40 @@ class Ali(BrakingMethod):
         leaves the received path or exceeds a check limit. The checks use the arithmetic of a
         later step exactly, so following the plan passes them.
         """
-        acc_c, jerk_c = limits.acc_check, limits.jerk_check
+        # the scalar stop first: cheap, and most plans early in a stop leave the received path
         s_top = float(path.newest)
-        qa = q0
-        va = [x - y for x, y in zip(q0, q1)]
-        aa = [x - y for x, y in zip(va, v1)]
-        sa, sb, sc = s0, s1, s2
         plan: list[float] = []
+        sa, sb, sc = s0, s1, s2
         for _ in range(self.plan_max_steps):
             sigma = sa - sb
             alpha = sigma - (sb - sc)
             if sigma == 0.0 and alpha == 0.0:
-                return plan
-            acc_plan = reduced_acceleration_limits([sigma], [alpha], [acc_s], [jerk_s])[0]
+                break
+            acc_plan = reduced_acceleration_limit(sigma, alpha, acc_s, jerk_s)
             sigma_next = max(sigma - acc_plan, sigma + alpha - jerk_s, 0.0)  # (13), (14)
             sn = sa + sigma_next
             if sigma_next > sigma + alpha + jerk_s or sn > s_top:
                 return None
-            qn = qa if sigma_next == 0.0 else self._point(path, sn)
+            plan.append(sn)
+            sc, sb, sa = sb, sa, sn
+        else:
+            return None
+        # then every step of it on the curve, with the arithmetic of the later steps
+        acc_c, jerk_c = limits.acc_check, limits.jerk_check
+        qa = q0
+        va = [x - y for x, y in zip(q0, q1)]
+        aa = [x - y for x, y in zip(va, v1)]
+        sa = s0
+        for sn in plan:
+            qn = qa if sn == sa else self._point(path, sn)
             for i, x in enumerate(qn):
                 acc = (x - qa[i]) - va[i]
                 if abs(acc) > acc_c[i] or abs(acc - aa[i]) > jerk_c[i]:
                     return None
             vn = [x - y for x, y in zip(qn, qa)]
             aa = [x - y for x, y in zip(vn, va)]
-            va, qa = vn, qn
-            sc, sb, sa = sb, sa, sn
-            plan.append(sn)
-        return None
+            va, qa, sa = vn, qn, sn
+        return plan
 
     def _settle(
         self,
