@@ -107,13 +107,15 @@ def scenario_cases() -> tuple[list[BenchCase], list[str]]:
         if limits is None:
             limits = _kr16_limits()
             notes.append(f"scenario `{function_name}`: no limits given, used the KR 16-2 defaults.")
-        if not triggers:
-            n = q.shape[0]
-            triggers = [int(x) for x in np.linspace(3, n - 2, DEFAULT_SCENARIO_TRIGGERS)]
-            notes.append(
-                f"scenario `{function_name}`: no triggers given, used {len(triggers)} evenly "
-                "spaced ones."
-            )
+        n = q.shape[0]
+        spread = np.linspace(0.1 * n, 0.9 * n, DEFAULT_SCENARIO_TRIGGERS).round().astype(int)
+        own = sorted(set(triggers or []))
+        notes.append(
+            f"scenario `{function_name}`: its own trigger{'s' if len(own) != 1 else ''} "
+            f"{', '.join(map(str, own)) or '(none)'} and {DEFAULT_SCENARIO_TRIGGERS} evenly "
+            f"spaced ones from 10 % to 90 % of its {n} samples."
+        )
+        triggers = sorted(set(own) | {int(x) for x in spread})
         report = pathstop.check_limits(q, limits)
         if not report.ok:
             notes.append(

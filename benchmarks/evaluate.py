@@ -16,6 +16,7 @@ import numpy as np
 import pathstop
 from benchmarks.cases import BenchCase
 from pathstop.baselines import BASELINES, simulate_baseline
+from pathstop.path import DesiredPath
 
 PATHSTOP_METHODS = ("ali", "ali-paper", "dpi")
 _CHUNK_ELEMENTS = 4_000_000
@@ -46,6 +47,39 @@ def polyline_distance(points: np.ndarray, polyline: np.ndarray) -> np.ndarray:
         dist = rel - t[:, :, None] * seg[None, :, :]
         result[begin : begin + rows] = np.sqrt(np.einsum("mij,mij->mi", dist, dist).min(axis=1))
     return result
+
+
+_CURVE_POINTS = np.linspace(0.0, 1.0, 33)
+_POWERS = _CURVE_POINTS[:, None] ** np.arange(6)[None, :]
+
+
+def desired_path(q_desired: np.ndarray, extra: int = 4) -> DesiredPath:
+    """The samples as a :class:`DesiredPath`, with the hold after the last one that
+    ``simulate_stop`` applies (``extra`` copies of it)."""
+    path = DesiredPath(q_desired.shape[1])
+    rows = q_desired.tolist()
+    for row in rows + [rows[-1]] * extra:
+        path.append(row)
+    return path
+
+
+def curve_chord_gap(path: DesiredPath, s_start: float, s_end: float) -> float:
+    """How far the causal C2 curve of ``ali`` (:mod:`pathstop.curve`) strays from the chords.
+
+    The largest distance, over the segments ``floor(s_start) .. floor(s_end)``, between the
+    curve (33 points per segment) and the straight segment joining the same two samples. A
+    command on the curve is no farther than this from the sample polyline (up to the grid).
+    """
+    from pathstop.curve import segment
+
+    gap = 0.0
+    last = min(int(np.floor(s_end)), path.newest - 1)
+    for m in range(int(np.floor(s_start)), last + 1):
+        coefficients = np.asarray(segment(path, m))  # (6, n_axes)
+        points = _POWERS @ coefficients
+        chord = np.array([path.sample(m), path.sample(m + 1)])
+        gap = max(gap, float(polyline_distance(points, chord).max()))
+    return gap
 
 
 def run_stop(method: str, case: BenchCase) -> pathstop.StopResult:
@@ -120,7 +154,11 @@ class Evaluator:
             "rebound": bool(pathstop.has_rebound(result.q, start=trigger)),
             "tcp_deviation": None,
             "tcp_distance": None,
+            "curve_gap": None,
         }
+        if method == "ali":
+            s_end = float(result.s[-1])
+            record["curve_gap"] = curve_chord_gap(desired_path(case.q_desired), trigger - 1, s_end)
         if desired_tcp is not None and self.tcp is not None:
             tcp = self.tcp(travelled)
             record["tcp_deviation"] = float(polyline_distance(tcp[1:], desired_tcp).max())

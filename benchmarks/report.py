@@ -46,6 +46,14 @@ def summarize(records: Sequence[Record]) -> dict[str, Any]:
         "stop_time_ratio": _stats(r["stop_steps"] / r["lower_bound"] for r in with_bound),
         "ratio_stops": len(with_bound),
         "joint_distance_mrad": _stats(1e3 * r["joint_distance"] for r in records),
+        "off_curve_stops": sum(
+            1
+            for r in records
+            if r["curve_gap"] is not None and r["joint_deviation"] > 1.01 * r["curve_gap"] + 1e-12
+        ),
+        "curve_gap_mrad": _stats(
+            1e3 * r["curve_gap"] for r in records if r["curve_gap"] is not None
+        ),
         "tcp_distance_mm": _stats(
             1e3 * r["tcp_distance"] for r in records if r["tcp_distance"] is not None
         ),

@@ -62,7 +62,8 @@ def test_scenarios_are_included_when_importable(monkeypatch):
     monkeypatch.setitem(sys.modules, "pathstop.scenarios", module)
     found, notes = bench_cases.scenario_cases()
     names = [c.name for c in found]
-    assert names[0] == "blended_lin@50"
+    assert "blended_lin@50" in names  # its own trigger, and eight spread along the motion
+    assert sum(name.startswith("blended_lin@") for name in names) == 9
     assert sum(name.startswith("sine_overlay@") for name in names) == 8
     assert any("evenly spaced" in note for note in notes)
 

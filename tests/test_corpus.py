@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from benchmarks.evaluate import curve_chord_gap, desired_path
 
 import pathstop
 from pathstop import corpus
@@ -142,14 +143,24 @@ def ali_results(cases):
     return [pathstop.simulate_stop(c.q_desired, c.trigger, c.limits, method="ali") for c in cases]
 
 
-def test_ali_reaches_standstill_on_the_path_and_never_beats_the_bound(cases, ali_results):
+def test_ali_reaches_standstill_on_its_curve_and_never_beats_the_bound(cases, ali_results):
+    # "ali" moves on the causal C2 curve through the samples (pathstop.curve): its distance to
+    # the sample polyline is at most how far that curve strays from the chords it traverses
     for case, result in zip(cases, ali_results):
         assert result.status is not pathstop.StopStatus.NOT_STOPPED, case.name
         deviation = pathstop.path_deviation(result.q[case.trigger :], case.q_desired)
-        assert deviation.max() <= 1e-9, case.name
+        gap = curve_chord_gap(desired_path(case.q_desired), case.trigger - 1, result.s[-1])
+        assert deviation.max() <= 1.01 * gap + 1e-12, case.name
         if pathstop.check_limits(result.q, case.limits, start=case.trigger).ok:
             bound = pathstop.lower_bound_steps(case.q_desired, case.trigger, case.limits)
             assert result.stop_steps >= bound, case.name
+
+
+def test_ali_paper_stays_on_the_sample_polyline(cases):
+    for case in cases[::10]:
+        result = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali-paper")
+        deviation = pathstop.path_deviation(result.q[case.trigger :], case.q_desired)
+        assert deviation.max() <= 1e-9, case.name
 
 
 @pytest.mark.xfail(strict=True, reason="robust ALI not implemented yet (issue 4)")

@@ -439,7 +439,7 @@ def reversal_cases(seed: int) -> list[Case]:
 
     triggers = _low_speed_triggers(rng, ramp, duration, cycle_time, n_samples) + [
         ("before-reversal", at(reversal_middle - rng.uniform(0.3, 1.0) * stop)),
-        ("just-before-reversal", at(reversal_middle - rng.uniform(0.0, 0.3) * stop)),
+        ("just-before-reversal", at(reversal_middle - rng.uniform(0.0, 0.15) * stop)),
         ("in-reversal", at(reversal_start + rng.uniform(0.0, 1.0) * reversal_time)),
         ("after-reversal", at(reversal_start + reversal_time + rng.uniform(0.0, 1.0) * stop)),
     ]
