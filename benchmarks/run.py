@@ -198,7 +198,9 @@ def write_markdown(path: Path, data: dict[str, Any], methods: Sequence[str]) -> 
         "*violates* if any step exceeds a limit; the worst ratio is the largest |a|/ā or |j|/j̄.",
         "- Path deviation is the distance of each commanded position (from the trigger on) to "
         "the polyline through the desired samples, the largest per stop. Joint-space values are "
-        "in mrad of joint space; TCP values in mm.",
+        "in mrad of joint space; TCP values in mm, against the polyline through the TCP positions "
+        "of the desired samples, so even a command exactly on the joint-space polyline shows a "
+        "small TCP deviation (the chord effect of the kinematics, micrometres here).",
         "- Stop-time ratio = stop steps / `pathstop.lower_bound_steps` (each axis alone "
         "stopping time-optimally in discrete time from its state at the trigger; exact). Stops "
         "whose bound is 0 are left out of the ratio. Classic scaling ignores the jerk limit and "
