@@ -29,7 +29,8 @@ class StopStatus(Enum):
     INFEASIBLE = "infeasible"
     """Standstill reached, but at least one braking step found no command within the limits."""
     PATH_END = "path_end"
-    """The desired array ended (was held at its last sample) before standstill."""
+    """The desired path ended before standstill could be reached on it: the stop ran past the
+    last sample along the last segment's direction (within the limits)."""
     NOT_STOPPED = "not_stopped"
     """No standstill within the simulated cycles."""
 
@@ -167,8 +168,6 @@ def simulate_stop(
         s_values.append(info.s)
         if k >= trigger:
             steps.append(info)
-            if k >= n_samples and stopper.state is StopperState.BRAKING:
-                path_end = True
             if info.status is StepStatus.PATH_END:
                 path_end = True
         if stopper.state is StopperState.STOPPED:

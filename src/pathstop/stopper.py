@@ -134,6 +134,7 @@ class Stopper:
         self._q3: list[float] = []
         self._s = math.nan
         self._last: StepInfo | None = None
+        self._path_end: tuple[int, list[float], list[float]] | None = None
         self._method.reset()
 
     def trigger(self) -> None:
@@ -157,8 +158,12 @@ class Stopper:
         Notes
         -----
         Never raises on a bad sample inside the loop: a non-finite or wrongly shaped sample is
-        ignored (the previous one is repeated), reported as ``StepStatus.INVALID_SAMPLE``, and,
-        while following, starts a stop on the path known so far.
+        ignored (replaced by the extrapolation of the last segment), reported as
+        ``StepStatus.INVALID_SAMPLE``, and, while following, starts a stop on the path known so
+        far. While braking, a sample equal to the previous one means the desired path has
+        ended (or stopped changing): from then on the path continues along its last segment,
+        later samples are ignored, and steps past the end are reported as
+        ``StepStatus.PATH_END``.
         """
         sample = self._read_sample(q_d_k)
         invalid = sample is None
@@ -167,9 +172,11 @@ class Stopper:
                 raise InvalidInputError(
                     f"the first sample must be finite with shape ({self._n},), got {q_d_k!r}"
                 )
-            sample = list(self._path.samples[-1])
+            sample = self._predicted_sample()
             if self._state is StopperState.FOLLOWING:
                 self._trigger_pending = True
+        elif self._state is StopperState.BRAKING:
+            sample = self._check_path_end(sample)
         self._path.append(sample)
         k = self._path.newest
         if k == 0:
@@ -178,6 +185,7 @@ class Stopper:
             self._trigger_pending = False
             self._state = StopperState.BRAKING
             self._s = float(k - 1) if k > 0 else 0.0
+            self._path_end = None
             self._method.reset()
         if self._state is StopperState.FOLLOWING:
             q = sample
@@ -193,6 +201,12 @@ class Stopper:
             info = StepInfo(
                 k, info.s, StepStatus.INVALID_SAMPLE, info.active, info.iterations, info.feasible
             )
+        elif self._path_end is not None and info.status is not StepStatus.FOLLOWING:
+            end_q, direction = self._path_end[1], self._path_end[2]
+            if sum((a - b) * d for a, b, d in zip(q, end_q, direction)) > 0.0:
+                info = StepInfo(
+                    k, info.s, StepStatus.PATH_END, info.active, info.iterations, info.feasible
+                )
         self._q3, self._q2, self._q1 = self._q2, self._q1, q
         self._last = info
         return np.array(q)
@@ -236,6 +250,37 @@ class Stopper:
 
     # ----------------------------------------------------------------------------------------
     # internals
+
+    def _predicted_sample(self) -> list[float]:
+        """The next sample extrapolated along the last segment (for a sample that is ignored)."""
+        samples = self._path.samples
+        last = samples[-1]
+        if self._path_end is not None:
+            return self._extrapolated(self._path.newest + 1)
+        if len(samples) < 2:
+            return list(last)
+        return [2.0 * a - b for a, b in zip(last, samples[-2])]
+
+    def _check_path_end(self, sample: list[float]) -> list[float]:
+        """While braking, a sample equal to the previous one ends the path (or it has ended).
+
+        From then on the path continues along the direction of its last segment, so that a stop
+        that needs more path than is left keeps the limits and ends as close to the end as
+        they allow; steps past the end are reported as ``PATH_END``.
+        """
+        samples = self._path.samples
+        if self._path_end is None:
+            if sample != samples[-1]:
+                return sample
+            last = samples[-1]
+            before = samples[-2] if len(samples) >= 2 else last
+            self._path_end = (self._path.newest, list(last), [a - b for a, b in zip(last, before)])
+        return self._extrapolated(self._path.newest + 1)
+
+    def _extrapolated(self, m: int) -> list[float]:
+        assert self._path_end is not None
+        end, end_q, direction = self._path_end
+        return [a + (m - end) * d for a, d in zip(end_q, direction)]
 
     def _read_sample(self, q_d_k: Any) -> list[float] | None:
         """The sample as a list of finite floats, or ``None`` if it is not one."""
