@@ -7,6 +7,7 @@ arc-length interpolation (ALI), with the final stop without rebound.
 
 from __future__ import annotations
 
+from pathstop.annex_b import AnnexBSummary, annex_b_summary
 from pathstop.checks import (
     LimitReport,
     backward_differences,
@@ -18,14 +19,17 @@ from pathstop.checks import (
 from pathstop.errors import InvalidInputError, MissingExtraError, PathstopError
 from pathstop.limits import Limits
 from pathstop.methods import METHODS
+from pathstop.resample import resample_program
 from pathstop.simulate import StopReport, StopResult, StopStatus, simulate_stop
 from pathstop.status import ActiveConstraint, ConstraintKind, StepInfo, StepStatus, StopperState
+from pathstop.stop_map import StopMap, StopMeasures, TcpKinematics, measure_stop, stop_map
 from pathstop.stopper import Stopper
 
 __version__ = "0.1.0"
 
 __all__ = [
     "ActiveConstraint",
+    "AnnexBSummary",
     "ConstraintKind",
     "InvalidInputError",
     "LimitReport",
@@ -36,15 +40,22 @@ __all__ = [
     "StepInfo",
     "StepStatus",
     "StopReport",
+    "StopMap",
+    "StopMeasures",
     "StopResult",
     "StopStatus",
     "Stopper",
     "StopperState",
+    "TcpKinematics",
+    "annex_b_summary",
     "backward_differences",
     "check_limits",
     "has_rebound",
+    "measure_stop",
     "path_deviation",
+    "resample_program",
     "simulate_stop",
     "standstill_index",
+    "stop_map",
     "__version__",
 ]

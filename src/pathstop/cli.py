@@ -19,8 +19,15 @@ def _add_demo(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -
     demo.add_parser(subparsers)
 
 
+def _add_map(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    from pathstop import cli_map
+
+    cli_map.add_parser(subparsers)
+
+
 SUBCOMMANDS: list[Callable[[argparse._SubParsersAction[argparse.ArgumentParser]], None]] = [
     _add_demo,
+    _add_map,
 ]
 
 
