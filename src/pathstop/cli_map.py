@@ -139,6 +139,7 @@ def run_map(args: argparse.Namespace) -> list[StopMap]:
                 )
             )
     out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
     write_stop_map_csv(maps, out)
     summary = annex_b_summary(maps)
     summary_path = _summary_path(out, args.summary)
@@ -163,6 +164,7 @@ def run_map(args: argparse.Namespace) -> list[StopMap]:
     if args.plot:
         from pathstop.stop_map_plot import plot_stop_maps
 
+        Path(args.plot).parent.mkdir(parents=True, exist_ok=True)
         plot_stop_maps(maps, args.plot)
         print(f"wrote {args.plot}")
     print(NOT_SAFETY_RATED)
@@ -175,6 +177,9 @@ def _run(args: argparse.Namespace) -> int:
     except PathstopError as error:
         print(f"pathstop map: error: {error}", file=sys.stderr)
         return 2
+    except OSError as error:
+        print(f"pathstop map: error: {error}", file=sys.stderr)
+        return 1
     return 0
 
 
