@@ -198,9 +198,9 @@ def test_results_are_read_only(arm_map):
 
 
 def test_desired_limits_report_the_replayed_program(program, limits, arm_map):
-    assert arm_map.desired_limits.max_acc_ratio == pathstop.check_limits(
-        program, limits
-    ).max_acc_ratio
+    assert (
+        arm_map.desired_limits.max_acc_ratio == pathstop.check_limits(program, limits).max_acc_ratio
+    )
     assert arm_map.desired_limits.ok
 
 
@@ -249,7 +249,9 @@ def test_wrong_axes_and_limits_type_are_named(program, limits):
 
 def test_unpicklable_kinematics_needs_one_process(program, limits):
     with pytest.raises(pathstop.InvalidInputError, match="cannot be pickled"):
-        pathstop.stop_map(program, limits, triggers=[5, 6], kinematics=UnpicklableKinematics(), workers=2)
+        pathstop.stop_map(
+            program, limits, triggers=[5, 6], kinematics=UnpicklableKinematics(), workers=2
+        )
     stop_map = pathstop.stop_map(
         program, limits, triggers=[5, 6], kinematics=UnpicklableKinematics(), workers=1
     )
