@@ -2,11 +2,11 @@ import math
 
 import numpy as np
 import pytest
-from toy_robots import PlanarArm, blended_ptp, limits_3axis
 
 import pathstop
 from pathstop.annex_b import annex_b_summary
 from pathstop.stop_map import StopMap
+from toy_robots import PlanarArm, blended_ptp, limits_3axis
 
 
 def synthetic_map(override, joint_distance, axis_stop_time, tcp_distance=None, statuses=None):

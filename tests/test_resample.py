@@ -1,10 +1,10 @@
 import numpy as np
 import pytest
-from toy_robots import blended_ptp, limits_3axis, quintic
 
 import pathstop
 from pathstop.demo import blended_corner
 from pathstop.resample import override_path_parameter, spline_slopes
+from toy_robots import blended_ptp, limits_3axis, quintic
 
 
 @pytest.fixture(scope="module")

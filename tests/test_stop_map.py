@@ -2,6 +2,9 @@ import math
 
 import numpy as np
 import pytest
+
+import pathstop
+from pathstop.demo import blended_corner
 from toy_robots import (
     PlanarArm,
     UnpicklableKinematics,
@@ -9,9 +12,6 @@ from toy_robots import (
     blended_ptp,
     limits_3axis,
 )
-
-import pathstop
-from pathstop.demo import blended_corner
 
 
 @pytest.fixture(scope="module")

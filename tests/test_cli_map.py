@@ -1,0 +1,296 @@
+import csv
+import importlib.util
+import json
+import sys
+
+import numpy as np
+import pytest
+
+import pathstop
+from pathstop.cli import main
+from pathstop.cli_map import NOT_SAFETY_RATED, parse_overrides
+from toy_robots import PlanarArm, blended_ptp, limits_3axis, quintic
+
+HAS_KINEMATICS = importlib.util.find_spec("pathstop.kinematics") is not None
+
+
+@pytest.fixture()
+def files(tmp_path):
+    program = blended_ptp()
+    time = np.arange(program.shape[0]) * 0.004
+    program_path = tmp_path / "program.csv"
+    rows = "\n".join(",".join(repr(float(x)) for x in [t, *q]) for t, q in zip(time, program))
+    program_path.write_text("time [s],A1,A2,A3\n" + rows + "\n")
+    limits = limits_3axis()
+    limits_path = tmp_path / "limits.json"
+    limits_path.write_text(
+        json.dumps(
+            {
+                "units": {"acceleration": "rad/s^2", "jerk": "rad/s^3", "time": "s"},
+                "max_acceleration": limits.max_acceleration.tolist(),
+                "max_jerk": limits.max_jerk.tolist(),
+                "cycle_time": 0.004,
+            }
+        )
+    )
+    return program, limits, program_path, limits_path
+
+
+def test_map_command_writes_map_summary_and_plot(files, tmp_path, capsys):
+    program, limits, program_path, limits_path = files
+    out, png = tmp_path / "out" / "map.csv", tmp_path / "out" / "map.png"
+    code = main(
+        [
+            "map",
+            str(program_path),
+            "--limits",
+            str(limits_path),
+            "--out",
+            str(out),
+            "--override",
+            "0.5,1.0",
+            "--every",
+            "20",
+            "--plot",
+            str(png),
+            "--workers",
+            "2",
+            "--no-progress",
+        ]
+    )
+    assert code == 0
+    printed = capsys.readouterr().out
+    assert "Annex-B-style summary" in printed and NOT_SAFETY_RATED in printed
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # the CSV holds exactly the API's maps, bit for bit
+    maps = [
+        pathstop.stop_map(program, limits, triggers=range(1, n, 20), speed_override=r, workers=1)
+        for r, n in ((0.5, 2 * program.shape[0] - 1), (1.0, program.shape[0]))
+    ]
+    with out.open() as handle:
+        rows = list(csv.DictReader(handle))
+    assert len(rows) == sum(m.n_triggers for m in maps)
+    expected = [(m, i) for m in maps for i in range(m.n_triggers)]
+    for row, (stop_map, i) in zip(rows, expected):
+        assert float(row["speed_override"]) == stop_map.speed_override
+        assert int(row["trigger"]) == stop_map.triggers[i]
+        assert row["status"] == stop_map.status[i].value
+        assert float(row["stop_time [s]"]) == stop_map.stop_time[i]
+        for axis in range(3):
+            assert (
+                float(row[f"joint_distance_A{axis + 1} [rad]"]) == stop_map.joint_distance[i, axis]
+            )
+            assert float(row[f"stop_position_A{axis + 1} [rad]"]) == stop_map.stop_position[i, axis]
+        assert "tcp_distance [m]" not in row
+    summary = (tmp_path / "out" / "map-annex-b.csv").read_text()
+    assert summary == f"# {NOT_SAFETY_RATED}\n" + pathstop.annex_b_summary(maps).to_csv()
+
+
+def test_progress_bar_goes_to_stderr(files, tmp_path, capsys):
+    pytest.importorskip("tqdm")
+    _, _, program_path, limits_path = files
+    code = main(
+        [
+            "map",
+            str(program_path),
+            "--limits",
+            str(limits_path),
+            "--out",
+            str(tmp_path / "m.csv"),
+            "--every",
+            "50",
+            "--workers",
+            "1",
+        ]
+    )
+    assert code == 0
+    assert "stop map" in capsys.readouterr().err
+
+
+def test_without_tqdm_the_map_runs_silently(files, tmp_path, capsys, monkeypatch):
+    monkeypatch.setitem(sys.modules, "tqdm", None)
+    _, _, program_path, limits_path = files
+    code = main(
+        [
+            "map",
+            str(program_path),
+            "--limits",
+            str(limits_path),
+            "--out",
+            str(tmp_path / "m.csv"),
+            "--every",
+            "50",
+            "--workers",
+            "1",
+        ]
+    )
+    assert code == 0
+    assert capsys.readouterr().err == ""
+
+
+def test_malformed_limits_file_is_reported_with_line_and_column(files, tmp_path, capsys):
+    _, _, program_path, _ = files
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"units": {"acceleration": "rad/s^2"},\n "max_jerk": [1, 2,, 3]}')
+    code = main(["map", str(program_path), "--limits", str(bad), "--out", str(tmp_path / "m.csv")])
+    assert code == 2
+    assert f"{bad}:2:" in capsys.readouterr().err
+
+
+def test_bad_program_cell_is_reported_with_line_and_column(files, tmp_path, capsys):
+    _, _, _, limits_path = files
+    bad = tmp_path / "bad.csv"
+    bad.write_text("A1,A2,A3\n0,0,0\n0,zero,0\n")
+    code = main(["map", str(bad), "--limits", str(limits_path), "--out", str(tmp_path / "m.csv")])
+    assert code == 2
+    assert f"{bad}:3:3: cannot read 'zero' as a number" in capsys.readouterr().err
+
+
+def test_axis_count_mismatch_and_missing_limits(files, tmp_path, capsys):
+    _, _, _, limits_path = files
+    two = tmp_path / "two.csv"
+    two.write_text("0,0\n0.1,0.1\n0.2,0.2\n")
+    assert (
+        main(["map", str(two), "--limits", str(limits_path), "--out", str(tmp_path / "m.csv")]) == 2
+    )
+    assert "limits for 3 axes" in capsys.readouterr().err
+    assert main(["map", str(two), "--out", str(tmp_path / "m.csv")]) == 2
+    assert "--limits is required" in capsys.readouterr().err
+
+
+def test_override_parsing():
+    assert parse_overrides("0.33,0.66,1.0") == [0.33, 0.66, 1.0]
+    assert parse_overrides("33%, 66 %,100%") == [0.33, 0.66, 1.0]
+    for bad in ("0", "1.5", "fast", "0.5,,1"):
+        with pytest.raises(pathstop.InvalidInputError, match="--override"):
+            parse_overrides(bad)
+
+
+def kr16_program():
+    home = np.radians([0.0, -74.49, 105.20, 0.0, 59.29, 0.0])
+    t = np.arange(300) * 0.004
+    delta = np.radians([20.0, 10.0, -10.0, 15.0, 10.0, 20.0])
+    return home + delta * quintic((t - 0.04) / 1.0)[:, None]
+
+
+@pytest.mark.skipif(not HAS_KINEMATICS, reason="pathstop.kinematics (KR16) is not on this branch")
+def test_robot_kr16_adds_tcp_columns_with_the_bundled_limits(tmp_path, capsys):
+    program = tmp_path / "kr16.npy"
+    np.save(program, kr16_program())
+    out = tmp_path / "kr16.csv"
+    code = main(
+        [
+            "map",
+            str(program),
+            "--robot",
+            "kr16",
+            "--out",
+            str(out),
+            "--every",
+            "25",
+            "--plot",
+            str(tmp_path / "kr16.png"),
+            "--no-progress",
+        ]
+    )
+    assert code == 0, capsys.readouterr().err
+    with out.open() as handle:
+        rows = list(csv.DictReader(handle))
+    distances = [float(row["tcp_distance [m]"]) for row in rows]
+    assert all(np.isfinite(distances)) and max(distances) > 0.0
+
+
+@pytest.mark.skipif(HAS_KINEMATICS, reason="pathstop.kinematics is installed")
+def test_robot_kr16_without_kinematics_is_a_clear_error(tmp_path, capsys):
+    program = tmp_path / "kr16.npy"
+    np.save(program, kr16_program())
+    code = main(["map", str(program), "--robot", "kr16", "--out", str(tmp_path / "m.csv")])
+    assert code == 2
+    assert "needs the KR 16-2 kinematics (pathstop.kinematics.KR16)" in capsys.readouterr().err
+
+
+def test_plot_with_kinematics_has_the_tcp_panels(tmp_path):
+    pytest.importorskip("matplotlib")
+    from pathstop.stop_map_plot import plot_stop_maps
+
+    program, limits = blended_ptp(), limits_3axis()
+    maps = [
+        pathstop.stop_map(
+            program,
+            limits,
+            triggers=range(1, int(479 / r), 9),
+            kinematics=PlanarArm(),
+            speed_override=r,
+            workers=1,
+        )
+        for r in (1.0, 0.5)
+    ]
+    figure = plot_stop_maps(maps, tmp_path / "map.png")
+    titles = [ax.get_title() for ax in figure.axes]
+    assert any("TCP path" in title for title in titles)
+    assert any("TCP stopping distance" in title for title in titles)
+    assert (tmp_path / "map.png").read_bytes()[:4] == b"\x89PNG"
+    without = plot_stop_maps(pathstop.stop_map(program, limits, triggers=[5, 50], workers=1))
+    assert len(without.axes) == 2
+
+
+def test_missing_extras_say_which_to_install(tmp_path, monkeypatch):
+    from pathstop.input_files import read_limits
+    from pathstop.stop_map_plot import plot_stop_maps
+
+    program, limits = blended_ptp(), limits_3axis()
+    stop_map = pathstop.stop_map(program, limits, triggers=[5], workers=1)
+    monkeypatch.setitem(sys.modules, "matplotlib", None)
+    monkeypatch.setitem(sys.modules, "matplotlib.figure", None)
+    monkeypatch.setitem(sys.modules, "matplotlib.backends.backend_agg", None)
+    with pytest.raises(pathstop.MissingExtraError, match=r"pathstop\[plot\]"):
+        plot_stop_maps(stop_map)
+    monkeypatch.setitem(sys.modules, "yaml", None)
+    path = tmp_path / "l.yaml"
+    path.write_text("units: {}\n")
+    with pytest.raises(pathstop.MissingExtraError, match=r"pathstop\[yaml\]"):
+        read_limits(path)
+
+
+class _StandInKR16:
+    """Plays pathstop.kinematics.KR16 (the real one lives on another branch)."""
+
+    def tcp_positions(self, q):
+        return PlanarArm((0.68, 0.67, 0.158)).tcp_positions(np.asarray(q)[:, 1:4])
+
+
+@pytest.mark.parametrize("as_instance", [False, True])
+def test_robot_option_uses_pathstop_kinematics_kr16(tmp_path, monkeypatch, capsys, as_instance):
+    import types
+
+    module = types.ModuleType("pathstop.kinematics")
+    module.KR16 = _StandInKR16() if as_instance else _StandInKR16
+    monkeypatch.setitem(sys.modules, "pathstop.kinematics", module)
+    program = tmp_path / "kr16.npy"
+    np.save(program, kr16_program())
+    out = tmp_path / "kr16.csv"
+    code = main(
+        [
+            "map",
+            str(program),
+            "--robot",
+            "kr16",
+            "--out",
+            str(out),
+            "--every",
+            "25",
+            "--workers",
+            "1",
+            "--no-progress",
+        ]
+    )
+    assert code == 0, capsys.readouterr().err
+    with out.open() as handle:
+        rows = list(csv.DictReader(handle))
+    q = kr16_program()
+    bundled = pathstop.cli_map._bundled_limits(None)
+    expected = pathstop.stop_map(
+        q, bundled, triggers=range(1, 300, 25), kinematics=_StandInKR16(), workers=1
+    )
+    assert [float(r["tcp_distance [m]"]) for r in rows] == expected.tcp_distance.tolist()
+    assert "TCP distance [mm]" in capsys.readouterr().out
