@@ -11,6 +11,7 @@ from toy_robots import (
     WrongShapeKinematics,
     blended_ptp,
     limits_3axis,
+    quintic,
 )
 
 
@@ -269,3 +270,23 @@ def test_measure_stop_without_kinematics_gives_nan_tcp(program, limits):
 def test_planar_arm_satisfies_the_protocol():
     assert isinstance(PlanarArm(), pathstop.TcpKinematics)
     assert not isinstance(object(), pathstop.TcpKinematics)
+
+
+def test_an_axis_at_rest_or_stopping_early_has_its_own_stop_time():
+    # axis 0 moves throughout; axis 1 stands still; axis 2 finishes its move before the stop
+    cycle = 0.004
+    limits = pathstop.Limits([5.0] * 3, [50.0] * 3, cycle)
+    t = np.arange(400) * cycle
+
+    def move(t0, duration):
+        return quintic((t - t0) / duration)
+
+    q = np.stack([0.5 * move(0.04, 1.4), np.zeros_like(t), 0.05 * move(0.04, 0.5)], axis=1)
+    stop_map = pathstop.stop_map(q, limits, triggers=[60, 100, 200, 300], workers=1)
+    assert np.all(stop_map.axis_stop_time[:, 1] == 0.0)
+    assert np.all(stop_map.joint_distance[:, 1] == 0.0)
+    late = stop_map.triggers > 0.6 / cycle  # axis 2 is at rest from 0.54 s on
+    assert np.all(stop_map.axis_stop_time[late, 2] == 0.0)
+    assert np.all(stop_map.axis_stop_time[~late, 2] > 0.0)
+    for i in range(stop_map.n_triggers):
+        _assert_row_is_simulate_stop(stop_map, i)

@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pathstop._validation import FloatArray, as_trajectory, check_choice, check_index
-from pathstop.checks import RELATIVE_TOLERANCE, LimitReport, check_limits, standstill_index
+from pathstop.checks import RELATIVE_TOLERANCE, LimitReport, backward_differences, check_limits
 from pathstop.errors import InvalidInputError
 from pathstop.limits import Limits
 from pathstop.methods import METHODS
@@ -136,16 +136,22 @@ def measure_stop(result: StopResult, kinematics: TcpKinematics | None = None) ->
     cycle_time = result.limits.cycle_time
     segment = result.q[trigger - 1 : stop_index + 1]  # q_c(trigger - 1) .. standstill
     joint_distance = np.abs(np.diff(segment, axis=0)).sum(axis=0)
-    # Backward differences of rows >= trigger need only the three rows before; check_limits
-    # pads before its first row with copies of it, which equals the program's own padding.
+    # Limit use from the trigger on, as check_limits computes it: backward differences of rows
+    # >= trigger need only the three rows before (padding before row 0 repeats it).
     low = max(trigger - 3, 0)
-    limit_report = check_limits(result.q[low:], result.limits, start=trigger - low)
-    # Standstill of each axis alone: changes before trigger - 1 cannot move it past trigger.
+    _, acc, jerk = backward_differences(result.q[low:])
+    start = trigger - low
+    max_acc_ratio = float((np.abs(acc[start:]) / result.limits.abar).max())
+    max_jerk_ratio = float((np.abs(jerk[start:]) / result.limits.jbar).max())
+    # Standstill of each axis alone (standstill_index per column): two cycles after its last
+    # change q_i(k) != q_i(k-1), and not before the trigger; changes before trigger - 1 cannot
+    # move it past the trigger.
     low = max(trigger - 2, 0)
-    axis_steps = []
-    for axis in range(segment.shape[1]):
-        index = standstill_index(result.q[low:, axis : axis + 1], start=trigger - low)
-        axis_steps.append((stop_index if index is None else index + low) - trigger)
+    changed = result.q[low + 1 :] != result.q[low:-1]  # row r is cycle k = low + 1 + r
+    moved = changed.any(axis=0)
+    last_change = low + changed.shape[0] - np.argmax(changed[::-1], axis=0)
+    axis_standstill = np.where(moved, np.maximum(last_change + 2, trigger), trigger)
+    axis_standstill = np.where(axis_standstill > stop_index, stop_index, axis_standstill)
     if kinematics is not None:
         tcp = _tcp_of(kinematics, segment)
         tcp_distance = float(np.linalg.norm(np.diff(tcp, axis=0), axis=1).sum())
@@ -158,14 +164,14 @@ def measure_stop(result: StopResult, kinematics: TcpKinematics | None = None) ->
         status=result.status,
         stop_steps=result.stop_steps,
         stop_time=result.stop_time,
-        axis_stop_time=np.array(axis_steps, dtype=np.float64) * cycle_time,
+        axis_stop_time=(axis_standstill - trigger).astype(np.float64) * cycle_time,
         joint_distance=joint_distance,
         joint_displacement=segment[-1] - segment[0],
         trigger_position=segment[0].copy(),
         stop_position=segment[-1].copy(),
         infeasible_steps=result.infeasible_steps,
-        max_acc_ratio=limit_report.max_acc_ratio,
-        max_jerk_ratio=limit_report.max_jerk_ratio,
+        max_acc_ratio=max_acc_ratio,
+        max_jerk_ratio=max_jerk_ratio,
         tcp_distance=tcp_distance,
         trigger_tcp=np.array(trigger_tcp),
         stop_tcp=np.array(stop_tcp),
