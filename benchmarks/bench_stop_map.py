@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 import pathstop
+import pathstop.resample
 
 RESULTS = Path(__file__).resolve().parent / "results" / "stop_map.md"
 
@@ -93,6 +94,31 @@ def windowed_stop_cost(
     return elapsed / triggers.size, elapsed / max(steps, 1)
 
 
+def resampling_table(q: np.ndarray, limits: pathstop.Limits) -> list[str]:
+    """Limit use of the program replayed at 33 % and 66 % with each interpolation."""
+    program = pathstop.check_limits(q, limits)
+    rows = [
+        "| override | interpolation | samples | acc / limit | jerk / limit | "
+        "acc / (r^2 program) | jerk / (r^3 program) | off the polyline [rad] |",
+        "|---|---|---|---|---|---|---|---|",
+        f"| 100 % | (program) | {q.shape[0]} | {program.max_acc_ratio:.4f} | "
+        f"{program.max_jerk_ratio:.4f} | 1 | 1 | 0 |",
+    ]
+    for override in (0.33, 0.66):
+        for interpolation in pathstop.resample.INTERPOLATIONS:
+            replayed = pathstop.resample_program(q, override, interpolation)
+            use = pathstop.check_limits(replayed, limits)
+            deviation = pathstop.path_deviation(replayed[::7], q).max()
+            rows.append(
+                f"| {override * 100:.0f} % | {interpolation} | {replayed.shape[0]} | "
+                f"{use.max_acc_ratio:.4f} | {use.max_jerk_ratio:.4f} | "
+                f"{use.max_acc_ratio / (override**2 * program.max_acc_ratio):.3f} | "
+                f"{use.max_jerk_ratio / (override**3 * program.max_jerk_ratio):.2f} | "
+                f"{deviation:.1e} |"
+            )
+    return rows
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--triggers", type=int, default=10_000)
@@ -158,6 +184,15 @@ def main() -> None:
         f"| cost per braking step (same sample) | {per_step * 1e6:.1f} us |",
         f"| projected wall time with O(stop length) `simulate_stop` | "
         f"{projected:.1f} s ({n_triggers} x {per_stop * 1e3:.2f} ms / {workers} workers) |",
+        "",
+    ]
+    lines += [
+        "Re-sampling for speed overrides (`pathstop.resample_program`) on the same program:",
+        "limit use of the replayed program itself, its ratio to the ideal scaling (acceleration",
+        "x r^2, jerk x r^3), and the largest distance of every 7th replayed sample from the",
+        "polyline through the program's samples.",
+        "",
+        *resampling_table(q, limits),
         "",
     ]
     text = "\n".join(lines)

@@ -65,9 +65,17 @@ def test_summary_picks_the_worst_stop_of_each_axis_and_override():
     assert rows[(0.5, 1)].stop_time_program_time == pytest.approx(0.5 * 10 * 0.01)
     assert rows[(1.0, 1)].max_distance == 0.9 and rows[(1.0, 1)].distance_trigger == 20
     assert rows[(1.0, 2)].max_stop_time == 0.6 and rows[(1.0, 2)].stop_time_trigger == 10
+    # the slow map's second stop is not clean: its worst cases are flagged, clean-only kept
+    assert not rows[(0.5, 0)].distance_clean and rows[(0.5, 0)].max_clean_distance == 0.1
+    assert rows[(0.5, 1)].stop_time_clean and rows[(0.5, 1)].max_clean_stop_time == 0.4
+    assert not rows[(0.5, 2)].stop_time_clean and rows[(0.5, 2)].max_clean_stop_time == 0.0
+    assert all(r.stop_time_clean and r.distance_clean for r in summary.rows[3:])
     slow_all, fast_all = summary.overall
     assert slow_all.n_not_clean == 1 and fast_all.n_not_clean == 0
     assert slow_all.max_stop_time == 0.4 and fast_all.max_stop_time == 0.7
+    assert slow_all.max_clean_stop_time == 0.4
+    assert math.isnan(slow_all.max_clean_tcp_distance)
+    assert fast_all.max_clean_tcp_distance == 0.03
     assert math.isnan(slow_all.max_tcp_distance)
     assert fast_all.max_tcp_distance == 0.03
     assert fast_all.tcp_distance_program_time == pytest.approx(20 * 0.01)
@@ -98,6 +106,17 @@ def test_summary_text_and_csv_carry_the_numbers():
     cells = lines[3].split(",")
     assert cells[:3] == ["1.0", "A3", "0.6"]
     assert float(cells[5]) == 0.7 and float(cells[6]) == math.degrees(0.7)
+    assert cells[9:11] == ["true", "true"] and float(cells[12]) == 0.7
+
+
+def test_summary_without_any_clean_stop_gives_nan_clean_values():
+    failed = synthetic_map(
+        1.0, [[0.5, 0.6, 0.7]], [[0.5, 0.5, 0.6]], statuses=[pathstop.StopStatus.PATH_END]
+    )
+    summary = annex_b_summary(failed)
+    assert all(math.isnan(r.max_clean_distance) for r in summary.rows)
+    assert summary.overall[0].n_not_clean == 1
+    assert "nan" in summary.to_text()
 
 
 def test_summary_of_simulated_maps_agrees_with_the_maps():

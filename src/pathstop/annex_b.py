@@ -43,6 +43,12 @@ class AnnexBRow:
         Largest path length [rad] of this axis from trigger to standstill.
     distance_trigger, distance_program_time
         Trigger index and program time [s] of that stop.
+    stop_time_clean, distance_clean
+        Whether the stop of :attr:`max_stop_time` (:attr:`max_distance`) ended cleanly
+        (:attr:`StopMap.clean`). A worst case from a stop that did not is the method failing
+        there, not the robot's stopping performance.
+    max_clean_stop_time, max_clean_distance
+        The same worst cases over the clean stops only [s], [rad]; ``nan`` if there are none.
     """
 
     speed_override: float
@@ -53,6 +59,10 @@ class AnnexBRow:
     max_distance: float
     distance_trigger: int
     distance_program_time: float
+    stop_time_clean: bool
+    distance_clean: bool
+    max_clean_stop_time: float
+    max_clean_distance: float
 
 
 @dataclass(frozen=True)
@@ -76,6 +86,9 @@ class OverrideWorstCase:
         Largest TCP path length [m]; ``nan`` when the map has no kinematics.
     tcp_distance_program_time
         Program time [s] of that stop; ``nan`` without kinematics.
+    max_clean_stop_time, max_clean_tcp_distance
+        The same over the clean stops only [s], [m]; ``nan`` if there are none (or no
+        kinematics).
     """
 
     speed_override: float
@@ -85,6 +98,8 @@ class OverrideWorstCase:
     stop_time_program_time: float
     max_tcp_distance: float
     tcp_distance_program_time: float
+    max_clean_stop_time: float
+    max_clean_tcp_distance: float
 
 
 @dataclass(frozen=True)
@@ -105,31 +120,45 @@ class AnnexBSummary:
     def to_text(self) -> str:
         """The summary as a fixed-width text table (distances in rad and deg)."""
         lines = [
-            "Annex-B-style summary: worst case over every stop of the program",
+            "Annex-B-style summary: worst case over every stop of the program "
+            "(* = that stop was not clean)",
             f"{'override':>8}  {'axis':>4}  {'stop time [s]':>13}  {'at t [s]':>9}  "
-            f"{'distance [rad]':>14}  {'[deg]':>9}  {'at t [s]':>9}",
+            f"{'distance [rad]':>14}  {'[deg]':>9}  {'at t [s]':>9}  "
+            f"{'clean only: [s]':>15}  {'[deg]':>7}",
         ]
         for row in self.rows:
+            time_mark = " " if row.stop_time_clean else "*"
+            distance_mark = " " if row.distance_clean else "*"
             lines.append(
                 f"{row.speed_override * 100:>7.0f}%  {'A' + str(row.axis + 1):>4}  "
-                f"{row.max_stop_time:>13.3f}  {row.stop_time_program_time:>9.3f}  "
-                f"{row.max_distance:>14.4f}  {math.degrees(row.max_distance):>9.2f}  "
-                f"{row.distance_program_time:>9.3f}"
+                f"{row.max_stop_time:>12.3f}{time_mark}  {row.stop_time_program_time:>9.3f}  "
+                f"{row.max_distance:>13.4f}{distance_mark}  "
+                f"{math.degrees(row.max_distance):>9.2f}  {row.distance_program_time:>9.3f}  "
+                f"{row.max_clean_stop_time:>15.3f}  {math.degrees(row.max_clean_distance):>7.2f}"
             )
         lines.append(
             f"{'override':>8}  {'stops':>6}  {'not clean':>9}  {'stop time [s]':>13}  "
-            f"{'at t [s]':>9}  {'TCP distance [mm]':>17}  {'at t [s]':>9}"
+            f"{'at t [s]':>9}  {'TCP distance [mm]':>17}  {'at t [s]':>9}  "
+            f"{'clean only: [s]':>15}  {'[mm]':>7}"
         )
         for worst in self.overall:
-            tcp = (
-                f"{worst.max_tcp_distance * 1e3:>17.1f}  {worst.tcp_distance_program_time:>9.3f}"
-                if math.isfinite(worst.max_tcp_distance)
-                else f"{'-':>17}  {'-':>9}"
+            if math.isfinite(worst.max_tcp_distance):
+                tcp = (
+                    f"{worst.max_tcp_distance * 1e3:>17.1f}  "
+                    f"{worst.tcp_distance_program_time:>9.3f}"
+                )
+            else:
+                tcp = f"{'-':>17}  {'-':>9}"
+            clean_tcp = (
+                f"{worst.max_clean_tcp_distance * 1e3:>7.1f}"
+                if math.isfinite(worst.max_clean_tcp_distance)
+                else f"{'-':>7}"
             )
             lines.append(
                 f"{worst.speed_override * 100:>7.0f}%  {worst.n_stops:>6}  "
                 f"{worst.n_not_clean:>9}  {worst.max_stop_time:>13.3f}  "
-                f"{worst.stop_time_program_time:>9.3f}  {tcp}"
+                f"{worst.stop_time_program_time:>9.3f}  {tcp}  "
+                f"{worst.max_clean_stop_time:>15.3f}  {clean_tcp}"
             )
         lines.append("t: position along the program at 100 % speed. Not a safety-rated result.")
         return "\n".join(lines)
@@ -139,7 +168,8 @@ class AnnexBSummary:
         header = (
             "speed_override,axis,max_stop_time [s],stop_time_trigger,"
             "stop_time_program_time [s],max_distance [rad],max_distance [deg],"
-            "distance_trigger,distance_program_time [s]"
+            "distance_trigger,distance_program_time [s],stop_time_clean,distance_clean,"
+            "max_clean_stop_time [s],max_clean_distance [rad]"
         )
         lines = [header]
         for row in self.rows:
@@ -155,6 +185,10 @@ class AnnexBSummary:
                         repr(math.degrees(row.max_distance)),
                         str(row.distance_trigger),
                         repr(row.distance_program_time),
+                        str(row.stop_time_clean).lower(),
+                        str(row.distance_clean).lower(),
+                        repr(row.max_clean_stop_time),
+                        repr(row.max_clean_distance),
                     ]
                 )
             )
@@ -203,9 +237,11 @@ def annex_b_summary(
     overall: list[OverrideWorstCase] = []
     for stop_map in map_list:
         program_time = stop_map.program_time
+        clean = stop_map.clean
         for axis in axis_list:
             time_at = int(np.argmax(stop_map.axis_stop_time[:, axis]))
             distance_at = int(np.argmax(stop_map.joint_distance[:, axis]))
+            any_clean = bool(np.any(clean))
             rows.append(
                 AnnexBRow(
                     speed_override=stop_map.speed_override,
@@ -216,12 +252,24 @@ def annex_b_summary(
                     max_distance=float(stop_map.joint_distance[distance_at, axis]),
                     distance_trigger=int(stop_map.triggers[distance_at]),
                     distance_program_time=float(program_time[distance_at]),
+                    stop_time_clean=bool(clean[time_at]),
+                    distance_clean=bool(clean[distance_at]),
+                    max_clean_stop_time=(
+                        float(stop_map.axis_stop_time[clean, axis].max()) if any_clean else math.nan
+                    ),
+                    max_clean_distance=(
+                        float(stop_map.joint_distance[clean, axis].max()) if any_clean else math.nan
+                    ),
                 )
             )
         time_at = int(np.argmax(stop_map.stop_time))
+        any_clean = bool(np.any(clean))
+        clean_tcp = math.nan
         if stop_map.tcp_distance is not None:
             tcp_at = int(np.argmax(stop_map.tcp_distance))
             max_tcp, tcp_time = float(stop_map.tcp_distance[tcp_at]), float(program_time[tcp_at])
+            if any_clean:
+                clean_tcp = float(stop_map.tcp_distance[clean].max())
         else:
             max_tcp, tcp_time = math.nan, math.nan
         overall.append(
@@ -233,6 +281,10 @@ def annex_b_summary(
                 stop_time_program_time=float(program_time[time_at]),
                 max_tcp_distance=max_tcp,
                 tcp_distance_program_time=tcp_time,
+                max_clean_stop_time=(
+                    float(stop_map.stop_time[clean].max()) if any_clean else math.nan
+                ),
+                max_clean_tcp_distance=clean_tcp,
             )
         )
     return AnnexBSummary(tuple(rows), tuple(overall))
