@@ -142,11 +142,13 @@ def main() -> None:
     per_update = following_cost(q, limits)
     per_stop, per_step = windowed_stop_cost(q, limits, sample)
 
+    load_before = os.getloadavg()[0]
     done: list[int] = []
     begin = time.perf_counter()
     stop_map = pathstop.stop_map(q, limits, workers=workers, progress=done.append)
     wall = time.perf_counter() - begin
     assert sum(done) == stop_map.n_triggers == n_triggers
+    load_after = os.getloadavg()[0]
 
     total_steps = int(stop_map.stop_steps.sum())
     mean_history = float(np.mean(stop_map.triggers))
@@ -172,6 +174,8 @@ def main() -> None:
         f"| worker processes | {workers} |",
         f"| **wall time of the map** | **{wall:.1f} s** ({n_triggers / wall:.0f} stops/s) |",
         "| target | 10 s for 10,000 triggers |",
+        f"| 1-minute load average before / after the map (other work on the machine) | "
+        f"{load_before:.2f} / {load_after:.2f} |",
         f"| stop steps: mean / max | {stop_map.stop_steps.mean():.1f} / "
         f"{int(stop_map.stop_steps.max())} |",
         f"| braking steps in the map | {total_steps} |",
