@@ -125,6 +125,11 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="1,000 triggers")
     parser.add_argument("--workers", type=int, default=None)
     parser.add_argument("--out", type=Path, default=RESULTS)
+    parser.add_argument(
+        "--costs-only",
+        action="store_true",
+        help="only the one-process costs of an update and of a stop (prints, writes nothing)",
+    )
     args = parser.parse_args()
     n_triggers = 1000 if args.quick else args.triggers
     workers = args.workers or os.cpu_count() or 1
@@ -141,6 +146,16 @@ def main() -> None:
     sample = sample[sample < q.shape[0]]
     per_update = following_cost(q, limits)
     per_stop, per_step = windowed_stop_cost(q, limits, sample)
+    if args.costs_only:
+        print(
+            f"load {os.getloadavg()[0]:.2f}: following update {per_update * 1e6:.1f} us, "
+            f"stop with 3 samples of history {per_stop * 1e3:.2f} ms, braking step "
+            f"{per_step * 1e6:.1f} us ({sample.size} triggers); today a map costs about "
+            f"{n_triggers * (q.shape[0] / 2 * per_update + per_stop) / workers:.0f} s, "
+            f"with O(stop length) simulate_stop {n_triggers * per_stop / workers:.1f} s "
+            f"on {workers} workers"
+        )
+        return
 
     load_before = os.getloadavg()[0]
     done: list[int] = []
