@@ -223,7 +223,7 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     parser.add_argument("--every", type=int, default=1, help="trigger every N-th sample")
     parser.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
     parser.add_argument(
-        "--summary", default=None, help="CSV for the summary (default: next to --out)"
+        "--summary", default=None, help="CSV for the summary (default: OUT-annex-b.csv)"
     )
     parser.add_argument(
         "--cycle-time", type=float, default=None, help="cycle time [s] if no file states it"

@@ -473,7 +473,8 @@ def limits_from_mapping(
             None,
             None,
             f"states no '{time_key}' and the program has no time column: give the cycle time "
-            f"in the limits file (with units.time) or as a time column in the program",
+            f"in the limits file (with units.time), as a time column in the program or, on the "
+            f"command line, with --cycle-time",
         )
     return Limits(acceleration, jerk, file_cycle)
 
