@@ -7,6 +7,7 @@ arc-length interpolation (ALI), with the final stop without rebound.
 
 from __future__ import annotations
 
+from pathstop.annex_b import AnnexBSummary, annex_b_summary
 from pathstop.checks import (
     LimitReport,
     backward_differences,
@@ -19,15 +20,18 @@ from pathstop.errors import InvalidInputError, MissingExtraError, PathstopError
 from pathstop.kinematics import KR16, Kinematics, tcp_deviation
 from pathstop.limits import Limits
 from pathstop.methods import METHODS
+from pathstop.resample import resample_program
 from pathstop.scenarios import Scenario, blended_lin, sine_overlay
 from pathstop.simulate import StopReport, StopResult, StopStatus, simulate_stop
 from pathstop.status import ActiveConstraint, ConstraintKind, StepInfo, StepStatus, StopperState
+from pathstop.stop_map import StopMap, StopMeasures, TcpKinematics, measure_stop, stop_map
 from pathstop.stopper import Stopper
 
 __version__ = "0.1.0"
 
 __all__ = [
     "ActiveConstraint",
+    "AnnexBSummary",
     "ConstraintKind",
     "InvalidInputError",
     "KR16",
@@ -41,18 +45,25 @@ __all__ = [
     "StepInfo",
     "StepStatus",
     "StopReport",
+    "StopMap",
+    "StopMeasures",
     "StopResult",
     "StopStatus",
     "Stopper",
     "StopperState",
+    "TcpKinematics",
+    "annex_b_summary",
     "backward_differences",
     "blended_lin",
     "check_limits",
     "has_rebound",
+    "measure_stop",
     "path_deviation",
+    "resample_program",
     "simulate_stop",
     "sine_overlay",
     "standstill_index",
+    "stop_map",
     "tcp_deviation",
     "__version__",
 ]
