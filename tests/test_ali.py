@@ -62,3 +62,30 @@ def test_ali_is_at_most_ten_percent_slower_than_dpi_on_the_corner(corner):
         for t in TRIGGERS
     ]
     assert np.median(ratios) <= 1.10
+
+
+def test_stop_time_on_straight_lines_against_the_per_axis_bound():
+    # a fixed, seeded sample of straight lines in 1-6 axes; the target: median <= 1.05
+    from lp_bound import lp_stop_steps
+
+    rng = np.random.default_rng(7)
+    ratios = []
+    for _ in range(30):
+        n = int(rng.integers(1, 7))
+        abar = rng.uniform(1e-5, 1e-3, n)
+        jbar = abar / rng.uniform(1, 25)
+        direction = rng.uniform(-1, 1, n)
+        direction /= np.abs(direction).max()
+        speed = rng.uniform(0.05, 1) * 40 * np.min(abar / np.maximum(np.abs(direction), 1e-9))
+        trigger = int(rng.integers(3, 60))
+        q = np.outer(speed * np.arange(trigger + 500), direction)
+        limits = pathstop.Limits.from_per_step(abar, jbar, 0.004)
+        result = pathstop.simulate_stop(q, trigger, limits, method="ali")
+        assert result.check().ok
+        bound = max(
+            lp_stop_steps(q[trigger - 3 : trigger, i], abar[i] * (1 - 1e-6), jbar[i] * (1 - 1e-6))
+            for i in range(n)
+        )
+        ratios.append(result.stop_steps / bound)
+    assert min(ratios) >= 1.0
+    assert np.median(ratios) <= 1.05

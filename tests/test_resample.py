@@ -2,9 +2,9 @@ import numpy as np
 import pytest
 
 import pathstop
-from pathstop.demo import blended_corner
 from pathstop.resample import override_path_parameter, spline_slopes
 from toy_robots import blended_ptp, limits_3axis, quintic
+from trajectories import blended_corner_si as blended_corner
 
 
 @pytest.fixture(scope="module")

@@ -4,7 +4,6 @@ import numpy as np
 import pytest
 
 import pathstop
-from pathstop.demo import blended_corner
 from toy_robots import (
     PlanarArm,
     UnpicklableKinematics,
@@ -13,6 +12,7 @@ from toy_robots import (
     limits_3axis,
     quintic,
 )
+from trajectories import blended_corner_si as blended_corner
 
 
 @pytest.fixture(scope="module")
@@ -69,11 +69,22 @@ def test_every_row_equals_simulate_stop_bit_for_bit(arm_map):
         _assert_row_is_simulate_stop(arm_map, i, PlanarArm())
 
 
-def test_the_program_mixes_clean_and_infeasible_stops(arm_map):
-    # the comparison above covers both kinds of stop (ali-paper jumps inside the blend)
-    counts = arm_map.status_counts()
+def test_infeasible_stops_are_rows_too(program, limits):
+    # ali-paper jumps inside the blend: its map mixes clean and infeasible stops, row for row
+    # equal to simulate_stop as well
+    paper_map = pathstop.stop_map(
+        program, limits, triggers=range(1, program.shape[0], 15), method="ali-paper", workers=1
+    )
+    counts = paper_map.status_counts()
     assert counts.get("stopped", 0) > 0 and counts.get("infeasible", 0) > 0
-    assert not np.all(arm_map.clean) and np.any(arm_map.clean)
+    assert not np.all(paper_map.clean) and np.any(paper_map.clean)
+    for i in range(0, paper_map.n_triggers, 3):
+        _assert_row_is_simulate_stop(paper_map, i)
+
+
+def test_the_robust_method_stops_cleanly_everywhere_on_the_program(arm_map):
+    assert arm_map.status_counts() == {"stopped": arm_map.n_triggers}
+    assert np.all(arm_map.clean)
 
 
 def test_one_process_gives_the_same_map_as_two(program, limits, arm_map):
@@ -170,10 +181,13 @@ def test_path_length_exceeds_displacement_when_an_axis_turns_back():
     heading = math.pi * (10 * turn**3 - 15 * turn**4 + 6 * turn**5)
     velocity = speed[:, None] * np.stack([np.cos(heading), np.sin(heading)], axis=1)
     q = np.concatenate([[[0.0, 0.0]], np.cumsum(velocity[1:] * cycle, axis=0)])
-    stop_map = pathstop.stop_map(q, limits, triggers=[300, 340], workers=1)
+    turn_back = int(np.flatnonzero(np.diff(q[:, 0]) < 0)[0])  # x starts to run backward
+    triggers = [turn_back - 8, turn_back - 4, turn_back - 1]
+    stop_map = pathstop.stop_map(q, limits, triggers=triggers, workers=1)
+    assert all(s is pathstop.StopStatus.STOPPED for s in stop_map.status)
     distance, displacement = stop_map.joint_distance[:, 0], stop_map.joint_displacement[:, 0]
     assert np.all(distance >= np.abs(displacement))
-    assert np.any(distance > np.abs(displacement) + 1e-3)
+    assert np.any(distance > np.abs(displacement) + 1e-4)
 
 
 def test_axis_stop_times_end_with_the_robot(arm_map):

@@ -39,3 +39,16 @@ def blended_corner(speed=0.004, blend_steps=125, n_samples=400):
 def corner_limits():
     """5 m/s^2 and 50 m/s^3 at 250 Hz, the test of FINDINGS.md."""
     return pathstop.Limits([5.0, 5.0], [50.0, 50.0], cycle_time=0.004)
+
+
+def blended_corner_si(speed=1.0, blend_time=0.5, cycle_time=0.004, duration=1.6):
+    """Two Cartesian axes (x, z) [m]: down at ``speed``, then sideways, smoothstep-blended."""
+    n = int(round(duration / cycle_time)) + 1
+    t = np.arange(n) * cycle_time
+    t0 = 0.5 * (duration - blend_time)
+    u = np.clip((t - t0) / blend_time, 0.0, 1.0)
+    w = u * u * (3.0 - 2.0 * u)
+    vx, vz = speed * w, -speed * (1.0 - w)
+    x = np.concatenate([[0.0], np.cumsum(0.5 * (vx[1:] + vx[:-1]) * cycle_time)])
+    z = np.concatenate([[0.0], np.cumsum(0.5 * (vz[1:] + vz[:-1]) * cycle_time)])
+    return np.stack([x, z], axis=1)

@@ -155,7 +155,8 @@ def simulate_stop(
     steps: list[StepInfo] = []
     held = q_desired[-1]
     path_end = False
-    stopper.follow(q_desired[: trigger - 1])
+    if trigger > 1:
+        stopper.follow(q_desired[: trigger - 1])
     rows.extend(q_desired[: trigger - 1])
     s_values.extend(float(k) for k in range(trigger - 1))
     for k in range(trigger - 1, n_samples + extra_steps):

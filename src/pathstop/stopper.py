@@ -264,9 +264,10 @@ class Stopper:
     def _check_path_end(self, sample: list[float]) -> list[float]:
         """While braking, a sample equal to the previous one ends the path (or it has ended).
 
-        From then on the path continues along the direction of its last segment, so that a stop
-        that needs more path than is left keeps the limits and ends as close to the end as
-        they allow; steps past the end are reported as ``PATH_END``.
+        From then on the path continues along the direction of its last segment (for as far as a
+        stop needs, then it is held), so that a stop that needs more path than is left keeps the
+        limits and ends as close to the end as they allow; steps past the end are reported as
+        ``PATH_END``.
         """
         samples = self._path.samples
         if self._path_end is None:
@@ -278,9 +279,19 @@ class Stopper:
         return self._extrapolated(self._path.newest + 1)
 
     def _extrapolated(self, m: int) -> list[float]:
+        """Sample ``m`` past the path's end.
+
+        Along the last segment, for as many samples as a stop from the last segment's speed
+        needs under these limits, then held.
+        """
         assert self._path_end is not None
         end, end_q, direction = self._path_end
-        return [a + (m - end) * d for a, d in zip(end_q, direction)]
+        reach = 10 + max(
+            math.ceil(abs(d) / a + a / j)
+            for d, a, j in zip(direction, self.limits.abar, self.limits.jbar)
+        )
+        steps = min(m - end, reach)
+        return [a + steps * d for a, d in zip(end_q, direction)]
 
     def _read_sample(self, q_d_k: Any) -> list[float] | None:
         """The sample as a list of finite floats, or ``None`` if it is not one."""
