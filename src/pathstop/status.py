@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from enum import Enum
+from typing import NamedTuple
 
 __all__ = ["StopperState", "StepStatus", "ConstraintKind", "ActiveConstraint", "StepInfo"]
 
@@ -43,17 +43,15 @@ class ConstraintKind(Enum):
     JERK = "jerk"
 
 
-@dataclass(frozen=True)
-class ActiveConstraint:
+class ActiveConstraint(NamedTuple):
     """The constraint that determined a braking step: axis index and kind."""
 
     axis: int
     kind: ConstraintKind
 
 
-@dataclass(frozen=True)
-class StepInfo:
-    """Diagnostics of one control cycle.
+class StepInfo(NamedTuple):
+    """Diagnostics of one control cycle (an immutable named tuple: cheap to make every cycle).
 
     Attributes
     ----------

@@ -89,6 +89,13 @@ class Stopper:
         self._check_factor = (1.0 - margin) / (1.0 - 2.0 * margin) if margin < 0.5 else 1.0
         self._jbar_check = [x * self._check_factor for x in self._jbar_target]
         self._n = n
+        self._static_limits = StepLimits(
+            self._abar_target,
+            self._jbar_target,
+            [x * self._check_factor for x in self._abar_target],
+            self._jbar_check,
+            self.final_stop,
+        )
         self.reset()
 
     # ----------------------------------------------------------------------------------------
@@ -296,11 +303,19 @@ class Stopper:
     def _read_sample(self, q_d_k: Any) -> list[float] | None:
         """The sample as a list of finite floats, or ``None`` if it is not one."""
         try:
-            sample = [float(x) for x in q_d_k]
+            if isinstance(q_d_k, np.ndarray):
+                if q_d_k.shape != (self._n,):
+                    return None
+                sample = [float(x) for x in q_d_k.tolist()]
+            else:
+                sample = [float(x) for x in q_d_k]
         except (TypeError, ValueError):
             return None
-        if len(sample) != self._n or not all(math.isfinite(x) for x in sample):
+        if len(sample) != self._n:
             return None
+        for x in sample:
+            if x - x != 0.0:  # nan or inf
+                return None
         return sample
 
     def _brake(self, k: int) -> tuple[list[float], StepInfo]:
@@ -309,15 +324,15 @@ class Stopper:
         a1 = [(a - b) - (b - c) for a, b, c in zip(q1, q2, q3)]
         if self.final_stop and not self._method.own_final_stop:
             acc_target = reduced_acceleration_limits(v1, a1, self._abar_target, self._jbar_target)
+            limits = StepLimits(
+                acc_target,
+                self._jbar_target,
+                [x * self._check_factor for x in acc_target],
+                self._jbar_check,
+                self.final_stop,
+            )
         else:
-            acc_target = self._abar_target
-        limits = StepLimits(
-            acc_target,
-            self._jbar_target,
-            [x * self._check_factor for x in acc_target],
-            self._jbar_check,
-            self.final_stop,
-        )
+            limits = self._static_limits
         outcome = self._method.step(self._path, q1, v1, a1, self._s, limits)
         q = outcome.q
         self._s = outcome.s

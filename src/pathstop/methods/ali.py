@@ -91,10 +91,12 @@ class Ali(BrakingMethod):
     """Newton steps on the linearised feasible range when the planned ``s`` fails the check."""
     search_points = 24
     """Points per side of the search that follows the Newton steps."""
-    plan_jerk_factors = (1.0, 1.0 / 0.9, 0.6)
+    plan_jerk_factors = (1.0 / 0.9, 1.0, 0.6)
     """Jerks tried for a look-ahead plan, as multiples of the final ramp's jerk."""
     plan_max_steps = 2000
     """Longest look-ahead plan simulated."""
+    replan_every = 2
+    """While a checked plan exists, a better one is sought every this many steps."""
 
     def __init__(self) -> None:
         self._cache = SegmentCache()
@@ -102,6 +104,8 @@ class Ali(BrakingMethod):
         self._capacities: list[float] = []
         self._plan: list[float] | None = None
         self._plan_revision = -1
+        self._plan_left_path = False
+        self._steps = 0
 
     def reset(self) -> None:
         """Forget the path parameter history, the look-ahead plan and cached segments."""
@@ -110,6 +114,7 @@ class Ali(BrakingMethod):
         self._capacities = []
         self._plan = None
         self._plan_revision = -1
+        self._steps = 0
 
     # -- the curve -------------------------------------------------------------------------
 
@@ -172,6 +177,13 @@ class Ali(BrakingMethod):
         sigma1 = s1 - s2
         alpha1 = sigma1 - (s2 - s3)
         s_top = float(k)
+        self._steps += 1
+        plan = self._plan if self._plan_revision == path.revision else None
+        if plan is not None and self._steps % self.replan_every:
+            # between attempts to improve it, follow the checked plan
+            s, q = self._follow(path, plan, s1, q1)
+            self._s_hist = [s, s1, s2]
+            return StepOutcome(q, s, None, 1, True)
 
         # (2.) capacities of this step, from the curve linearised at the zero-jerk continuation
         nat = sigma1 + alpha1
@@ -216,13 +228,13 @@ class Ali(BrakingMethod):
             feasible = True
         elif feasible and limits.final_stop and jerk_final > 0.0 and acc_s > 0.0:
             new_plan = None
-            for factor in self.plan_jerk_factors:
+            for factor in self.plan_jerk_factors:  # the most aggressive first
                 iterations += 1
                 new_plan = self._braking_plan(
                     path, s, q, s1, s2, q1, v1, acc_s, factor * jerk_final, limits
                 )
-                if new_plan is not None:
-                    break
+                if new_plan is not None or self._plan_left_path:
+                    break  # a gentler plan would need even more of the path
             if new_plan is not None:
                 self._plan, self._plan_revision = new_plan or None, path.revision
             elif plan is not None:  # no checked continuation from the candidate: keep the plan
@@ -317,6 +329,10 @@ class Ali(BrakingMethod):
         limits: StepLimits,
     ) -> bool:
         """True if standstill in this step, and holding it, are within the limits."""
+        acc_c, jerk_c = limits.acc_check, limits.jerk_check
+        for v, a, ac, jc in zip(v1, a1, acc_c, jerk_c):
+            if abs(v) > ac or abs(v + a) > jc:  # v_c(k) = 0 gives a = -v1, j = -v1 - a1
+                return False
         if self._violation(path, s1, s1, q1, v1, a1, limits)[0] > 0.0:
             return False
         return self._braking_plan(path, s1, q1, s1, s2, q1, v1, 1.0, 1.0, limits) == [s1]
@@ -370,6 +386,7 @@ class Ali(BrakingMethod):
         later step exactly, so following the plan passes them.
         """
         # the scalar stop first: cheap, and most plans early in a stop leave the received path
+        self._plan_left_path = False
         s_top = float(path.newest)
         plan: list[float] = []
         sa, sb, sc = s0, s1, s2
@@ -381,7 +398,10 @@ class Ali(BrakingMethod):
             acc_plan = reduced_acceleration_limit(sigma, alpha, acc_s, jerk_s)
             sigma_next = max(sigma - acc_plan, sigma + alpha - jerk_s, 0.0)  # (13), (14)
             sn = sa + sigma_next
-            if sigma_next > sigma + alpha + jerk_s or sn > s_top:
+            if sigma_next > sigma + alpha + jerk_s:
+                return None
+            if sn > s_top:
+                self._plan_left_path = True
                 return None
             plan.append(sn)
             sc, sb, sa = sb, sa, sn

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
+from typing import NamedTuple
 
 from pathstop.path import DesiredPath
 from pathstop.status import ActiveConstraint
@@ -12,7 +13,7 @@ from pathstop.status import ActiveConstraint
 __all__ = ["BrakingMethod", "StepLimits", "StepOutcome", "violates"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class StepLimits:
     """Per-step limits of one braking step, per axis.
 
@@ -31,8 +32,7 @@ class StepLimits:
     ``acc_target`` already reduced by Section II-B)."""
 
 
-@dataclass(frozen=True)
-class StepOutcome:
+class StepOutcome(NamedTuple):
     """What a method computed for step ``k``: the command and its diagnostics."""
 
     q: list[float]
