@@ -149,6 +149,60 @@ class Stopper:
         if self._state is StopperState.FOLLOWING:
             self._trigger_pending = True
 
+    def revise_path(self, start_index: int, samples: Any) -> None:
+        """Replace received desired samples from ``start_index`` on, as a sensor correction does.
+
+        Parameters
+        ----------
+        start_index
+            Index of the first sample replaced. It must lie ahead of the path parameter,
+            ``start_index > floor(s)``, and the samples replaced must have been received
+            (``start_index + len(samples) - 1 <= k``).
+        samples
+            The corrected samples [rad], shape ``(M, n_axes)``, finite.
+
+        Notes
+        -----
+        The robot continues from where it is to the corrected path: the paper's ALI through its
+        first piece from ``q_c(k-1)`` (eqs. (15), (19)), the robust ALI through a smooth join
+        onto the corrected curve before the next sample. While following, nothing received lies
+        ahead of the command, and DPI only ever aims at the newest sample: the next
+        :meth:`update` carries a correction there. Raises :class:`InvalidInputError` naming the
+        index when it is behind ``floor(s)`` or beyond the newest sample.
+        """
+        rows = as_trajectory(samples, "samples", self._n)
+        if isinstance(start_index, bool) or not isinstance(start_index, (int, np.integer)):
+            raise InvalidInputError(f"start_index must be an integer, got {start_index!r}")
+        start = int(start_index)
+        newest = self._path.newest
+        if self._state is not StopperState.BRAKING or math.isnan(self._s):
+            lowest = newest + 1
+            why = (
+                "while following"
+                if self._state is StopperState.FOLLOWING
+                else "once stopped"
+                if self._state is StopperState.STOPPED
+                else "with DPI"
+            )
+            raise InvalidInputError(
+                f"start_index {start} cannot be revised {why}: only samples ahead of the path "
+                f"parameter can be, and none is (the first would be {lowest}); send the "
+                f"corrected sample with the next update()"
+            )
+        lowest = math.floor(self._s) + 1
+        if start < lowest:
+            raise InvalidInputError(
+                f"start_index {start} is behind the path parameter s = {self._s:.6g}: only "
+                f"samples from {lowest} on can be revised"
+            )
+        last = start + rows.shape[0] - 1
+        if last > newest:
+            raise InvalidInputError(
+                f"samples would replace up to index {last}, beyond the newest sample {newest}; "
+                f"later samples arrive through update()"
+            )
+        self._path.replace(start, rows.tolist())
+
     def update(self, q_d_k: Any) -> FloatArray:
         """Take the desired sample of this cycle and return the commanded position.
 
@@ -338,7 +392,12 @@ class Stopper:
         self._s = outcome.s
         oldest_needed = k if math.isnan(outcome.s) else math.floor(outcome.s)
         self._path.forget_before(oldest_needed - KEEP_BEHIND)
-        status = StepStatus.BRAKING if outcome.feasible else StepStatus.INFEASIBLE
+        if not outcome.feasible:
+            status = StepStatus.INFEASIBLE
+        elif not outcome.on_path:
+            status = StepStatus.OFF_PATH
+        else:
+            status = StepStatus.BRAKING
         if q == q1 and q1 == q2:
             self._state = StopperState.STOPPED
             if outcome.feasible:

@@ -97,6 +97,8 @@ class Ali(BrakingMethod):
     """Longest look-ahead plan simulated."""
     replan_every = 2
     """While a checked plan exists, a better one is sought every this many steps."""
+    join_share = 0.25
+    """Share of each axis' limits that a join onto a corrected path may use by itself."""
 
     def __init__(self) -> None:
         self._cache = SegmentCache()
@@ -106,6 +108,9 @@ class Ali(BrakingMethod):
         self._plan_revision = -1
         self._plan_left_path = False
         self._steps = 0
+        self._revision: int | None = None  # path revision the curve was last joined to
+        self._join: tuple[float, float, list[float]] | None = None
+        self._join_off_path = False
 
     def reset(self) -> None:
         """Forget the path parameter history, the look-ahead plan and cached segments."""
@@ -115,10 +120,23 @@ class Ali(BrakingMethod):
         self._plan = None
         self._plan_revision = -1
         self._steps = 0
+        self._revision = None
+        self._join = None
+        self._join_off_path = False
 
     # -- the curve -------------------------------------------------------------------------
 
     def _point(self, path: DesiredPath, s: float) -> list[float]:
+        """Position on the path at ``s``: the curve, plus the join after a revision."""
+        q = self._curve_point(path, s)
+        join = self._join
+        if join is not None and join[0] <= s < join[1]:
+            u = (s - join[0]) / (join[1] - join[0])
+            w = 1.0 - u * u * u * (10.0 + u * (-15.0 + 6.0 * u))  # 1 - smootherstep
+            return [a + w * e for a, e in zip(q, join[2])]
+        return q
+
+    def _curve_point(self, path: DesiredPath, s: float) -> list[float]:
         """Position on the curve at ``s`` (the newest sample at and beyond ``s = k``)."""
         k = path.newest
         m = math.floor(s)
@@ -132,17 +150,24 @@ class Ali(BrakingMethod):
         ]
 
     def _slope(self, path: DesiredPath, s: float) -> list[float]:
-        """First derivative of the curve at ``s`` [rad/sample] (from the left at ``s = k``)."""
+        """First derivative of the path at ``s`` [rad/sample] (from the left at ``s = k``)."""
         k = path.newest
         if k == 0:
             return [0.0] * path.n_axes
         m = min(math.floor(s), k - 1)
         _, c1, c2, c3, c4, c5 = self._cache.get(path, m)
         t = s - m
-        return [
+        slope = [
             b + t * (2.0 * c + t * (3.0 * d + t * (4.0 * e + t * 5.0 * f)))
             for b, c, d, e, f in zip(c1, c2, c3, c4, c5)
         ]
+        join = self._join
+        if join is not None and join[0] <= s < join[1]:
+            length = join[1] - join[0]
+            u = (s - join[0]) / length
+            dw = -30.0 * u * u * (u - 1.0) * (u - 1.0) / length
+            return [g + dw * e for g, e in zip(slope, join[2])]
+        return slope
 
     def _bend(self, path: DesiredPath, s: float) -> list[float]:
         """Second derivative of the curve at ``s`` [rad/sample^2]."""
@@ -178,12 +203,18 @@ class Ali(BrakingMethod):
         alpha1 = sigma1 - (s2 - s3)
         s_top = float(k)
         self._steps += 1
+        if self._revision is None:
+            self._revision = path.revision
+        elif path.revision != self._revision:
+            self._start_join(path, s1, q1, limits)
         plan = self._plan if self._plan_revision == path.revision else None
         if plan is not None and self._steps % self.replan_every:
             # between attempts to improve it, follow the checked plan
             s, q = self._follow(path, plan, s1, q1)
             self._s_hist = [s, s1, s2]
-            return StepOutcome(q, s, None, 1, True)
+            join = self._join
+            on_path = not (join is not None and self._join_off_path and s < join[1])
+            return StepOutcome(q, s, None, 1, True, on_path)
 
         # (2.) capacities of this step, from the curve linearised at the zero-jerk continuation
         nat = sigma1 + alpha1
@@ -240,11 +271,47 @@ class Ali(BrakingMethod):
             elif plan is not None:  # no checked continuation from the candidate: keep the plan
                 s, q = self._follow(path, plan, s1, q1)
         self._s_hist = [s, s1, s2]
+        join = self._join
+        on_path = not (join is not None and self._join_off_path and s < join[1])
         if s == s1 and sigma1 == 0.0:
-            return StepOutcome(q, s, None, iterations, feasible)
-        return StepOutcome(q, s, active, iterations, feasible)
+            return StepOutcome(q, s, None, iterations, feasible, on_path)
+        return StepOutcome(q, s, active, iterations, feasible, on_path)
 
     # -- pieces of a step ------------------------------------------------------------------
+
+    def _start_join(
+        self, path: DesiredPath, s1: float, q1: list[float], limits: StepLimits
+    ) -> None:
+        """After a revision, join the command smoothly onto the corrected curve.
+
+        The join adds ``(q_c(k-1) - curve(s1)) w(s)`` to the curve, with ``w`` falling from 1 to
+        0 (a smootherstep, flat at both ends) until the next sample but one -- or later, for a
+        correction too large to reach that soon within the limits; the steps on such a longer
+        join are reported as off the path.
+        """
+        self._revision = path.revision
+        self._plan = None
+        if self._s_hist is None:
+            self._join = None
+            return
+        gap = [a - b for a, b in zip(q1, self._curve_point(path, s1))]
+        if not any(gap):
+            self._join = None
+            return
+        # long enough that the join alone uses at most join_share of each axis' limits at the
+        # current speed: over L samples the smootherstep's 2nd and 3rd derivatives reach 5.78/L^2, 60/L^3
+        sigma = max(self._s_hist[0] - self._s_hist[1], 1e-3)
+        nominal = float(math.floor(s1) + 2) - s1
+        length = nominal
+        for e, ab, jb in zip(gap, limits.acc_target, limits.jerk_target):
+            share = self.join_share
+            length = max(
+                length,
+                sigma * math.sqrt(5.78 * abs(e) / (share * ab)),
+                sigma * (60.0 * abs(e) / (share * jb)) ** (1.0 / 3.0),
+            )
+        self._join = (s1, s1 + length, gap)
+        self._join_off_path = length > nominal
 
     @staticmethod
     def _shift_range(

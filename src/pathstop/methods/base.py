@@ -40,6 +40,8 @@ class StepOutcome(NamedTuple):
     active: ActiveConstraint | None
     iterations: int
     feasible: bool
+    on_path: bool = True
+    """False while the command joins a corrected path it could not reach at once."""
 
 
 def violates(
