@@ -2,10 +2,10 @@
 
 import numpy as np
 import pytest
-from trajectories import blended_corner, corner_limits
 
 import pathstop
 from pathstop import InvalidInputError, StopperState
+from trajectories import blended_corner, corner_limits
 
 PATH_METHODS = ("ali-paper", "ali")
 
