@@ -299,7 +299,8 @@ class Ali(BrakingMethod):
             self._join = None
             return
         # long enough that the join alone uses at most join_share of each axis' limits at the
-        # current speed: over L samples the smootherstep's 2nd and 3rd derivatives reach 5.78/L^2, 60/L^3
+        # current speed: over L samples the smootherstep's second and third derivatives reach
+        # 5.78 / L^2 and 60 / L^3
         sigma = max(self._s_hist[0] - self._s_hist[1], 1e-3)
         nominal = float(math.floor(s1) + 2) - s1
         length = nominal
