@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from enum import Enum
+from typing import NamedTuple
 
 __all__ = ["StopperState", "StepStatus", "ConstraintKind", "ActiveConstraint", "StepInfo"]
 
@@ -30,6 +30,9 @@ class StepStatus(Enum):
     """Standstill reached or held."""
     INFEASIBLE = "infeasible"
     """No path parameter satisfied every limit; see the method's docstring for what it did."""
+    OFF_PATH = "off_path"
+    """A path correction was too large to reach within the limits before the next sample: the
+    command joins the corrected path smoothly and is off it until the join ends."""
     PATH_END = "path_end"
     """The received samples ended before standstill; braking continues at the path's end."""
     INVALID_SAMPLE = "invalid_sample"
@@ -43,17 +46,15 @@ class ConstraintKind(Enum):
     JERK = "jerk"
 
 
-@dataclass(frozen=True)
-class ActiveConstraint:
+class ActiveConstraint(NamedTuple):
     """The constraint that determined a braking step: axis index and kind."""
 
     axis: int
     kind: ConstraintKind
 
 
-@dataclass(frozen=True)
-class StepInfo:
-    """Diagnostics of one control cycle.
+class StepInfo(NamedTuple):
+    """Diagnostics of one control cycle (an immutable named tuple: cheap to make every cycle).
 
     Attributes
     ----------

@@ -89,6 +89,13 @@ class Stopper:
         self._check_factor = (1.0 - margin) / (1.0 - 2.0 * margin) if margin < 0.5 else 1.0
         self._jbar_check = [x * self._check_factor for x in self._jbar_target]
         self._n = n
+        self._static_limits = StepLimits(
+            self._abar_target,
+            self._jbar_target,
+            [x * self._check_factor for x in self._abar_target],
+            self._jbar_check,
+            self.final_stop,
+        )
         self.reset()
 
     # ----------------------------------------------------------------------------------------
@@ -134,12 +141,67 @@ class Stopper:
         self._q3: list[float] = []
         self._s = math.nan
         self._last: StepInfo | None = None
+        self._path_end: tuple[int, list[float], list[float]] | None = None
         self._method.reset()
 
     def trigger(self) -> None:
         """Request a stop: the next :meth:`update` is the first braking step."""
         if self._state is StopperState.FOLLOWING:
             self._trigger_pending = True
+
+    def revise_path(self, start_index: int, samples: Any) -> None:
+        """Replace received desired samples from ``start_index`` on, as a sensor correction does.
+
+        Parameters
+        ----------
+        start_index
+            Index of the first sample replaced. It must lie ahead of the path parameter,
+            ``start_index > floor(s)``, and the samples replaced must have been received
+            (``start_index + len(samples) - 1 <= k``).
+        samples
+            The corrected samples [rad], shape ``(M, n_axes)``, finite.
+
+        Notes
+        -----
+        The robot continues from where it is to the corrected path: the paper's ALI through its
+        first piece from ``q_c(k-1)`` (eqs. (15), (19)), the robust ALI through a smooth join
+        onto the corrected curve before the next sample. While following, nothing received lies
+        ahead of the command, and DPI only ever aims at the newest sample: the next
+        :meth:`update` carries a correction there. Raises :class:`InvalidInputError` naming the
+        index when it is behind ``floor(s)`` or beyond the newest sample.
+        """
+        rows = as_trajectory(samples, "samples", self._n)
+        if isinstance(start_index, bool) or not isinstance(start_index, (int, np.integer)):
+            raise InvalidInputError(f"start_index must be an integer, got {start_index!r}")
+        start = int(start_index)
+        newest = self._path.newest
+        if self._state is not StopperState.BRAKING or math.isnan(self._s):
+            lowest = newest + 1
+            why = (
+                "while following"
+                if self._state is StopperState.FOLLOWING
+                else "once stopped"
+                if self._state is StopperState.STOPPED
+                else "with DPI"
+            )
+            raise InvalidInputError(
+                f"start_index {start} cannot be revised {why}: only samples ahead of the path "
+                f"parameter can be, and none is (the first would be {lowest}); send the "
+                f"corrected sample with the next update()"
+            )
+        lowest = math.floor(self._s) + 1
+        if start < lowest:
+            raise InvalidInputError(
+                f"start_index {start} is behind the path parameter s = {self._s:.6g}: only "
+                f"samples from {lowest} on can be revised"
+            )
+        last = start + rows.shape[0] - 1
+        if last > newest:
+            raise InvalidInputError(
+                f"samples would replace up to index {last}, beyond the newest sample {newest}; "
+                f"later samples arrive through update()"
+            )
+        self._path.replace(start, rows.tolist())
 
     def update(self, q_d_k: Any) -> FloatArray:
         """Take the desired sample of this cycle and return the commanded position.
@@ -157,8 +219,12 @@ class Stopper:
         Notes
         -----
         Never raises on a bad sample inside the loop: a non-finite or wrongly shaped sample is
-        ignored (the previous one is repeated), reported as ``StepStatus.INVALID_SAMPLE``, and,
-        while following, starts a stop on the path known so far.
+        ignored (replaced by the extrapolation of the last segment), reported as
+        ``StepStatus.INVALID_SAMPLE``, and, while following, starts a stop on the path known so
+        far. While braking, a sample equal to the previous one means the desired path has
+        ended (or stopped changing): from then on the path continues along its last segment,
+        later samples are ignored, and steps past the end are reported as
+        ``StepStatus.PATH_END``.
         """
         sample = self._read_sample(q_d_k)
         invalid = sample is None
@@ -167,9 +233,11 @@ class Stopper:
                 raise InvalidInputError(
                     f"the first sample must be finite with shape ({self._n},), got {q_d_k!r}"
                 )
-            sample = list(self._path.samples[-1])
+            sample = self._predicted_sample()
             if self._state is StopperState.FOLLOWING:
                 self._trigger_pending = True
+        elif self._state is StopperState.BRAKING:
+            sample = self._check_path_end(sample)
         self._path.append(sample)
         k = self._path.newest
         if k == 0:
@@ -178,6 +246,7 @@ class Stopper:
             self._trigger_pending = False
             self._state = StopperState.BRAKING
             self._s = float(k - 1) if k > 0 else 0.0
+            self._path_end = None
             self._method.reset()
         if self._state is StopperState.FOLLOWING:
             q = sample
@@ -193,6 +262,12 @@ class Stopper:
             info = StepInfo(
                 k, info.s, StepStatus.INVALID_SAMPLE, info.active, info.iterations, info.feasible
             )
+        elif self._path_end is not None and info.status is not StepStatus.FOLLOWING:
+            end_q, direction = self._path_end[1], self._path_end[2]
+            if sum((a - b) * d for a, b, d in zip(q, end_q, direction)) > 0.0:
+                info = StepInfo(
+                    k, info.s, StepStatus.PATH_END, info.active, info.iterations, info.feasible
+                )
         self._q3, self._q2, self._q1 = self._q2, self._q1, q
         self._last = info
         return np.array(q)
@@ -237,14 +312,64 @@ class Stopper:
     # ----------------------------------------------------------------------------------------
     # internals
 
+    def _predicted_sample(self) -> list[float]:
+        """The next sample extrapolated along the last segment (for a sample that is ignored)."""
+        samples = self._path.samples
+        last = samples[-1]
+        if self._path_end is not None:
+            return self._extrapolated(self._path.newest + 1)
+        if len(samples) < 2:
+            return list(last)
+        return [2.0 * a - b for a, b in zip(last, samples[-2])]
+
+    def _check_path_end(self, sample: list[float]) -> list[float]:
+        """While braking, a sample equal to the previous one ends the path (or it has ended).
+
+        From then on the path continues along the direction of its last segment (for as far as a
+        stop needs, then it is held), so that a stop that needs more path than is left keeps the
+        limits and ends as close to the end as they allow; steps past the end are reported as
+        ``PATH_END``.
+        """
+        samples = self._path.samples
+        if self._path_end is None:
+            if sample != samples[-1]:
+                return sample
+            last = samples[-1]
+            before = samples[-2] if len(samples) >= 2 else last
+            self._path_end = (self._path.newest, list(last), [a - b for a, b in zip(last, before)])
+        return self._extrapolated(self._path.newest + 1)
+
+    def _extrapolated(self, m: int) -> list[float]:
+        """Sample ``m`` past the path's end.
+
+        Along the last segment, for as many samples as a stop from the last segment's speed
+        needs under these limits, then held.
+        """
+        assert self._path_end is not None
+        end, end_q, direction = self._path_end
+        reach = 10 + max(
+            math.ceil(abs(d) / a + a / j)
+            for d, a, j in zip(direction, self.limits.abar, self.limits.jbar)
+        )
+        steps = min(m - end, reach)
+        return [a + steps * d for a, d in zip(end_q, direction)]
+
     def _read_sample(self, q_d_k: Any) -> list[float] | None:
         """The sample as a list of finite floats, or ``None`` if it is not one."""
         try:
-            sample = [float(x) for x in q_d_k]
+            if isinstance(q_d_k, np.ndarray):
+                if q_d_k.shape != (self._n,):
+                    return None
+                sample = [float(x) for x in q_d_k.tolist()]
+            else:
+                sample = [float(x) for x in q_d_k]
         except (TypeError, ValueError):
             return None
-        if len(sample) != self._n or not all(math.isfinite(x) for x in sample):
+        if len(sample) != self._n:
             return None
+        for x in sample:
+            if x - x != 0.0:  # nan or inf
+                return None
         return sample
 
     def _brake(self, k: int) -> tuple[list[float], StepInfo]:
@@ -253,21 +378,26 @@ class Stopper:
         a1 = [(a - b) - (b - c) for a, b, c in zip(q1, q2, q3)]
         if self.final_stop and not self._method.own_final_stop:
             acc_target = reduced_acceleration_limits(v1, a1, self._abar_target, self._jbar_target)
+            limits = StepLimits(
+                acc_target,
+                self._jbar_target,
+                [x * self._check_factor for x in acc_target],
+                self._jbar_check,
+                self.final_stop,
+            )
         else:
-            acc_target = self._abar_target
-        limits = StepLimits(
-            acc_target,
-            self._jbar_target,
-            [x * self._check_factor for x in acc_target],
-            self._jbar_check,
-            self.final_stop,
-        )
+            limits = self._static_limits
         outcome = self._method.step(self._path, q1, v1, a1, self._s, limits)
         q = outcome.q
         self._s = outcome.s
         oldest_needed = k if math.isnan(outcome.s) else math.floor(outcome.s)
         self._path.forget_before(oldest_needed - KEEP_BEHIND)
-        status = StepStatus.BRAKING if outcome.feasible else StepStatus.INFEASIBLE
+        if not outcome.feasible:
+            status = StepStatus.INFEASIBLE
+        elif not outcome.on_path:
+            status = StepStatus.OFF_PATH
+        else:
+            status = StepStatus.BRAKING
         if q == q1 and q1 == q2:
             self._state = StopperState.STOPPED
             if outcome.feasible:
