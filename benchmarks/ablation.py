@@ -1,0 +1,123 @@
+"""Ablation of the robust ALI: each change of `pathstop.methods.ali` switched off on its own.
+
+Run: ``python -m benchmarks.ablation [--cases N] [--seed S]``; writes
+``benchmarks/results/ablation.md``. Every variant runs the same corpus cases, one process.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+import numpy as np
+
+import pathstop
+import pathstop.curve
+from pathstop import corpus
+from pathstop.bounds import lower_bound_steps
+from pathstop.methods.ali import Ali
+
+OUT = Path(__file__).parent / "results" / "ablation.md"
+
+
+def _linear_segment(path: pathstop.path.DesiredPath, m: int) -> pathstop.curve.Segment:
+    p0, p1 = path.sample(m), path.sample(m + 1)
+    zero = [0.0] * len(p0)
+    return (p0, [b - a for a, b in zip(p0, p1)], zero, zero, zero, zero)
+
+
+@contextmanager
+def _patched(obj: object, name: str, value: object) -> Iterator[None]:
+    old = getattr(obj, name)
+    setattr(obj, name, value)
+    try:
+        yield
+    finally:
+        setattr(obj, name, old)
+
+
+@contextmanager
+def _nothing() -> Iterator[None]:
+    yield
+
+
+VARIANTS: dict[str, Callable[[], object]] = {
+    "ali (all changes)": _nothing,
+    "straight segments instead of the C2 curve": lambda: _patched(
+        pathstop.curve, "segment", _linear_segment
+    ),
+    "no look-ahead plan": lambda: _patched(Ali, "plan_jerk_factors", ()),
+    "no Newton/search fallback": lambda: _patched(Ali, "newton_steps", 0),
+    "final ramp without margin or capacity window": lambda: _multi(
+        [(Ali, "final_share", 1.0), (Ali, "capacity_window", 1)]
+    ),
+}
+
+
+@contextmanager
+def _multi(patches: list[tuple[object, str, object]]) -> Iterator[None]:
+    olds = [(o, n, getattr(o, n)) for o, n, _ in patches]
+    for o, n, v in patches:
+        setattr(o, n, v)
+    try:
+        yield
+    finally:
+        for o, n, v in olds:
+            setattr(o, n, v)
+
+
+def run(n_cases: int, seed: int) -> str:
+    cases = corpus.generate(n_cases, seed=seed)
+    bounds = [lower_bound_steps(c.q_desired, c.trigger, c.limits) for c in cases]
+    rows = []
+    for name, make in VARIANTS.items():
+        if name.startswith("no Newton"):
+            context = _multi([(Ali, "newton_steps", 0), (Ali, "search_points", 0)])
+        else:
+            context = make()  # type: ignore[assignment]
+        with context:  # type: ignore[attr-defined]
+            violating, worst, ratios, infeasible = 0, 1.0, [], 0
+            start = time.perf_counter()
+            for case, bound in zip(cases, bounds):
+                result = pathstop.simulate_stop(
+                    case.q_desired, case.trigger, case.limits, method="ali"
+                )
+                report = result.check().limits
+                violating += not report.ok
+                worst = max(worst, report.worst_ratio)
+                infeasible += result.infeasible_steps
+                if bound > 0:
+                    ratios.append(result.stop_steps / bound)
+            seconds = time.perf_counter() - start
+        r = np.array(ratios)
+        rows.append(
+            f"| {name} | {violating} | {worst:.3g} | {infeasible} | {np.median(r):.3f} | "
+            f"{np.percentile(r, 95):.3f} | {1e3 * seconds / len(cases):.2f} |"
+        )
+    header = (
+        f"# Ablation of the robust ALI\n\n"
+        f"`python -m benchmarks.ablation --cases {n_cases} --seed {seed}`: "
+        f"`pathstop.corpus.generate({n_cases}, seed={seed})`, one process, on a machine shared "
+        f"with other work (times are indicative).\n\n"
+        "| variant | violating stops | worst ratio | infeasible steps | stop-time ratio median "
+        "| p95 | ms per stop |\n|---|---|---|---|---|---|---|\n"
+    )
+    return header + "\n".join(rows) + "\n"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--cases", type=int, default=1000)
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args()
+    text = run(args.cases, args.seed)
+    OUT.parent.mkdir(parents=True, exist_ok=True)
+    OUT.write_text(text)
+    print(text)
+
+
+if __name__ == "__main__":
+    main()
