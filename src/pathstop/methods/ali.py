@@ -235,7 +235,9 @@ class Ali(BrakingMethod):
         # (3.) the final stop of Section II-B on the scalar s
         jerk_final = self._final_jerk(path, jerk_up, sigma1, acc_s, s1, s_top, limits)
         acc_plan = acc_s
-        if limits.final_stop and acc_s > 0.0 and jerk_final > 0.0:
+        if limits.final_stop and acc_s > 0.0:
+            # no upward capacity: plan with almost none, i.e. brake no harder than now
+            jerk_final = max(jerk_final, 1e-12 * acc_s)
             acc_plan = reduced_acceleration_limit(sigma1, alpha1, acc_s, jerk_final)
         sigma_acc = sigma1 - acc_plan
         sigma_jerk = nat - jerk_down
