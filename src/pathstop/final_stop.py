@@ -21,13 +21,15 @@ def final_stop_steps(v_prev: float, jbar: float) -> int:
     ``kappa_i`` is the number of steps of constant jerk ``jbar`` after which the velocity
     ``v_prev`` can be zero (eqs. (5)-(6)). It is -1 for ``v_prev = 0``.
     """
-    bound = -1.5 + math.sqrt(0.25 + 2.0 * abs(v_prev) / jbar)  # (7)
-    kappa = math.ceil(bound)
-    # The square root rounds: settle on the smallest integer that satisfies (6) itself.
-    speed = abs(v_prev)
-    while kappa > -1 and speed <= (kappa + 1) * kappa / 2.0 * jbar:
+    return _steps_for_ratio(abs(v_prev) / jbar)
+
+
+def _steps_for_ratio(ratio: float) -> int:
+    """Eq. (7) for ``ratio = |v| / jbar``, settled on (6) itself against rounding of the root."""
+    kappa = math.ceil(-1.5 + math.sqrt(0.25 + 2.0 * ratio))  # (7)
+    while kappa > -1 and ratio <= (kappa + 1) * kappa / 2.0:
         kappa -= 1
-    while speed > (kappa + 2) * (kappa + 1) / 2.0 * jbar:  # (6)
+    while ratio > (kappa + 2) * (kappa + 1) / 2.0:  # (6)
         kappa += 1
     return kappa
 
@@ -54,22 +56,24 @@ def reduced_acceleration_limits(
         ``abar'_i(k)``; equal to ``abar_i`` where the paper leaves the limit unmodified
         (``kappa <= 0``, or (9) giving a value ``<= 0`` or ``> abar_i``).
     """
-    kappa = max(final_stop_steps(v, j) for v, j in zip(v_prev, jbar))  # (8)
+    # (8): kappa_i grows with |v_i| / jbar_i, so the largest ratio gives the largest kappa_i
+    kappa = _steps_for_ratio(max(abs(v) / j for v, j in zip(v_prev, jbar)))
     if kappa <= 0:
         return list(abar)
     reduced = []
+    half = kappa / 2.0
     for v, a, ab, jb in zip(v_prev, a_prev, abar, jbar):
-        limit = abs(v) / (kappa + 1) + kappa / 2.0 * jb  # (9)
+        limit = abs(v) / (kappa + 1) + half * jb  # (9)
         if limit <= 0.0 or limit > ab:
             reduced.append(ab)
-            continue
-        reduced.append(max(limit, abs(a) - jb))  # (10)
+        else:
+            reduced.append(max(limit, abs(a) - jb))  # (10)
     return reduced
 
 
 def reduced_acceleration_limit(v_prev: float, a_prev: float, abar: float, jbar: float) -> float:
     """:func:`reduced_acceleration_limits` for one axis, without lists (the same arithmetic)."""
-    kappa = final_stop_steps(v_prev, jbar)  # (7), (8)
+    kappa = _steps_for_ratio(abs(v_prev) / jbar)  # (7), (8)
     if kappa <= 0:
         return abar
     limit = abs(v_prev) / (kappa + 1) + kappa / 2.0 * jbar  # (9)
