@@ -96,6 +96,8 @@ class Ali(BrakingMethod):
     plan_max_steps = 2000
     """Longest look-ahead plan simulated."""
     replan_every = 2
+    geometry_fractions: tuple[float, ...] = (0.5, 1.0)
+    """Points of the rest of the stop (fractions of its length) where the geometry is read."""
     """While a checked plan exists, a better one is sought every this many steps."""
     join_share = 0.25
     """Share of each axis' limits that a join onto a corrected path may use by itself."""
@@ -375,7 +377,7 @@ class Ali(BrakingMethod):
             jerk_t = limits.jerk_target
             reach = sigma1 * (sigma1 / acc_s + acc_s / jerk + 2.0)  # more than the stop needs
             beyond = max(s1 + reach - s_top, 0.0)
-            for fraction in (0.25, 0.5, 0.75, 1.0):
+            for fraction in self.geometry_fractions:
                 slopes = self._slope(path, min(s1 + fraction * reach, s_top))
                 if fraction == 1.0 and beyond > 0.0:
                     bends = self._bend(path, s_top)
