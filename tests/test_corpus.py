@@ -163,7 +163,6 @@ def test_ali_paper_stays_on_the_sample_polyline(cases):
         assert deviation.max() <= 1e-9, case.name
 
 
-@pytest.mark.xfail(strict=True, reason="robust ALI not implemented yet (issue 4)")
 def test_ali_stays_within_the_limits_on_300_corpus_stops(cases, ali_results):
     violating = [
         case.name

@@ -116,3 +116,45 @@ def test_curves_online_equals_offline_causal_monotone_and_held(method, case):
     changed[cut + 1 :] += 1.0
     again = pathstop.simulate_stop(changed, trigger, limits, method=method, extra_steps=2000)
     assert np.array_equal(again.q[: cut + 1], result.q[: cut + 1])
+
+
+@pytest.mark.parametrize("method", ("dpi", "ali-paper"))
+@pytest.mark.parametrize("n", [1, 2, 3, 5, 10])
+def test_one_axis_jerk_limited_stop_takes_2n_minus_1_steps(method, n):
+    # closed form: with an unreachable acceleration limit, jerk -jbar for n steps then +jbar for
+    # n steps removes v = n^2 jbar; v reaches 0 after 2n - 1 steps and holds, so standstill
+    # (q(k) = q(k-1) = q(k-2)) is 2n - 1 steps after the trigger
+    jbar = 1e-3
+    limits = pathstop.Limits.from_per_step([1.0], [jbar])
+    speed = n * n * jbar * (1 - 1e-6)
+    q = (np.arange(300) * speed).reshape(-1, 1)
+    result = pathstop.simulate_stop(q, 50, limits, method=method)
+    assert result.stop_steps == 2 * n - 1
+    assert result.check().ok
+
+
+@pytest.mark.parametrize("method", ("dpi", "ali-paper"))
+@pytest.mark.parametrize("m", [1, 2, 5, 10])
+def test_one_axis_acceleration_limited_stop_takes_v_over_abar_steps(method, m):
+    # closed form: with jbar >= abar the deceleration can jump to abar, so v = m abar stops in m
+    abar = 1e-3
+    limits = pathstop.Limits.from_per_step([abar], [10 * abar * m])
+    speed = m * abar * (1 - 1e-6)
+    q = (np.arange(300) * speed).reshape(-1, 1)
+    result = pathstop.simulate_stop(q, 50, limits, method=method)
+    assert result.stop_steps == m
+    assert result.check().ok
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 5, 10])
+def test_robust_ali_on_the_closed_form_stop_is_within_limits_and_not_faster(n):
+    # ali reserves braking capacity for path it has not received yet, so it is slower here
+    # than the closed form (measured: 7, 9, 14, 28 steps against 3, 5, 9, 19); it must still
+    # stop within the limits and can never beat the closed form
+    jbar = 1e-3
+    limits = pathstop.Limits.from_per_step([1.0], [jbar])
+    q = (np.arange(300) * n * n * jbar * (1 - 1e-6)).reshape(-1, 1)
+    result = pathstop.simulate_stop(q, 50, limits, method="ali")
+    assert result.status is pathstop.StopStatus.STOPPED
+    assert result.check().ok
+    assert result.stop_steps >= 2 * n - 1

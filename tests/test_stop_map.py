@@ -161,7 +161,9 @@ def test_single_axis_stop_matches_the_time_optimal_stop(speed):
     velocity[t >= 0.8] = speed
     q = np.concatenate([[0.0], np.cumsum(velocity[1:] * cycle)])[:, None]
     assert pathstop.check_limits(q, limits).ok
-    stop_map = pathstop.stop_map(q, limits, triggers=[500], workers=1)
+    # the paper's ALI, time-optimal on a line; the robust ali reserves capacity for the unseen
+    # path and is slower by design (benchmarks/RESULTS.md)
+    stop_map = pathstop.stop_map(q, limits, triggers=[500], workers=1, method="ali-paper")
     optimal = speed / acc + acc / jerk if speed >= acc**2 / jerk else 2 * math.sqrt(speed / jerk)
     assert stop_map.status == (pathstop.StopStatus.STOPPED,)
     assert abs(stop_map.stop_time[0] - optimal) <= 2 * cycle

@@ -96,6 +96,7 @@ class Ali(BrakingMethod):
     plan_max_steps = 2000
     """Longest look-ahead plan simulated."""
     replan_every = 2
+    reach_margin = 2.5
     geometry_fractions: tuple[float, ...] = (0.5, 1.0)
     """Points of the rest of the stop (fractions of its length) where the geometry is read."""
     """While a checked plan exists, a better one is sought every this many steps."""
@@ -375,7 +376,14 @@ class Ali(BrakingMethod):
         jerk = min(self._capacities)
         if jerk > 0.0 and acc_s > 0.0:
             jerk_t = limits.jerk_target
-            reach = sigma1 * (sigma1 / acc_s + acc_s / jerk + 2.0)  # more than the stop needs
+            # more than the rest of the stop needs (reach_margin times the length of a stop whose
+            # deceleration peaks at acc_s or, where the jerk reaches no more, at sqrt(sigma1 J))
+            peak = min(acc_s, math.sqrt(sigma1 * jerk))
+            reach = (
+                self.reach_margin * sigma1 * (sigma1 / peak + peak / jerk + 2.0)
+                if peak > 0
+                else 0.0
+            )
             beyond = max(s1 + reach - s_top, 0.0)
             for fraction in self.geometry_fractions:
                 slopes = self._slope(path, min(s1 + fraction * reach, s_top))
