@@ -157,8 +157,6 @@ def simulate_stop(
     path_end = False
     if trigger > 1:
         stopper.follow(q_desired[: trigger - 1])
-    rows.extend(q_desired[: trigger - 1])
-    s_values.extend(float(k) for k in range(trigger - 1))
     for k in range(trigger - 1, n_samples + extra_steps):
         if k == trigger:
             stopper.trigger()
@@ -182,8 +180,9 @@ def simulate_stop(
         status = StopStatus.INFEASIBLE
     else:
         status = StopStatus.STOPPED
-    q = np.array(rows)
+    # before the trigger the command is the desired sample and s(k) = k
+    q = np.concatenate([q_desired[: trigger - 1], np.array(rows)])
     q.setflags(write=False)
-    s = np.array(s_values)
+    s = np.concatenate([np.arange(trigger - 1, dtype=np.float64), np.array(s_values)])
     s.setflags(write=False)
-    return StopResult(q, s, trigger, len(rows) - 1, status, q_desired, limits, tuple(steps))
+    return StopResult(q, s, trigger, q.shape[0] - 1, status, q_desired, limits, tuple(steps))
