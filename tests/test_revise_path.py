@@ -54,12 +54,19 @@ def test_small_corrections_are_followed(method, correction):
     assert deviation.max() < 2e-5
 
 
-def test_a_jump_too_large_to_follow_is_reported_not_hidden():
-    jump = lambda q, k: q + np.array([0.01, 0.0])  # noqa: E731 - 10 mm in one sample
-    q_c, _, infos, limits, trigger = brake_with_correction("ali", jump)
-    assert np.all(np.isfinite(q_c))
-    assert any(not info.feasible for info in infos)
-    assert infos[-1].status in (pathstop.StepStatus.STOPPED, pathstop.StepStatus.INFEASIBLE)
+@pytest.mark.parametrize("jump", [1e-3, 1e-2])
+@pytest.mark.parametrize("start_after", [1, 10])
+def test_a_jump_too_large_to_follow_keeps_the_limits_and_is_reported(jump, start_after):
+    # 1 mm and 10 mm in one sample at 1 m/s: far too much to reach before the next sample
+    def shift(q, k):
+        return q + np.array([jump, -0.5 * jump])
+
+    q_c, corrected, infos, limits, trigger = brake_with_correction("ali", shift, start_after)
+    assert pathstop.check_limits(q_c, limits, start=trigger).ok
+    assert infos[-1].status is pathstop.StepStatus.STOPPED
+    statuses = {info.status for info in infos}
+    assert pathstop.StepStatus.OFF_PATH in statuses
+    assert pathstop.StepStatus.INFEASIBLE not in statuses
 
 
 def test_revisions_behind_the_path_parameter_or_ahead_of_the_samples_are_rejected():

@@ -201,6 +201,7 @@ class Stopper:
                 f"samples would replace up to index {last}, beyond the newest sample {newest}; "
                 f"later samples arrive through update()"
             )
+        self._method.before_revision(self._path)
         self._path.replace(start, rows.tolist())
 
     def update(self, q_d_k: Any) -> FloatArray:

@@ -112,7 +112,8 @@ class Ali(BrakingMethod):
         self._plan_left_path = False
         self._steps = 0
         self._revision: int | None = None  # path revision the curve was last joined to
-        self._join: tuple[float, float, list[float]] | None = None
+        self._join: tuple[float, float] | None = None  # where the blend to a revision runs
+        self._old: tuple[DesiredPath, SegmentCache] | None = None  # the path before it
         self._join_off_path = False
 
     def reset(self) -> None:
@@ -125,19 +126,55 @@ class Ali(BrakingMethod):
         self._steps = 0
         self._revision = None
         self._join = None
+        self._old = None
         self._join_off_path = False
 
     # -- the curve -------------------------------------------------------------------------
 
     def _point(self, path: DesiredPath, s: float) -> list[float]:
-        """Position on the path at ``s``: the curve, plus the join after a revision."""
+        """Position on the path at ``s``: the curve, blended from the old one after a revision."""
         q = self._curve_point(path, s)
         join = self._join
         if join is not None and join[0] <= s < join[1]:
             u = (s - join[0]) / (join[1] - join[0])
             w = 1.0 - u * u * u * (10.0 + u * (-15.0 + 6.0 * u))  # 1 - smootherstep
-            return [a + w * e for a, e in zip(q, join[2])]
+            return [a + w * d for a, d in zip(q, self._old_minus_new(path, s))]
         return q
+
+    def _old_minus_new(self, path: DesiredPath, s: float) -> list[float]:
+        """Old path minus corrected curve at ``s``.
+
+        Beyond its newest sample the old path is continued with its slope and bend there, so
+        that the blend never takes on the corrected curve's shape where old and new samples meet.
+        """
+        before = self._old_point(s)
+        return [a - b for a, b in zip(before, self._curve_point(path, s))]
+
+    def _old_minus_new_slope(self, path: DesiredPath, s: float) -> list[float]:
+        """Derivative of :meth:`_old_minus_new` with respect to ``s``."""
+        before = self._old_point(s, order=1)
+        return [a - b for a, b in zip(before, self._curve_slope(path, s))]
+
+    def _old_point(self, s: float, order: int = 0) -> list[float]:
+        """The old path (``order`` 0) or its slope (1) at ``s``, extrapolated past its end."""
+        assert self._old is not None
+        old_path, old_cache = self._old
+        end = float(old_path.newest)
+        new_cache, self._cache = self._cache, old_cache
+        try:
+            if s <= end:
+                return (
+                    self._curve_point(old_path, s) if order == 0 else self._curve_slope(old_path, s)
+                )
+            d = s - end
+            slope = self._curve_slope(old_path, end)
+            bend = self._bend(old_path, end)
+            if order == 1:
+                return [g + b * d for g, b in zip(slope, bend)]
+            at_end = self._curve_point(old_path, end)
+            return [x + g * d + 0.5 * b * d * d for x, g, b in zip(at_end, slope, bend)]
+        finally:
+            self._cache = new_cache
 
     def _curve_point(self, path: DesiredPath, s: float) -> list[float]:
         """Position on the curve at ``s`` (the newest sample at and beyond ``s = k``)."""
@@ -154,23 +191,30 @@ class Ali(BrakingMethod):
 
     def _slope(self, path: DesiredPath, s: float) -> list[float]:
         """First derivative of the path at ``s`` [rad/sample] (from the left at ``s = k``)."""
+        slope = self._curve_slope(path, s)
+        join = self._join
+        if join is not None and join[0] <= s < join[1]:
+            length = join[1] - join[0]
+            u = (s - join[0]) / length
+            w = 1.0 - u * u * u * (10.0 + u * (-15.0 + 6.0 * u))
+            dw = -30.0 * u * u * (u - 1.0) * (u - 1.0) / length
+            gap = self._old_minus_new(path, s)
+            gap_slope = self._old_minus_new_slope(path, s)
+            return [g + w * e + dw * d for g, e, d in zip(slope, gap_slope, gap)]
+        return slope
+
+    def _curve_slope(self, path: DesiredPath, s: float) -> list[float]:
+        """First derivative of the curve at ``s`` [rad/sample] (from the left at ``s = k``)."""
         k = path.newest
         if k == 0:
             return [0.0] * path.n_axes
         m = min(math.floor(s), k - 1)
         _, c1, c2, c3, c4, c5 = self._cache.get(path, m)
         t = s - m
-        slope = [
+        return [
             b + t * (2.0 * c + t * (3.0 * d + t * (4.0 * e + t * 5.0 * f)))
             for b, c, d, e, f in zip(c1, c2, c3, c4, c5)
         ]
-        join = self._join
-        if join is not None and join[0] <= s < join[1]:
-            length = join[1] - join[0]
-            u = (s - join[0]) / length
-            dw = -30.0 * u * u * (u - 1.0) * (u - 1.0) / length
-            return [g + dw * e for g, e in zip(slope, join[2])]
-        return slope
 
     def _bend(self, path: DesiredPath, s: float) -> list[float]:
         """Second derivative of the curve at ``s`` [rad/sample^2]."""
@@ -282,6 +326,14 @@ class Ali(BrakingMethod):
             return StepOutcome(q, s, None, iterations, feasible, on_path)
         return StepOutcome(q, s, active, iterations, feasible, on_path)
 
+    def before_revision(self, path: DesiredPath) -> None:
+        """Keep the path as it is before a revision, to blend from it onto the corrected one."""
+        if self._s_hist is None:
+            return
+        old = DesiredPath(path.n_axes)
+        old.offset, old.samples = path.offset, list(path.samples)
+        self._old = (old, SegmentCache())
+
     # -- pieces of a step ------------------------------------------------------------------
 
     def _start_join(
@@ -289,17 +341,27 @@ class Ali(BrakingMethod):
     ) -> None:
         """After a revision, join the command smoothly onto the corrected curve.
 
-        The join adds ``(q_c(k-1) - curve(s1)) w(s)`` to the curve, with ``w`` falling from 1 to
-        0 (a smootherstep, flat at both ends) until the next sample but one -- or later, for a
-        correction too large to reach that soon within the limits; the steps on such a longer
-        join are reported as off the path.
+        The path becomes ``w(s) old(s) + (1 - w(s)) new(s)``: the curve before the revision,
+        blended into the corrected one with ``w`` falling from 1 to 0 (a smootherstep, flat at
+        both ends) until the next sample but one -- or later, for a correction too large to
+        reach that soon within the limits; the steps on such a longer join are reported as off
+        the path. Blending whole curves keeps the kink that the corrected samples make with the
+        older ones (in the backward derivatives) out of the first steps.
         """
         self._revision = path.revision
         self._plan = None
         if self._s_hist is None:
             self._join = None
             return
-        gap = [a - b for a, b in zip(q1, self._curve_point(path, s1))]
+        if self._old is None:
+            self._join = None
+            return
+        # the size of the correction: old minus new at the command and at the received samples
+        old_path = self._old[0]
+        gap = [abs(x) for x in self._old_minus_new(path, s1)]
+        for m in range(math.floor(s1) + 1, min(old_path.newest, path.newest) + 1):
+            for i, (a, b) in enumerate(zip(old_path.sample(m), path.sample(m))):
+                gap[i] = max(gap[i], abs(a - b))
         if not any(gap):
             self._join = None
             return
@@ -316,7 +378,7 @@ class Ali(BrakingMethod):
                 sigma * math.sqrt(5.78 * abs(e) / (share * ab)),
                 sigma * (60.0 * abs(e) / (share * jb)) ** (1.0 / 3.0),
             )
-        self._join = (s1, s1 + length, gap)
+        self._join = (s1, s1 + length)
         self._join_off_path = length > nominal
 
     @staticmethod

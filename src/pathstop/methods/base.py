@@ -68,6 +68,9 @@ class BrakingMethod(ABC):
     def reset(self) -> None:  # noqa: B027 - optional hook
         """Forget anything kept from a previous stop."""
 
+    def before_revision(self, path: DesiredPath) -> None:  # noqa: B027 - optional hook
+        """Called before received samples of ``path`` are replaced (a sensor correction)."""
+
     @abstractmethod
     def step(
         self,
