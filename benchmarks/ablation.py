@@ -54,6 +54,9 @@ VARIANTS: dict[str, Callable[[], object]] = {
     "final ramp without margin or capacity window": lambda: _multi(
         [(Ali, "final_share", 1.0), (Ali, "capacity_window", 1)]
     ),
+    "no reserve for the unreceived path (reach_margin 1)": lambda: _patched(
+        Ali, "reach_margin", 1.0
+    ),
 }
 
 
