@@ -527,9 +527,20 @@ class Ali(BrakingMethod):
         leaves the received path or exceeds a check limit. The checks use the arithmetic of a
         later step exactly, so following the plan passes them.
         """
-        # the scalar stop first: cheap, and most plans early in a stop leave the received path
+        # the scalar stop first: cheap, and most plans early in a stop leave the received path.
+        # Before it, a lower bound on its length in closed form: the deceleration grows by at
+        # most jerk_s per step, so sigma_i >= sigma - i decel - jerk_s i (i + 1) / 2
         self._plan_left_path = False
         s_top = float(path.newest)
+        sigma, decel = s0 - s1, max((s1 - s2) - (s0 - s1), 0.0)
+        if sigma > 0.0 and jerk_s > 0.0:
+            half = 0.5 * jerk_s
+            root = math.sqrt((decel + half) ** 2 + 4.0 * half * sigma)
+            n = int((root - (decel + half)) / jerk_s)  # steps while the bound stays positive
+            shortest = n * sigma - decel * n * (n + 1) / 2.0 - half * n * (n + 1) * (n + 2) / 3.0
+            if s0 + shortest > s_top:
+                self._plan_left_path = True
+                return None
         plan: list[float] = []
         sa, sb, sc = s0, s1, s2
         for _ in range(self.plan_max_steps):
