@@ -1,0 +1,239 @@
+"""A seeded sweep of fuzz cases: run them (in processes), summarise, write regression files.
+
+Case ``i`` of a sweep with base seed ``b`` is ``draw_case(b + i, profile)``: any case can be
+rerun alone. The summary (counts, worst ratios and a SHA-256 digest over the commands, path
+parameters and statuses of every case, in seed order) does not depend on the number of workers
+or on timing, so the same seed and count give the same summary bits on every run.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import multiprocessing
+import time
+from collections import Counter
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from benchmarks.fuzz.cases import GENERATOR_VERSION, CaseParams, draw_case
+from benchmarks.fuzz.invariants import CaseOutcome, run_case
+
+__all__ = ["GroupSummary", "Summary", "run_sweep", "iter_outcomes", "write_regression"]
+
+METHOD_ORDER = ("ali", "ali-paper", "dpi")
+KIND_ORDER = ("clean", "plain", "faults")
+
+
+@dataclass
+class GroupSummary:
+    """Counts for one method and one kind of case."""
+
+    cases: int = 0
+    failures: Counter[str] = field(default_factory=Counter)
+    statuses: Counter[str] = field(default_factory=Counter)
+    limit_violating: int = 0
+    """Stops with a limit violation from the start of the stop on."""
+    worst_ratio: float = 0.0
+    rebound: int = 0
+    dishonest_stops: int = 0
+    """Stops with a step reported BRAKING/STOPPED that exceeds a limit."""
+    stop_steps: int = 0
+    max_stop_steps: int = 0
+
+    def add(self, outcome: CaseOutcome) -> None:
+        """Count one case."""
+        self.cases += 1
+        self.failures.update(outcome.failures.keys())
+        self.statuses[outcome.status or "error"] += 1
+        self.limit_violating += not outcome.limits_ok
+        self.worst_ratio = max(self.worst_ratio, outcome.worst_ratio)
+        self.rebound += outcome.rebound
+        self.dishonest_stops += outcome.dishonest_steps > 0
+        self.stop_steps += outcome.stop_steps
+        self.max_stop_steps = max(self.max_stop_steps, outcome.stop_steps)
+
+
+@dataclass
+class Summary:
+    """The result of a sweep."""
+
+    base_seed: int
+    cases: int
+    profile: str
+    groups: dict[tuple[str, str], GroupSummary] = field(default_factory=dict)
+    failing: list[CaseOutcome] = field(default_factory=list)
+    digest: str = ""
+    wall_time: float = 0.0
+    workers: int = 1
+
+    @property
+    def failed_cases(self) -> int:
+        """Cases with at least one failed invariant."""
+        return len(self.failing)
+
+    def failures_by_method(self) -> dict[str, Counter[str]]:
+        """Failed invariants per method, over all kinds of case."""
+        result: dict[str, Counter[str]] = {}
+        for (method, _kind), group in self.groups.items():
+            result.setdefault(method, Counter()).update(group.failures)
+        return result
+
+    def to_json(self) -> dict[str, Any]:
+        """Everything except the wall time is deterministic."""
+        return {
+            "generator_version": GENERATOR_VERSION,
+            "base_seed": self.base_seed,
+            "cases": self.cases,
+            "profile": self.profile,
+            "digest": self.digest,
+            "failed_cases": self.failed_cases,
+            "groups": {
+                f"{method}/{kind}": {
+                    "cases": g.cases,
+                    "failures": dict(sorted(g.failures.items())),
+                    "statuses": dict(sorted(g.statuses.items())),
+                    "limit_violating": g.limit_violating,
+                    "worst_ratio": g.worst_ratio,
+                    "rebound": g.rebound,
+                    "dishonest_stops": g.dishonest_stops,
+                    "mean_stop_steps": g.stop_steps / g.cases if g.cases else 0.0,
+                    "max_stop_steps": g.max_stop_steps,
+                }
+                for (method, kind), g in sorted(self.groups.items())
+            },
+            "failing": [
+                {"seed": o.seed, "method": o.method, "kind": o.kind, "failures": o.failures}
+                for o in self.failing
+            ],
+        }
+
+    def markdown(self, command: str = "") -> str:
+        """A report: per method and kind of case, counts, statuses and failures."""
+        lines = [
+            f"Cases: {self.cases:,} (profile `{self.profile}`, seeds {self.base_seed} to "
+            f"{self.base_seed + self.cases - 1}, generator version {GENERATOR_VERSION})",
+            f"Failed cases: {self.failed_cases:,}",
+            f"Digest: `{self.digest}`",
+            f"Wall time: {self.wall_time:.1f} s with {self.workers} worker(s)"
+            + (f": `{command}`" if command else ""),
+            "",
+            "| method | kind | cases | stopped | infeasible | path end | not stopped "
+            "| limit-violating stops | worst ratio | rebound | dishonest status | mean / max "
+            "stop steps | failed invariants |",
+            "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|",
+        ]
+        for method in METHOD_ORDER:
+            for kind in KIND_ORDER:
+                g = self.groups.get((method, kind))
+                if g is None:
+                    continue
+                failures = ", ".join(f"{k}: {v}" for k, v in sorted(g.failures.items())) or "none"
+                lines.append(
+                    f"| {method} | {kind} | {g.cases:,} | {g.statuses['stopped']:,} "
+                    f"| {g.statuses['infeasible']:,} | {g.statuses['path_end']:,} "
+                    f"| {g.statuses['not_stopped']:,} | {g.limit_violating:,} "
+                    f"| {g.worst_ratio:.4g} | {g.rebound:,} | {g.dishonest_stops:,} "
+                    f"| {g.stop_steps / max(g.cases, 1):.1f} / {g.max_stop_steps} | {failures} |"
+                )
+        return "\n".join(lines) + "\n"
+
+
+def _run_seed(job: tuple[int, str]) -> CaseOutcome:
+    seed, profile = job
+    return run_case(draw_case(seed, profile))
+
+
+def iter_outcomes(
+    base_seed: int, cases: int, profile: str = "full", workers: int = 1
+) -> Iterator[CaseOutcome]:
+    """Outcomes of cases ``base_seed .. base_seed + cases - 1``, in seed order."""
+    jobs = ((base_seed + i, profile) for i in range(cases))
+    if workers <= 1:
+        yield from map(_run_seed, jobs)
+        return
+    with multiprocessing.get_context("fork").Pool(workers) as pool:
+        yield from pool.imap(_run_seed, jobs, chunksize=32)
+
+
+def run_sweep(
+    base_seed: int,
+    cases: int,
+    profile: str = "full",
+    workers: int = 1,
+    progress: Callable[[Iterable[CaseOutcome], int], Iterable[CaseOutcome]] | None = None,
+) -> Summary:
+    """Run a sweep and summarise it (see the module docstring)."""
+    start = time.perf_counter()
+    summary = Summary(base_seed, cases, profile, workers=workers)
+    digest = hashlib.sha256()
+    outcomes: Iterable[CaseOutcome] = iter_outcomes(base_seed, cases, profile, workers)
+    if progress is not None:
+        outcomes = progress(outcomes, cases)
+    for outcome in outcomes:
+        summary.groups.setdefault((outcome.method, outcome.kind), GroupSummary()).add(outcome)
+        digest.update(outcome.digest)
+        if outcome.failures:
+            summary.failing.append(outcome)
+    summary.digest = digest.hexdigest()
+    summary.wall_time = time.perf_counter() - start
+    return summary
+
+
+def regression_name(outcome: CaseOutcome, profile: str) -> str:
+    """File name of a regression case: profile, seed and method."""
+    return f"fuzz-{profile}-{outcome.seed}-{outcome.method}.json"
+
+
+def write_regression(
+    directory: Path, params: CaseParams, outcome: CaseOutcome, known_failure: str | None
+) -> Path:
+    """Write a failing case as a small JSON file (generator parameters, not arrays).
+
+    ``known_failure`` is the reason the case is expected to fail for now (``None`` for a case
+    that must pass); :mod:`tests.test_regressions` asserts that the recorded failures still
+    reproduce, so that a fix shows up as a failing test that asks for the reason to go.
+    """
+    directory.mkdir(parents=True, exist_ok=True)
+    path = directory / regression_name(outcome, params.profile)
+    data = {
+        "generator_version": GENERATOR_VERSION,
+        "seed": params.seed,
+        "profile": params.profile,
+        "method": params.method,
+        "failures": sorted(outcome.failures),
+        "messages": outcome.failures,
+        "known_failure": known_failure,
+        "params": params.to_json(),
+    }
+    path.write_text(json.dumps(data, indent=1) + "\n")
+    return path
+
+
+def write_regressions(
+    summary: Summary, directory: Path, per_kind: int = 5
+) -> list[Path]:
+    """Write up to ``per_kind`` new files per method and failed invariant; skip existing ones.
+
+    A new file is marked ``known_failure: "untriaged ..."`` so that the suite stays green until
+    someone triages it and writes the reason (or fixes the bug and removes the field).
+    """
+    written: list[Path] = []
+    counts: Counter[tuple[str, str]] = Counter()
+    for outcome in summary.failing:
+        keys = [(outcome.method, name) for name in sorted(outcome.failures)]
+        if all(counts[key] >= per_kind for key in keys):
+            continue
+        counts.update(keys)
+        params = draw_case(outcome.seed, summary.profile)
+        if (directory / regression_name(outcome, summary.profile)).exists():
+            continue
+        reason = (
+            f"untriaged: found by the fuzz sweep (base seed {summary.base_seed}, "
+            f"{summary.cases} cases): {', '.join(sorted(outcome.failures))}"
+        )
+        written.append(write_regression(directory, params, outcome, reason))
+    return written
+
