@@ -53,12 +53,20 @@ INVALID_KINDS = ("nan", "inf", "-inf", "short", "long", "2d", "none")
 CORRECTION_SHAPES = ("offset", "ramp", "smooth", "noise")
 BAD_REVISIONS = ("behind", "ahead", "nonfinite", "shape")
 CYCLE_TIMES = (0.001, 0.002, 0.004, 0.008, 0.012)
+TRIGGER_RULES = (
+    ("1", 0.06),
+    ("2", 0.03),
+    ("3", 0.03),
+    ("last", 0.06),
+    ("last-1", 0.03),
+    ("uniform", 0.79),
+)
 PATH_FAMILIES = ("fourier", "corners", "line")
 
 
 @dataclass(frozen=True)
 class Profile:
-    """Size of the drawn programs: samples of the base trajectory, and held samples at rest."""
+    """Size of the drawn programs: samples of the base trajectory (log-uniform in the range)."""
 
     name: str
     min_samples: int
@@ -66,7 +74,7 @@ class Profile:
 
 
 PROFILES = {
-    "full": Profile("full", 60, 500),
+    "full": Profile("full", 60, 2000),
     "short": Profile("short", 16, 90),
 }
 
@@ -121,6 +129,8 @@ class CaseParams:
     ramp_up: float
     ramp_down: float
     ramp_shape: str
+    jerk_share: float
+    """``"scurve"`` ramps: share of the ramp in which the acceleration rises (and falls)."""
     modulation: tuple[tuple[float, float, float], ...]
     """Speed modulation terms ``(amplitude, frequency [1/program], phase [rad])``."""
     stroke: float
@@ -316,7 +326,7 @@ def draw_case(seed: int, profile: str = "full") -> CaseParams:
     seed
         Seed of ``numpy.random.default_rng``; case ``i`` of a sweep uses ``base_seed + i``.
     profile
-        ``"full"`` (programs of 60-500 samples) or ``"short"`` (16-90, for CI).
+        ``"full"`` (programs of 60-2000 samples, log-uniform) or ``"short"`` (16-90, for CI).
     """
     rng = np.random.default_rng(seed)
     size = PROFILES[profile]
@@ -335,7 +345,7 @@ def _draw_once(
     family = str(rng.choice(PATH_FAMILIES, p=[0.45, 0.4, 0.15]))
     roles = _draw_roles(rng, n_axes, family)
     coefficients, fractions = _draw_path(rng, family, roles)
-    n_base = int(rng.integers(size.min_samples, size.max_samples + 1))
+    n_base = int(round(_log_uniform(rng, size.min_samples, size.max_samples)))
     ramp_up = float(rng.uniform(0.05, 0.45))
     ramp_down = float(rng.uniform(0.05, 0.45))
     modulation = tuple(
@@ -350,19 +360,7 @@ def _draw_once(
         window_end = int(rng.integers(window_start + 6, n_base - 2))
     hold = 0 if window_end < n_base - 1 else int(rng.integers(0, 6))
     n_window = window_end - window_start + 1 + hold
-    u = rng.uniform()
-    if u < 0.1:
-        trigger_rule = "1"
-    elif u < 0.15:
-        trigger_rule = "2"
-    elif u < 0.2:
-        trigger_rule = "3"
-    elif u < 0.3:
-        trigger_rule = "last"
-    elif u < 0.35:
-        trigger_rule = "last-1"
-    else:
-        trigger_rule = "uniform"
+    trigger_rule = _choose(rng, TRIGGER_RULES)
     trigger_draw = float(rng.uniform())
     trigger_hint = _trigger(trigger_rule, trigger_draw, n_window)
     invalid, corrections = _draw_faults(rng, method, n_axes, trigger_hint)
@@ -383,7 +381,10 @@ def _draw_once(
         corner_fractions=fractions,
         ramp_up=ramp_up,
         ramp_down=ramp_down,
-        ramp_shape=str(rng.choice(["smoothstep", "smootherstep", "cosine"])),
+        ramp_shape=str(
+            rng.choice(["scurve", "smoothstep", "smootherstep", "cosine"], p=[0.4, 0.2, 0.2, 0.2])
+        ),
+        jerk_share=float(rng.uniform(0.03, 0.5)),
         modulation=modulation,
         stroke=stroke,
         offsets=offsets,
@@ -456,8 +457,21 @@ def _verified(params: CaseParams) -> bool:
 # building
 
 
-def _ramp(x: np.ndarray, shape: str) -> np.ndarray:
+def _ramp(x: np.ndarray, shape: str, jerk_share: float = 0.25) -> np.ndarray:
+    """A rest-to-one ramp on ``x`` in ``[0, 1]`` (clipped outside).
+
+    ``"scurve"`` is the velocity of a jerk-limited move: trapezoidal acceleration whose rise and
+    fall each take ``jerk_share`` of the ramp. The others are polynomial or cosine steps.
+    """
     x = np.clip(x, 0.0, 1.0)
+    if shape == "scurve":
+        rho = jerk_share
+        v = np.where(
+            x < rho,
+            x * x / (2.0 * rho),
+            np.where(x <= 1.0 - rho, x - 0.5 * rho, 1.0 - rho - (1.0 - x) ** 2 / (2.0 * rho)),
+        )
+        return np.asarray(v / (1.0 - rho), dtype=np.float64)
     if shape == "smoothstep":
         return x * x * (3.0 - 2.0 * x)
     if shape == "smootherstep":
@@ -468,8 +482,8 @@ def _ramp(x: np.ndarray, shape: str) -> np.ndarray:
 def _path_parameter(params: CaseParams) -> np.ndarray:
     """u(k) in [0, 1] for the base samples: the integral of a rest-to-rest speed profile."""
     tau = np.arange(params.n_base, dtype=np.float64) / (params.n_base - 1)
-    speed = _ramp(tau / params.ramp_up, params.ramp_shape) * _ramp(
-        (1.0 - tau) / params.ramp_down, params.ramp_shape
+    speed = _ramp(tau / params.ramp_up, params.ramp_shape, params.jerk_share) * _ramp(
+        (1.0 - tau) / params.ramp_down, params.ramp_shape, params.jerk_share
     )
     for amplitude, frequency, phase in params.modulation:
         speed = speed * (1.0 + amplitude * np.sin(2.0 * math.pi * frequency * tau + phase))
