@@ -11,8 +11,9 @@ from pathlib import Path
 
 from benchmarks.fuzz.cases import PROFILES, build_case, draw_case
 from benchmarks.fuzz.invariants import CaseOutcome, run_case
+from benchmarks.fuzz.regressions import write_regressions
 from benchmarks.fuzz.reproduce import reproducer
-from benchmarks.fuzz.sweep import run_sweep, write_regressions
+from benchmarks.fuzz.sweep import run_sweep
 
 DEFAULT_SEED = 20_250_601
 
@@ -76,7 +77,9 @@ def main(argv: list[str] | None = None) -> int:
     for outcome in summary.failing[:20]:
         print(f"seed {outcome.seed} {outcome.method} ({outcome.kind}): {outcome.failures}")
     if not args.no_regressions:
-        for path in write_regressions(summary, args.regressions_dir):
+        found_by = f"{command} (base seed {summary.base_seed}, {summary.cases} cases)"
+        paths = write_regressions(summary.failing, args.profile, args.regressions_dir, found_by)
+        for path in paths:
             print(f"wrote {path}")
     if args.markdown:
         args.markdown.write_text(report)

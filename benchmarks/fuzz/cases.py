@@ -75,7 +75,7 @@ class Profile:
 
 PROFILES = {
     "full": Profile("full", 60, 2000),
-    "short": Profile("short", 16, 90),
+    "short": Profile("short", 30, 400),
 }
 
 
@@ -204,8 +204,12 @@ class Case:
 
     @property
     def feasible_history(self) -> bool:
-        """True if the commanded history at the trigger is within the limits."""
-        return self.trigger >= self.check_from + 1
+        """True if the commanded history at the trigger is within the limits.
+
+        The stopper's state at the trigger is ``a(trigger - 1)``, within the limits from
+        ``check_from`` on; at trigger 1 the history is the first sample at rest.
+        """
+        return self.trigger == 1 or self.trigger >= self.check_from + 1
 
     @property
     def plain(self) -> bool:
@@ -216,6 +220,18 @@ class Case:
     def clean(self) -> bool:
         """Plain, feasible history, program ending at rest: the strict invariants apply."""
         return self.plain and self.feasible_history and not self.params.ends_moving
+
+    @property
+    def kind(self) -> str:
+        """``"clean"``; ``"cut"`` (plain, feasible history, the program ends in motion);
+        ``"history"`` (plain, the commanded history at the trigger exceeds the limits: a
+        program that starts in motion, triggered at sample 1-3); ``"faults"`` (invalid samples
+        or corrections)."""
+        if not self.plain:
+            return "faults"
+        if not self.feasible_history:
+            return "history"
+        return "cut" if self.params.ends_moving else "clean"
 
 
 # ----------------------------------------------------------------------------------------------
@@ -326,7 +342,7 @@ def draw_case(seed: int, profile: str = "full") -> CaseParams:
     seed
         Seed of ``numpy.random.default_rng``; case ``i`` of a sweep uses ``base_seed + i``.
     profile
-        ``"full"`` (programs of 60-2000 samples, log-uniform) or ``"short"`` (16-90, for CI).
+        ``"full"`` (programs of 60-2000 samples, log-uniform) or ``"short"`` (30-400, for CI).
     """
     rng = np.random.default_rng(seed)
     size = PROFILES[profile]
@@ -338,9 +354,7 @@ def draw_case(seed: int, profile: str = "full") -> CaseParams:
     raise RuntimeError(f"case {seed}: no feasible trajectory in 50 draws")  # pragma: no cover
 
 
-def _draw_once(
-    rng: np.random.Generator, seed: int, size: Profile, method: str
-) -> CaseParams:
+def _draw_once(rng: np.random.Generator, seed: int, size: Profile, method: str) -> CaseParams:
     n_axes = int(rng.integers(1, 13))
     family = str(rng.choice(PATH_FAMILIES, p=[0.45, 0.4, 0.15]))
     roles = _draw_roles(rng, n_axes, family)

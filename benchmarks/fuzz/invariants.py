@@ -84,7 +84,7 @@ class CaseOutcome:
     seed: int
     method: str
     kind: str
-    """``"clean"``, ``"plain"`` (plain array, not clean) or ``"faults"``."""
+    """:attr:`Case.kind`: ``"clean"``, ``"cut"``, ``"history"`` or ``"faults"``."""
     failures: dict[str, str] = field(default_factory=dict)
     """Invariant name -> first message."""
     status: str = ""
@@ -145,7 +145,7 @@ def run_built(
 ) -> CaseOutcome:
     """As :func:`run_case`, for a built case (possibly with its arrays changed)."""
     params = case.params
-    kind = "clean" if case.clean else "plain" if case.plain else "faults"
+    kind = case.kind
     outcome = CaseOutcome(params.seed, params.method, kind)
     try:
         if case.plain:
@@ -180,9 +180,7 @@ def _delta(case: Case, correction: Correction, t: int, m: int) -> list[float]:
         noise = np.random.default_rng([correction.noise_seed, m]).normal(0.0, 1.0)
         w = float(noise)
     scale = case.limits.jbar if correction.shape == "noise" else case.limits.abar
-    return [
-        w * correction.magnitude * float(s) * d for s, d in zip(scale, correction.direction)
-    ]
+    return [w * correction.magnitude * float(s) * d for s, d in zip(scale, correction.direction)]
 
 
 class _Stream:
@@ -239,6 +237,7 @@ def _online(
             due.setdefault(case.trigger + correction.after, []).append(correction)
     trace = _Trace()
     held_left = params.held_steps
+    path_end_status = StepStatus.STOPPED
     for k in range(max_cycles):
         for correction in due.get(k, ()):
             if stopper.state is StopperState.BRAKING:
@@ -261,13 +260,9 @@ def _online(
         if before is StopperState.FOLLOWING and stopper.state is not StopperState.FOLLOWING:
             trace.braking_from = k
         if trace.stopped_at is not None:
-            # held: the same bits; the status stays what standstill reported (STOPPED, or
-            # PATH_END for a stop that ended beyond the path), INVALID_SAMPLE for a bad sample
-            held_statuses = (
-                StepStatus.STOPPED,
-                StepStatus.INVALID_SAMPLE,
-                trace.infos[trace.stopped_at].status,
-            )
+            # held: the same bits; status STOPPED, or PATH_END once the stop has reported
+            # it (a stop that ended beyond the path), INVALID_SAMPLE for a bad sample
+            held_statuses = (StepStatus.STOPPED, StepStatus.INVALID_SAMPLE, path_end_status)
             if not (
                 out.tobytes() == trace.q[trace.stopped_at].tobytes()
                 and stopper.state is StopperState.STOPPED
@@ -284,6 +279,8 @@ def _online(
                 break
         elif stopper.state is StopperState.STOPPED:
             trace.stopped_at = k
+            reported = any(i.status is StepStatus.PATH_END for i in trace.infos)
+            path_end_status = StepStatus.PATH_END if reported else StepStatus.STOPPED
     return trace
 
 
@@ -340,7 +337,9 @@ def _check_trace(case: Case, outcome: CaseOutcome, trace: _Trace, budget: int) -
         first = trace.braking_from if trace.braking_from is not None else case.trigger
         index = pathstop.standstill_index(q[: stop + 1], start=first)
         if index != stop:
-            outcome.fail("standstill", f"stopper stopped at {stop}, standstill by definition {index}")
+            outcome.fail(
+                "standstill", f"stopper stopped at {stop}, standstill by definition {index}"
+            )
     s = np.array([info.s for info in trace.infos])
     if method in PATH_METHODS:
         k = np.arange(s.size)
@@ -434,13 +433,14 @@ def _run_plain(
         or online_status != [step.status for step in result.steps]
         or trace.stopped_at != stop
     ):
-        outcome.fail("online_offline", _first_difference(online_q, result.q, trace.stopped_at, stop))
+        outcome.fail(
+            "online_offline", _first_difference(online_q, result.q, trace.stopped_at, stop)
+        )
 
     # (5) causality: change the samples after k, then compare up to k
     last = min(stop, q_d.shape[0] - 2)
-    k_c = case.trigger - 1 + min(
-        int(params.causality_draw * (last - case.trigger + 2)), last - case.trigger + 1
-    )
+    choices = last - case.trigger + 2  # k in [trigger - 1, last]
+    k_c = case.trigger - 1 + min(int(params.causality_draw * choices), choices - 1)
     changed = np.array(q_d[: k_c + 2])
     n_axes = q_d.shape[1]
     changed[k_c + 1] += params.causality_shift * (1.0 + np.arange(n_axes) / n_axes)
@@ -472,14 +472,18 @@ def _run_plain(
         if problems:
             outcome.fail("clean_stop", ", ".join(problems))
     outcome.digest = _digest(
-        params.seed, params.method, result.q, np.asarray(result.s), result.status.value,
-        online_q, [str(info.status.value) for info in trace.infos], again.q,
+        params.seed,
+        params.method,
+        result.q,
+        np.asarray(result.s),
+        result.status.value,
+        online_q,
+        [str(info.status.value) for info in trace.infos],
+        again.q,
     )
 
 
-def _first_difference(
-    a: np.ndarray, b: np.ndarray, stop_a: int | None, stop_b: int | None
-) -> str:
+def _first_difference(a: np.ndarray, b: np.ndarray, stop_a: int | None, stop_b: int | None) -> str:
     if a.shape != b.shape:
         return f"shapes {a.shape} and {b.shape}, stops {stop_a} and {stop_b}"
     rows = np.flatnonzero(np.any(a != b, axis=1)) if a.ndim == 2 else []
@@ -573,9 +577,7 @@ def _run_faults(case: Case, outcome: CaseOutcome, stopper_class: type[pathstop.S
         outcome.worst_ratio = report.worst_ratio
         outcome.rebound = pathstop.has_rebound(q, start=start)
         dishonest = [
-            int(k)
-            for k in report.violating_steps
-            if statuses[k] in WITHIN_LIMITS and k not in bad
+            int(k) for k in report.violating_steps if statuses[k] in WITHIN_LIMITS and k not in bad
         ]
         outcome.dishonest_steps = len(dishonest)
         if dishonest and params.method == STRICT_METHOD:
@@ -592,6 +594,9 @@ def _run_faults(case: Case, outcome: CaseOutcome, stopper_class: type[pathstop.S
     if first.tobytes() != second.tobytes() or [i.status for i in replay.infos] != statuses:
         outcome.fail("reset_replay", _first_difference(second, first, None, None))
     outcome.digest = _digest(
-        params.seed, params.method, first, np.array([info.s for info in infos]),
+        params.seed,
+        params.method,
+        first,
+        np.array([info.s for info in infos]),
         [str(status.value) for status in statuses],
     )

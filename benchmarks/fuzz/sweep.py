@@ -9,22 +9,20 @@ or on timing, so the same seed and count give the same summary bits on every run
 from __future__ import annotations
 
 import hashlib
-import json
 import multiprocessing
 import time
 from collections import Counter
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
-from benchmarks.fuzz.cases import GENERATOR_VERSION, CaseParams, draw_case
+from benchmarks.fuzz.cases import GENERATOR_VERSION, draw_case
 from benchmarks.fuzz.invariants import CaseOutcome, run_case
 
-__all__ = ["GroupSummary", "Summary", "run_sweep", "iter_outcomes", "write_regression"]
+__all__ = ["GroupSummary", "Summary", "run_sweep", "iter_outcomes"]
 
 METHOD_ORDER = ("ali", "ali-paper", "dpi")
-KIND_ORDER = ("clean", "plain", "faults")
+KIND_ORDER = ("clean", "cut", "history", "faults")
 
 
 @dataclass
@@ -180,60 +178,3 @@ def run_sweep(
     summary.digest = digest.hexdigest()
     summary.wall_time = time.perf_counter() - start
     return summary
-
-
-def regression_name(outcome: CaseOutcome, profile: str) -> str:
-    """File name of a regression case: profile, seed and method."""
-    return f"fuzz-{profile}-{outcome.seed}-{outcome.method}.json"
-
-
-def write_regression(
-    directory: Path, params: CaseParams, outcome: CaseOutcome, known_failure: str | None
-) -> Path:
-    """Write a failing case as a small JSON file (generator parameters, not arrays).
-
-    ``known_failure`` is the reason the case is expected to fail for now (``None`` for a case
-    that must pass); :mod:`tests.test_regressions` asserts that the recorded failures still
-    reproduce, so that a fix shows up as a failing test that asks for the reason to go.
-    """
-    directory.mkdir(parents=True, exist_ok=True)
-    path = directory / regression_name(outcome, params.profile)
-    data = {
-        "generator_version": GENERATOR_VERSION,
-        "seed": params.seed,
-        "profile": params.profile,
-        "method": params.method,
-        "failures": sorted(outcome.failures),
-        "messages": outcome.failures,
-        "known_failure": known_failure,
-        "params": params.to_json(),
-    }
-    path.write_text(json.dumps(data, indent=1) + "\n")
-    return path
-
-
-def write_regressions(
-    summary: Summary, directory: Path, per_kind: int = 5
-) -> list[Path]:
-    """Write up to ``per_kind`` new files per method and failed invariant; skip existing ones.
-
-    A new file is marked ``known_failure: "untriaged ..."`` so that the suite stays green until
-    someone triages it and writes the reason (or fixes the bug and removes the field).
-    """
-    written: list[Path] = []
-    counts: Counter[tuple[str, str]] = Counter()
-    for outcome in summary.failing:
-        keys = [(outcome.method, name) for name in sorted(outcome.failures)]
-        if all(counts[key] >= per_kind for key in keys):
-            continue
-        counts.update(keys)
-        params = draw_case(outcome.seed, summary.profile)
-        if (directory / regression_name(outcome, summary.profile)).exists():
-            continue
-        reason = (
-            f"untriaged: found by the fuzz sweep (base seed {summary.base_seed}, "
-            f"{summary.cases} cases): {', '.join(sorted(outcome.failures))}"
-        )
-        written.append(write_regression(directory, params, outcome, reason))
-    return written
-
