@@ -8,14 +8,16 @@ with invalid samples or corrections is printed as the fuzz call that replays it.
 from __future__ import annotations
 
 import dataclasses
+import math
+from typing import Any
 
 import numpy as np
 
 import pathstop
 from benchmarks.fuzz.cases import Case
-from benchmarks.fuzz.invariants import CaseOutcome, run_built
+from benchmarks.fuzz.invariants import CaseOutcome, _online, _Stream, cycle_budget, run_built
 
-__all__ = ["shrink", "reproducer"]
+__all__ = ["shrink", "reproducer", "online_reproducer"]
 
 HISTORY = 8
 """Rows kept before the trigger: more than the stopper ever looks back (KEEP_BEHIND + 3)."""
@@ -80,15 +82,131 @@ def _rows(q: np.ndarray) -> str:
     return "[\n" + "".join(f"    [{', '.join(repr(float(x)) for x in row)}],\n" for row in q) + "]"
 
 
+class _RecordingStopper(pathstop.Stopper):
+    """A stopper that records the calls that succeeded, for an online reproducer."""
+
+    def reset(self) -> None:
+        self.calls: list[tuple[Any, ...]] = []
+        super().reset()
+
+    def trigger(self) -> None:
+        self.calls.append(("trigger",))
+        super().trigger()
+
+    def revise_path(self, start_index: int, samples: Any) -> None:
+        super().revise_path(start_index, samples)
+        self.calls.append(("revise", int(start_index), np.array(samples).tolist()))
+
+    def update(self, q_d_k: Any) -> np.ndarray:
+        self.calls.append(("update", q_d_k))
+        return super().update(q_d_k)
+
+
+def _literal(value: Any) -> str:
+    if value is None:
+        return "None"
+    if isinstance(value, np.ndarray):
+        return f"np.array({_literal(value.tolist())})"
+    if isinstance(value, list):
+        return "[" + ", ".join(_literal(x) for x in value) + "]"
+    x = float(value)
+    return repr(x) if math.isfinite(x) else f"float('{x}')"
+
+
+def online_reproducer(case: Case, extra_steps: int = 3) -> str:
+    """Python source replaying the online calls of a case with faults, history trimmed.
+
+    The calls (``follow`` of the last rows before the stop, ``trigger``, ``revise_path``,
+    ``update``) are those of the fuzz run up to a few steps after the first failing step (or
+    standstill); the snippet is checked to give the same command bits.
+    """
+    params = case.params
+    stopper = _RecordingStopper(case.limits, method=params.method)
+    outcome = CaseOutcome(params.seed, params.method, case.kind)
+    budget = cycle_budget(case)
+    trace = _online(case, stopper, outcome, _Stream(case), case.q_desired.shape[0] + budget, True)
+    first = trace.braking_from if trace.braking_from is not None else len(trace.q) - 1
+    last = _first_bad_step(case, trace, first) + extra_steps
+    last = min(last, len(trace.q) - 1)
+    failed = ", ".join(sorted(run_built(case).failures))
+    want = np.array(trace.q[first : last + 1])
+    # positions are indexed by absolute sample numbers, so dropping rows changes the rounding
+    # of s; keep the fewest rows that still give the same bits
+    drops = sorted({max(0, first - HISTORY * 2**e) for e in range(12)}, reverse=True)
+    for dropped in drops:
+        source = _online_source(case, stopper.calls, first, last, dropped, failed)
+        namespace: dict[str, Any] = {}
+        exec(compile(source, "<reproducer>", "exec"), namespace)  # noqa: S102 - our own output
+        if np.array(namespace["commands"]).tobytes() == want.tobytes():
+            return source
+    return source + "# WARNING: the replay differs from the fuzz run\n"
+
+
+def _online_source(
+    case: Case,
+    calls: list[tuple[Any, ...]],
+    first: int,
+    last: int,
+    dropped: int,
+    failed: str,
+) -> str:
+    params = case.params
+    updates = [i for i, call in enumerate(calls) if call[0] == "update"]
+    history = [calls[updates[k]][1] for k in range(dropped, first)]
+    lines = [
+        "import numpy as np",
+        "import pathstop",
+        "",
+        "limits = pathstop.Limits(",
+        f"    {[float(x) for x in case.limits.max_acceleration]!r},",
+        f"    {[float(x) for x in case.limits.max_jerk]!r},",
+        f"    cycle_time={case.limits.cycle_time!r},",
+        ")",
+        f"stopper = pathstop.Stopper(limits, method={params.method!r})",
+        f"stopper.follow(np.array({_literal([list(map(float, h)) for h in history])}))",
+        "commands, statuses = [], []",
+    ]
+    for call in calls[updates[first - 1] + 1 if first > 0 else 0 : updates[last] + 1]:
+        if call[0] == "trigger":
+            lines.append("stopper.trigger()")
+        elif call[0] == "revise":
+            lines.append(f"stopper.revise_path({call[1] - dropped}, {_literal(call[2])})")
+        else:
+            lines.append(f"commands.append(stopper.update({_literal(call[1])}))")
+            lines.append("statuses.append(stopper.last_step.status.value)")
+    lines += [
+        "q = np.concatenate([np.array(" + _literal([list(map(float, h)) for h in history])
+        + ").reshape(-1, limits.n_axes)[-3:], np.array(commands)])",
+        "_, a, j = pathstop.backward_differences(q)",
+        "for k, status in enumerate(statuses):",
+        f"    print({first} + k, status,",
+        "          (np.abs(a[k + 3]) / limits.abar).max(), (np.abs(j[k + 3]) / limits.jbar).max())",
+        f"# fuzz case {params.seed} (profile {params.profile!r}), the calls of the fuzz run "
+        f"from cycle {first} to {last} (bit for bit); failed: {failed}",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def _first_bad_step(case: Case, trace: Any, first: int) -> int:
+    """First step at or after ``first`` that exceeds a limit while reported within them."""
+    q = np.array(trace.q)
+    _, a, j = pathstop.backward_differences(q)
+    for k in range(first, len(trace.q)):
+        info = trace.infos[k]
+        over = bool(
+            np.any(np.abs(a[k]) > case.limits.abar * (1 + 1e-6))
+            or np.any(np.abs(j[k]) > case.limits.jbar * (1 + 1e-6))
+        )
+        if over and info.status in (pathstop.StepStatus.BRAKING, pathstop.StepStatus.STOPPED):
+            return k
+    return trace.stopped_at if trace.stopped_at is not None else len(trace.q) - 1
+
+
 def reproducer(case: Case) -> str:
     """Python source that reproduces the failure of ``case`` (shrunk first if plain)."""
     params = case.params
     if not case.plain:
-        return (
-            "from benchmarks.fuzz.cases import draw_case\n"
-            "from benchmarks.fuzz.invariants import run_case\n"
-            f"print(run_case(draw_case({params.seed}, {params.profile!r})).failures)\n"
-        )
+        return online_reproducer(case)
     small = shrink(case)
     limits = small.limits
     lines = [
