@@ -13,6 +13,7 @@ import pytest
 from benchmarks.fuzz.cases import PROFILES, CaseParams, build_case, draw_case
 from benchmarks.fuzz.invariants import run_case
 from benchmarks.fuzz.regressions import load_regressions, regression_name
+from benchmarks.fuzz.reproduce import reproducer
 from benchmarks.fuzz.sweep import run_sweep
 
 import pathstop
@@ -276,3 +277,20 @@ def test_a_path_end_that_is_not_reported_is_caught(monkeypatch):
     for params in cases:
         outcome = run_case(params, stopper_class=EndlessStopper)
         assert "faults_reported" in outcome.failures, outcome.failures
+
+
+def test_reproducers_give_what_the_fuzz_run_gave(capsys):
+    known = {r.path.name: r for r in load_regressions()}
+    params = known["fuzz-d2-short-1688-ali.json"].params  # an ali failure when written
+    namespace = {}
+    exec(reproducer(build_case(params)), namespace)
+    assert namespace["result"].status.value == run_case(params).status
+    revised = 0
+    for params in _cases(lambda p, c: bool(p.corrections) and p.method != "dpi", 12):
+        source = reproducer(build_case(params))
+        assert "WARNING" not in source  # the replay gave the fuzz run's bits
+        namespace = {}
+        exec(source, namespace)
+        assert namespace["commands"]
+        revised += "revise_path" in source
+    assert revised >= 3

@@ -28,7 +28,8 @@ import numpy as np
 import pathstop
 
 __all__ = [
-    "GENERATOR_VERSION",
+    "BUILD_VERSION",
+    "DRAW_VERSION",
     "PROFILES",
     "Profile",
     "CaseParams",
@@ -40,8 +41,13 @@ __all__ = [
     "JERK_FLOOR",
 ]
 
-GENERATOR_VERSION = 1
-"""Bumped whenever :func:`draw_case` or :func:`build_case` changes what a seed means."""
+BUILD_VERSION = 1
+"""Bumped whenever :func:`build_case` changes the arrays made from the same parameters (a
+regression file stores parameters, so it stays valid while this is unchanged)."""
+
+DRAW_VERSION = 2
+"""Bumped whenever :func:`draw_case` changes the parameters drawn from a seed (a sweep's
+digest and the seeds named in regression files refer to one draw version)."""
 
 JERK_FLOOR = 1e-7
 """Smallest per-step jerk limit relative to ``max(1, |q|)`` [1/step^3]: below it the rounding
@@ -301,8 +307,18 @@ def _draw_path(
     return tuple(coefficients), fractions
 
 
+def _delay(rng: np.random.Generator) -> int:
+    """Cycles after the trigger: mostly within the first steps, since many stops are short."""
+    u = rng.uniform()
+    if u < 0.5:
+        return int(rng.integers(0, 4))
+    if u < 0.85:
+        return int(rng.integers(4, 15))
+    return int(rng.integers(15, 40))
+
+
 def _draw_faults(
-    rng: np.random.Generator, method: str, n_axes: int, trigger_hint: int
+    rng: np.random.Generator, n_axes: int, trigger_hint: int
 ) -> tuple[tuple[InvalidSample, ...], tuple[Correction, ...]]:
     invalid: list[InvalidSample] = []
     if rng.uniform() < 0.2:
@@ -311,7 +327,7 @@ def _draw_faults(
             if where < 0.3:  # before or at the trigger: starts the stop
                 index = int(rng.integers(1, max(trigger_hint, 1) + 1))
             else:  # while braking or after standstill
-                index = trigger_hint + int(rng.integers(0, 60))
+                index = trigger_hint + _delay(rng)
             invalid.append(InvalidSample(index, str(rng.choice(INVALID_KINDS))))
     corrections: list[Correction] = []
     if rng.uniform() < 0.25:
@@ -320,7 +336,7 @@ def _draw_faults(
             direction /= max(float(np.abs(direction).max()), 1e-12)
             corrections.append(
                 Correction(
-                    after=int(rng.integers(0, 40)),
+                    after=_delay(rng),
                     lead=int(rng.integers(1, 5)),
                     shape=str(rng.choice(CORRECTION_SHAPES)),
                     magnitude=float(10.0 ** rng.uniform(-2.0, 2.5)),
@@ -330,7 +346,6 @@ def _draw_faults(
                     bad=str(rng.choice(BAD_REVISIONS)) if rng.uniform() < 0.3 else None,
                 )
             )
-    del method
     return tuple(invalid), tuple(corrections)
 
 
@@ -377,7 +392,7 @@ def _draw_once(rng: np.random.Generator, seed: int, size: Profile, method: str) 
     trigger_rule = _choose(rng, TRIGGER_RULES)
     trigger_draw = float(rng.uniform())
     trigger_hint = _trigger(trigger_rule, trigger_draw, n_window)
-    invalid, corrections = _draw_faults(rng, method, n_axes, trigger_hint)
+    invalid, corrections = _draw_faults(rng, n_axes, trigger_hint)
     ratios = tuple(_log_uniform(rng, 1.0, 30.0) for _ in range(n_axes))
     weights = tuple(_log_uniform(rng, 0.3, 3.0) for _ in range(n_axes))
     stroke = _log_uniform(rng, 1e-3, 3.0)

@@ -366,7 +366,7 @@ def _check_trace(case: Case, outcome: CaseOutcome, trace: _Trace, budget: int) -
 
 def _record_limits(case: Case, outcome: CaseOutcome, q: np.ndarray, statuses: list[Any]) -> None:
     """Limit use from the start of the stop; dishonest statuses; rebound."""
-    start = case.trigger if outcome.kind != "faults" else min(case.trigger, len(statuses) - 1)
+    start = case.trigger
     report = pathstop.check_limits(q, case.limits, start=start)
     outcome.limits_ok = report.ok
     outcome.worst_ratio = report.worst_ratio

@@ -14,7 +14,7 @@ from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 
-from benchmarks.fuzz.cases import GENERATOR_VERSION, CaseParams, draw_case
+from benchmarks.fuzz.cases import BUILD_VERSION, DRAW_VERSION, CaseParams, draw_case
 from benchmarks.fuzz.invariants import CaseOutcome, run_case
 
 __all__ = [
@@ -39,12 +39,15 @@ class Regression:
     params: CaseParams
     failures: frozenset[str]
     known_failure: str | None
-    generator_version: int
+    build_version: int
+    """Version of :func:`~benchmarks.fuzz.cases.build_case` the file was written with."""
+    draw_version: int
+    """Version of :func:`~benchmarks.fuzz.cases.draw_case`: what the seed in the name meant."""
 
 
-def regression_name(seed: int, profile: str, method: str) -> str:
-    """File name of a regression case: profile, seed and method."""
-    return f"fuzz-{profile}-{seed}-{method}.json"
+def regression_name(seed: int, profile: str, method: str, draw_version: int = DRAW_VERSION) -> str:
+    """File name of a regression case: draw version, profile, seed and method."""
+    return f"fuzz-d{draw_version}-{profile}-{seed}-{method}.json"
 
 
 def load_regressions(directory: Path = REGRESSIONS_DIR) -> list[Regression]:
@@ -58,7 +61,8 @@ def load_regressions(directory: Path = REGRESSIONS_DIR) -> list[Regression]:
                 CaseParams.from_json(data["params"]),
                 frozenset(data["failures"]),
                 data.get("known_failure"),
-                int(data["generator_version"]),
+                int(data["build_version"]),
+                int(data["draw_version"]),
             )
         )
     return result
@@ -69,8 +73,8 @@ def replay(regression: Regression) -> tuple[bool, str, CaseOutcome]:
     outcome = run_case(regression.params)
     got = frozenset(outcome.failures)
     name = regression.path.name
-    if regression.generator_version != GENERATOR_VERSION:
-        return False, f"{name}: generator version {regression.generator_version}", outcome
+    if regression.build_version != BUILD_VERSION:
+        return False, f"{name}: build version {regression.build_version}", outcome
     if regression.known_failure is None:
         if got:
             return False, f"{name}: failed {dict(outcome.failures)}", outcome
@@ -93,7 +97,8 @@ def write_regression(
     directory.mkdir(parents=True, exist_ok=True)
     path = directory / regression_name(params.seed, params.profile, params.method)
     data = {
-        "generator_version": GENERATOR_VERSION,
+        "build_version": BUILD_VERSION,
+        "draw_version": DRAW_VERSION,
         "seed": params.seed,
         "profile": params.profile,
         "method": params.method,

@@ -163,7 +163,8 @@ def _online_source(
         f"    cycle_time={case.limits.cycle_time!r},",
         ")",
         f"stopper = pathstop.Stopper(limits, method={params.method!r})",
-        f"stopper.follow(np.array({_literal([list(map(float, h)) for h in history])}))",
+        f"history = np.array({_literal([list(map(float, h)) for h in history])})",
+        "stopper.follow(history)",
         "commands, statuses = [], []",
     ]
     for call in calls[updates[first - 1] + 1 if first > 0 else 0 : updates[last] + 1]:
@@ -175,12 +176,12 @@ def _online_source(
             lines.append(f"commands.append(stopper.update({_literal(call[1])}))")
             lines.append("statuses.append(stopper.last_step.status.value)")
     lines += [
-        "q = np.concatenate([np.array(" + _literal([list(map(float, h)) for h in history])
-        + ").reshape(-1, limits.n_axes)[-3:], np.array(commands)])",
+        "q = np.concatenate([history[-3:], np.array(commands)])",
+        "h = len(history[-3:])",
         "_, a, j = pathstop.backward_differences(q)",
         "for k, status in enumerate(statuses):",
         f"    print({first} + k, status,",
-        "          (np.abs(a[k + 3]) / limits.abar).max(), (np.abs(j[k + 3]) / limits.jbar).max())",
+        "          (np.abs(a[k + h]) / limits.abar).max(), (np.abs(j[k + h]) / limits.jbar).max())",
         f"# fuzz case {params.seed} (profile {params.profile!r}), the calls of the fuzz run "
         f"from cycle {first} to {last} (bit for bit); failed: {failed}",
     ]

@@ -16,7 +16,7 @@ from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
-from benchmarks.fuzz.cases import GENERATOR_VERSION, draw_case
+from benchmarks.fuzz.cases import BUILD_VERSION, DRAW_VERSION, draw_case
 from benchmarks.fuzz.invariants import CaseOutcome, run_case
 
 __all__ = ["GroupSummary", "Summary", "run_sweep", "iter_outcomes"]
@@ -82,7 +82,8 @@ class Summary:
     def to_json(self) -> dict[str, Any]:
         """Everything except the wall time is deterministic."""
         return {
-            "generator_version": GENERATOR_VERSION,
+            "draw_version": DRAW_VERSION,
+            "build_version": BUILD_VERSION,
             "base_seed": self.base_seed,
             "cases": self.cases,
             "profile": self.profile,
@@ -112,7 +113,8 @@ class Summary:
         """A report: per method and kind of case, counts, statuses and failures."""
         lines = [
             f"Cases: {self.cases:,} (profile `{self.profile}`, seeds {self.base_seed} to "
-            f"{self.base_seed + self.cases - 1}, generator version {GENERATOR_VERSION})",
+            f"{self.base_seed + self.cases - 1}, draw version {DRAW_VERSION}, build version "
+            f"{BUILD_VERSION})",
             f"Failed cases: {self.failed_cases:,}",
             f"Digest: `{self.digest}`",
             f"Wall time: {self.wall_time:.1f} s with {self.workers} worker(s)"
