@@ -203,8 +203,10 @@ def _invalid_while_following(params, case):
 
 
 def _bad_revision_while_braking(params, case):
+    # strictly inside the stop: a call in its first or last cycle may meet a stopper that is
+    # not braking (yet, or any more), where other rules of revise_path apply
     stop_steps = run_case(params).stop_steps
-    return any(x.bad and x.after < stop_steps for x in params.corrections)
+    return any(x.bad and 0 < x.after < stop_steps - 1 for x in params.corrections)
 
 
 @pytest.mark.parametrize(
