@@ -203,8 +203,11 @@ def _invalid_while_following(params, case):
 
 
 def _bad_revision_while_braking(params, case):
+    """A bad revise_path call is tried while braking (at trigger + after, 0 < after < stop)."""
+    if any(x.index < case.trigger for x in params.invalid):
+        return False  # the stop started earlier
     stop_steps = run_case(params).stop_steps
-    return any(x.bad and x.after < stop_steps for x in params.corrections)
+    return any(x.bad and 0 < x.after < stop_steps for x in params.corrections)
 
 
 @pytest.mark.parametrize(

@@ -9,7 +9,7 @@ import sys
 from collections.abc import Iterable
 from pathlib import Path
 
-from benchmarks.fuzz.cases import PROFILES, build_case, draw_case
+from benchmarks.fuzz.cases import PROFILES, CaseParams, build_case, draw_case
 from benchmarks.fuzz.invariants import CaseOutcome, run_case
 from benchmarks.fuzz.regressions import write_regressions
 from benchmarks.fuzz.reproduce import reproducer
@@ -44,6 +44,12 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--show", type=int, metavar="SEED", help="run one case and print a reproducer"
     )
+    parser.add_argument(
+        "--replay",
+        type=Path,
+        metavar="FILE",
+        help="run the case of a regression file and print a reproducer",
+    )
     parser.add_argument("--progress", action="store_true", help="progress bar (needs tqdm)")
     return parser
 
@@ -55,10 +61,13 @@ def _with_tqdm(outcomes: Iterable[CaseOutcome], total: int) -> Iterable[CaseOutc
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the sweep (or one case with ``--show``); exit status 1 if any case failed."""
+    """Run the sweep (or one case with ``--show``/``--replay``); exit 1 if any case failed."""
     args = _parser().parse_args(argv)
-    if args.show is not None:
-        params = draw_case(args.show, args.profile)
+    if args.show is not None or args.replay is not None:
+        if args.replay is not None:
+            params = CaseParams.from_json(json.loads(args.replay.read_text())["params"])
+        else:
+            params = draw_case(args.show, args.profile)
         outcome = run_case(params)
         print(json.dumps(params.to_json(), indent=1))
         print(f"kind {outcome.kind}, status {outcome.status}, failures {outcome.failures}")

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from benchmarks.fuzz.cases import BUILD_VERSION, DRAW_VERSION, CaseParams, draw_case
-from benchmarks.fuzz.invariants import CaseOutcome, run_case
+from benchmarks.fuzz.invariants import INVARIANTS, CaseOutcome, run_case
 
 __all__ = [
     "REGRESSIONS_DIR",
@@ -73,6 +73,9 @@ def replay(regression: Regression) -> tuple[bool, str, CaseOutcome]:
     outcome = run_case(regression.params)
     got = frozenset(outcome.failures)
     name = regression.path.name
+    unknown = regression.failures - set(INVARIANTS)
+    if unknown:
+        return False, f"{name}: unknown invariants {sorted(unknown)}", outcome
     if regression.build_version != BUILD_VERSION:
         return False, f"{name}: build version {regression.build_version}", outcome
     if regression.known_failure is None:

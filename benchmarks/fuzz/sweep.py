@@ -23,6 +23,7 @@ __all__ = ["GroupSummary", "Summary", "run_sweep", "iter_outcomes"]
 
 METHOD_ORDER = ("ali", "ali-paper", "dpi")
 KIND_ORDER = ("clean", "cut", "history", "faults")
+EXAMPLES = 5
 
 
 @dataclass
@@ -40,9 +41,20 @@ class GroupSummary:
     """Stops with a step reported BRAKING/STOPPED that exceeds a limit."""
     stop_steps: int = 0
     max_stop_steps: int = 0
+    examples: dict[str, list[int]] = field(default_factory=dict)
+    """First seeds (up to :data:`EXAMPLES`) with a limit violation or a dishonest status."""
+
+    def _example(self, what: str, seed: int) -> None:
+        seeds = self.examples.setdefault(what, [])
+        if len(seeds) < EXAMPLES:
+            seeds.append(seed)
 
     def add(self, outcome: CaseOutcome) -> None:
         """Count one case."""
+        if not outcome.limits_ok:
+            self._example("limit_violating", outcome.seed)
+        if outcome.dishonest_steps:
+            self._example("dishonest_status", outcome.seed)
         self.cases += 1
         self.failures.update(outcome.failures.keys())
         self.statuses[outcome.status or "error"] += 1
@@ -100,6 +112,7 @@ class Summary:
                     "dishonest_stops": g.dishonest_stops,
                     "mean_stop_steps": g.stop_steps / g.cases if g.cases else 0.0,
                     "max_stop_steps": g.max_stop_steps,
+                    "examples": g.examples,
                 }
                 for (method, kind), g in sorted(self.groups.items())
             },
