@@ -86,6 +86,10 @@ def curve_cases(draw):
     factor = draw(st.floats(1.1, 5.0))
     abar = np.maximum(use_a * factor, 2e-6)
     jbar = np.maximum(use_j * factor, abar / draw(st.floats(2.0, 20.0)))
+    # the numeric floor of DESIGN.md (also the fuzz harness's): a per-step jerk limit below
+    # 1e-7 |q| is within a few ulps of the rounding of a third difference of positions, where
+    # the stopper's margin of 1e-7 of a limit no longer separates rounding from motion
+    jbar = np.maximum(jbar, 1e-7 * max(1.0, float(np.abs(q).max())))
     trigger = draw(st.integers(3, 200))
     return q, trigger, pathstop.Limits.from_per_step(abar, jbar, cycle_time=0.004)
 
