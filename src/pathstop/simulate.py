@@ -10,6 +10,7 @@ import numpy as np
 
 from pathstop._validation import FloatArray, as_trajectory, check_choice, check_index
 from pathstop.checks import LimitReport, check_limits, has_rebound, path_deviation
+from pathstop.errors import InvalidInputError
 from pathstop.limits import Limits
 from pathstop.methods import METHODS
 from pathstop.status import StepInfo, StepStatus, StopperState
@@ -137,15 +138,11 @@ def simulate_stop(
         Offline equals online bit for bit: ``q`` is what the online stopper returns.
     """
     if not isinstance(limits, Limits):
-        from pathstop.errors import InvalidInputError
-
         raise InvalidInputError(f"limits must be a pathstop.Limits, got {type(limits).__name__}")
     check_choice(method, "method", tuple(METHODS))
     q_desired = as_trajectory(q_desired, "q_desired", limits.n_axes)
     n_samples = q_desired.shape[0]
     if n_samples < 2:
-        from pathstop.errors import InvalidInputError
-
         raise InvalidInputError(f"q_desired needs at least 2 samples, got {n_samples}")
     trigger = check_index(trigger, "trigger", 1, n_samples - 1)
     extra_steps = check_index(extra_steps, "extra_steps", 0, 10**9)

@@ -86,7 +86,7 @@ class Stopper:
         n = limits.n_axes
         self._abar_target = [float(x) * (1.0 - 2.0 * margin) for x in limits.abar]
         self._jbar_target = [float(x) * (1.0 - 2.0 * margin) for x in limits.jbar]
-        self._check_factor = (1.0 - margin) / (1.0 - 2.0 * margin) if margin < 0.5 else 1.0
+        self._check_factor = (1.0 - margin) / (1.0 - 2.0 * margin)  # margin <= 1e-3
         self._jbar_check = [x * self._check_factor for x in self._jbar_target]
         self._n = n
         self._static_limits = StepLimits(
