@@ -93,7 +93,7 @@ def table(header: Sequence[str], rows: Iterable[Sequence[Any]]) -> list[str]:
 
 
 def _status_text(status: dict[str, int]) -> str:
-    order = ("stopped", "infeasible", "path_end", "not_stopped")
+    order = ("stopped", "off_path", "infeasible", "path_end", "not_stopped")
     return ", ".join(f"{name} {status[name]}" for name in order if status.get(name))
 
 

@@ -569,6 +569,8 @@ def _run_faults(case: Case, outcome: CaseOutcome, stopper_class: type[pathstop.S
         outcome.status = StopStatus.PATH_END.value
     elif outcome.infeasible_steps:
         outcome.status = StopStatus.INFEASIBLE.value
+    elif any(info.status is StepStatus.OFF_PATH for info in steps):
+        outcome.status = StopStatus.OFF_PATH.value
     else:
         outcome.status = StopStatus.STOPPED.value
     if q.shape[0] > start:

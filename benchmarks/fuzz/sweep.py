@@ -133,10 +133,10 @@ class Summary:
             f"Wall time: {self.wall_time:.1f} s with {self.workers} worker(s)"
             + (f": `{command}`" if command else ""),
             "",
-            "| method | kind | cases | stopped | infeasible | path end | not stopped "
+            "| method | kind | cases | stopped | off path | infeasible | path end | not stopped "
             "| limit-violating stops | worst ratio | rebound | dishonest status | mean / max "
             "stop steps | failed invariants |",
-            "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|",
+            "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|",
         ]
         for method in METHOD_ORDER:
             for kind in KIND_ORDER:
@@ -146,7 +146,8 @@ class Summary:
                 failures = ", ".join(f"{k}: {v}" for k, v in sorted(g.failures.items())) or "none"
                 lines.append(
                     f"| {method} | {kind} | {g.cases:,} | {g.statuses['stopped']:,} "
-                    f"| {g.statuses['infeasible']:,} | {g.statuses['path_end']:,} "
+                    f"| {g.statuses['off_path']:,} | {g.statuses['infeasible']:,} "
+                    f"| {g.statuses['path_end']:,} "
                     f"| {g.statuses['not_stopped']:,} | {g.limit_violating:,} "
                     f"| {g.worst_ratio:.4g} | {g.rebound:,} | {g.dishonest_stops:,} "
                     f"| {g.stop_steps / max(g.cases, 1):.1f} / {g.max_stop_steps} | {failures} |"

@@ -29,6 +29,9 @@ class StopStatus(Enum):
     """Standstill reached, every braking step feasible."""
     INFEASIBLE = "infeasible"
     """Standstill reached, but at least one braking step found no command within the limits."""
+    OFF_PATH = "off_path"
+    """Standstill reached within the limits, but not on the path: no point of it was within the
+    limits, so the stop left it (see ``StepStatus.OFF_PATH``)."""
     PATH_END = "path_end"
     """The desired path ended before standstill could be reached on it: the stop ran past the
     last sample along the last segment's direction (within the limits)."""
@@ -175,6 +178,8 @@ def simulate_stop(
         status = StopStatus.PATH_END
     elif any(not step.feasible for step in steps):
         status = StopStatus.INFEASIBLE
+    elif any(step.status is StepStatus.OFF_PATH for step in steps):
+        status = StopStatus.OFF_PATH
     else:
         status = StopStatus.STOPPED
     # before the trigger the command is the desired sample and s(k) = k

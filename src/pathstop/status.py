@@ -31,8 +31,9 @@ class StepStatus(Enum):
     INFEASIBLE = "infeasible"
     """No path parameter satisfied every limit; see the method's docstring for what it did."""
     OFF_PATH = "off_path"
-    """A path correction was too large to reach within the limits before the next sample: the
-    command joins the corrected path smoothly and is off it until the join ends."""
+    """Within every limit, but off the path: a path correction too large to reach within the
+    limits before the next sample is being joined smoothly, or (``"ali"``) no point of the path
+    was within the limits and the stop finishes with every axis braking on its own."""
     PATH_END = "path_end"
     """The received samples ended before standstill; braking continues at the path's end."""
     INVALID_SAMPLE = "invalid_sample"

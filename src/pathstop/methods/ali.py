@@ -28,6 +28,12 @@ parameter ``s(k)`` that never decreases -- and changes how ``s(k)`` is chosen:
    exactly. A step is only taken if such a checked plan continues from it; otherwise the next
    step of the last checked plan is taken, which was checked with this very history, so once a
    plan exists every later step is within the limits.
+6. **Leaving the path rather than a limit.** If no checked plan exists and no ``s`` passes the
+   check (the desired path itself is infeasible there: a correction with a kink or noise beyond
+   the limits, or an ignored sample the path then departs from), the stop is finished off the
+   path by :mod:`pathstop.methods.axis_stop`, every axis braking on its own within its limits;
+   those steps report ``on_path=False``. Only a state already beyond an acceleration limit (an
+   infeasible history at the trigger) keeps the least bad ``s`` with ``feasible=False``.
 
 Standstill within the step is taken whenever it and holding still are within the limits.
 With ``final_stop=False`` there is no final ramp and no look-ahead: ``s`` still never
@@ -45,6 +51,7 @@ from dataclasses import dataclass
 
 from pathstop.curve import SegmentCache
 from pathstop.final_stop import reduced_acceleration_limit
+from pathstop.methods.axis_stop import axis_stop_velocities, within_acceleration_limits
 from pathstop.methods.base import BrakingMethod, StepLimits, StepOutcome
 from pathstop.path import DesiredPath
 from pathstop.status import ActiveConstraint, ConstraintKind
@@ -115,6 +122,7 @@ class Ali(BrakingMethod):
         self._join: tuple[float, float] | None = None  # where the blend to a revision runs
         self._old: tuple[DesiredPath, SegmentCache] | None = None  # the path before it
         self._join_off_path = False
+        self._axis_stop = False  # left the path: every axis brakes on its own
 
     def reset(self) -> None:
         """Forget the path parameter history, the look-ahead plan and cached segments."""
@@ -128,6 +136,7 @@ class Ali(BrakingMethod):
         self._join = None
         self._old = None
         self._join_off_path = False
+        self._axis_stop = False
 
     # -- the curve -------------------------------------------------------------------------
 
@@ -242,6 +251,8 @@ class Ali(BrakingMethod):
     ) -> StepOutcome:
         """Choose ``s(k)`` by steps 2-5 of the module docstring."""
         k = path.newest
+        if self._axis_stop:
+            return self._axis_step(q1, v1, a1, s_prev, limits)
         if self._s_hist is None:
             # the command followed the desired samples until now: s(k-m) = k-m
             self._s_hist = [s_prev, s_prev - 1.0, s_prev - 2.0]
@@ -319,12 +330,25 @@ class Ali(BrakingMethod):
                 self._plan, self._plan_revision = new_plan or None, path.revision
             elif plan is not None:  # no checked continuation from the candidate: keep the plan
                 s, q = self._follow(path, plan, s1, q1)
+        if not feasible and limits.final_stop and within_acceleration_limits(a1, limits.acc_check):
+            # (6.) no point of the path is within the limits: leave it rather than exceed one
+            self._axis_stop = True
+            self._plan = None
+            return self._axis_step(q1, v1, a1, s1, limits)
         self._s_hist = [s, s1, s2]
         join = self._join
         on_path = not (join is not None and self._join_off_path and s < join[1])
         if s == s1 and sigma1 == 0.0:
             return StepOutcome(q, s, None, iterations, feasible, on_path)
         return StepOutcome(q, s, active, iterations, feasible, on_path)
+
+    def _axis_step(
+        self, q1: list[float], v1: list[float], a1: list[float], s1: float, limits: StepLimits
+    ) -> StepOutcome:
+        """A step of the per-axis stop of :mod:`pathstop.methods.axis_stop`, off the path."""
+        velocities = axis_stop_velocities(v1, a1, limits.acc_target, limits.jerk_target)
+        q = [x + v for x, v in zip(q1, velocities)]
+        return StepOutcome(q, s1, None, 1, True, False)
 
     def before_revision(self, path: DesiredPath) -> None:
         """Keep the path as it is before a revision, to blend from it onto the corrected one."""
