@@ -111,6 +111,31 @@ def test_invalid_sample_while_following_starts_a_stop_and_is_ignored():
     assert np.all(np.isfinite(out))
 
 
+def test_an_ignored_sample_is_replaced_by_the_quadratic_through_the_last_three():
+    # a parabola with dyadic coefficients: the quadratic continuation is exact in floats, so
+    # the stop does not notice the fault (bit for bit)
+    limits = pathstop.Limits([5.0, 5.0], [50.0, 50.0], cycle_time=0.004)
+    k = np.arange(400, dtype=float)
+    q = np.stack([2.0**-8 * k, 2.0**-8 * k - 2.0**-18 * k * k], axis=1)
+    clean = pathstop.simulate_stop(q, 200, limits, method="ali")
+    stopper = pathstop.Stopper(limits, method="ali")
+    stopper.follow(q[:199])
+    rows, statuses = [], []
+    for m in range(199, 400):
+        if m == 200:
+            stopper.trigger()
+        sample = q[m] if m != 204 else np.array([np.nan, 0.0])
+        rows.append(stopper.update(sample))
+        statuses.append(stopper.last_step.status)
+        if stopper.state is StopperState.STOPPED:
+            break
+    assert statuses[204 - 199] is StepStatus.INVALID_SAMPLE
+    assert StepStatus.OFF_PATH not in statuses and StepStatus.INFEASIBLE not in statuses
+    q_c = np.concatenate([q[:199], np.array(rows)])
+    assert pathstop.check_limits(q_c, limits, start=200).ok
+    assert q_c.tobytes() == clean.q.tobytes()
+
+
 def test_bad_arguments_raise_typed_errors():
     limits = corner_limits()
     with pytest.raises(InvalidInputError, match=r"unknown method 'foo'; available: 'dpi'"):

@@ -314,14 +314,22 @@ class Stopper:
     # internals
 
     def _predicted_sample(self) -> list[float]:
-        """The next sample extrapolated along the last segment (for a sample that is ignored)."""
+        """The next sample, extrapolated with the last three (for a sample that is ignored).
+
+        The quadratic through the last three samples continues their velocity and acceleration;
+        a desired trajectory within the limits then differs from it by at most ``jbar`` (its third
+        difference), so the curve through the samples bends no more than such a trajectory does.
+        A linear extrapolation would flip the curvature at the ignored sample.
+        """
         samples = self._path.samples
         last = samples[-1]
         if self._path_end is not None:
             return self._extrapolated(self._path.newest + 1)
-        if len(samples) < 2:
-            return list(last)
-        return [2.0 * a - b for a, b in zip(last, samples[-2])]
+        if len(samples) < 3:
+            return (
+                list(last) if len(samples) < 2 else [2.0 * a - b for a, b in zip(last, samples[-2])]
+            )
+        return [3.0 * a - 3.0 * b + c for a, b, c in zip(last, samples[-2], samples[-3])]
 
     def _check_path_end(self, sample: list[float]) -> list[float]:
         """While braking, a sample equal to the previous one ends the path (or it has ended).
