@@ -42,6 +42,9 @@ def test_from_per_step_round_trips():
         ([1.0, 1.0], [1.0, 1.0, 1.0], 0.004, r"max_jerk must have 2 entries"),
         ([[1.0]], [1.0], 0.004, r"max_acceleration must be a non-empty 1-D"),
         (["a"], [1.0], 0.004, r"max_acceleration must be numeric"),
+        (["5"], [1.0], 0.004, r"max_acceleration must be numeric"),
+        ([True], [1.0], 0.004, r"max_acceleration must be numeric"),
+        ([1.0], [2 + 0j], 0.004, r"max_jerk must be numeric"),
     ],
 )
 def test_bad_limits_name_field_axis_and_value(acc, jerk, t0, pattern):

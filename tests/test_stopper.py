@@ -136,6 +136,36 @@ def test_an_ignored_sample_is_replaced_by_the_quadratic_through_the_last_three()
     assert q_c.tobytes() == clean.q.tobytes()
 
 
+@pytest.mark.parametrize(
+    "bad",
+    [
+        pytest.param("12", id="string"),
+        pytest.param(b"12", id="bytes"),
+        pytest.param(np.array([True, False]), id="bool-array"),
+        pytest.param([True, 1.0], id="bool-entry"),
+        pytest.param(np.array(["1", "2"]), id="string-array"),
+        pytest.param(np.array([1 + 0j, 2]), id="complex-array"),
+        pytest.param([1 + 0j, 2.0], id="complex-entry"),
+        pytest.param({"a": 1, "b": 2}, id="dict"),
+    ],
+)
+def test_samples_that_are_not_real_numbers_are_ignored_and_reported(bad):
+    stopper = pathstop.Stopper(corner_limits())
+    stopper.update([0.0, 0.0])
+    out = stopper.update(bad)
+    assert stopper.last_step.status is StepStatus.INVALID_SAMPLE
+    assert out.tolist() == [0.0, 0.0]
+
+
+@pytest.mark.parametrize(
+    "good", [(1, 2), np.array([1, 2], dtype=np.int32), [np.float32(1.0), 2], [np.int64(1), 2.0]]
+)
+def test_integer_and_float_samples_are_accepted(good):
+    stopper = pathstop.Stopper(corner_limits())
+    assert stopper.update(good).tolist() == [1.0, 2.0]
+    assert stopper.last_step.status is StepStatus.FOLLOWING
+
+
 def test_bad_arguments_raise_typed_errors():
     limits = corner_limits()
     with pytest.raises(InvalidInputError, match=r"unknown method 'foo'; available: 'dpi'"):

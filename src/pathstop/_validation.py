@@ -14,11 +14,20 @@ FloatArray = NDArray[np.float64]
 
 
 def as_float_array(value: Any, field: str) -> FloatArray:
-    """Return ``value`` as a float64 array or raise :class:`InvalidInputError` naming ``field``."""
+    """Return ``value`` as a float64 array or raise :class:`InvalidInputError` naming ``field``.
+
+    Floats and integers are accepted; booleans, strings, complex numbers and other objects are
+    not (numpy would convert ``"12"`` or ``True`` silently).
+    """
     try:
-        array = np.array(value, dtype=np.float64)
+        raw = np.asarray(value)
+        if raw.dtype.kind not in "fiu":
+            raise TypeError(f"dtype {raw.dtype}")
+        array = np.array(raw, dtype=np.float64)
     except (TypeError, ValueError) as error:
-        raise InvalidInputError(f"{field} must be numeric, got {value!r}") from error
+        raise InvalidInputError(
+            f"{field} must be numeric (real floats or integers), got {value!r}"
+        ) from error
     return array
 
 

@@ -21,6 +21,8 @@ __all__ = ["Stopper", "DEFAULT_MARGIN"]
 DEFAULT_MARGIN = 1e-7
 """Relative margin inside the limits: the paper's epsilon, as a fraction of each limit."""
 
+_REAL_TYPES = (int, float, np.integer, np.floating)  # what a sample's entries may be
+
 
 class Stopper:
     """Follow a stream of desired joint positions and, once triggered, stop on the path.
@@ -364,14 +366,26 @@ class Stopper:
         return [a + steps * d for a, d in zip(end_q, direction)]
 
     def _read_sample(self, q_d_k: Any) -> list[float] | None:
-        """The sample as a list of finite floats, or ``None`` if it is not one."""
+        """The sample as a list of finite floats, or ``None`` if it is not one.
+
+        Accepted: a float or integer array of shape ``(n_axes,)``, or a sequence of ``n_axes``
+        real numbers. Booleans, strings, complex numbers and other objects are not samples.
+        """
         try:
             if isinstance(q_d_k, np.ndarray):
-                if q_d_k.shape != (self._n,):
+                if q_d_k.shape != (self._n,) or q_d_k.dtype.kind not in "fiu":
                     return None
                 sample = [float(x) for x in q_d_k.tolist()]
+            elif isinstance(q_d_k, (str, bytes, bytearray)):
+                return None
             else:
-                sample = [float(x) for x in q_d_k]
+                sample = []
+                for x in q_d_k:
+                    if type(x) is not float and (
+                        isinstance(x, (bool, np.bool_)) or not isinstance(x, _REAL_TYPES)
+                    ):
+                        return None
+                    sample.append(float(x))
         except (TypeError, ValueError):
             return None
         if len(sample) != self._n:
