@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 
 import pathstop
 from pathstop import StepStatus, StopStatus
-from pathstop.methods.axis_stop import axis_stop_velocities
+from pathstop.methods.axis_stop import axis_stop_velocities, can_keep_limits
 
 
 def rebound_avoidable(v, a, jerk, acc):
@@ -51,6 +51,31 @@ def test_every_axis_comes_to_rest_within_its_limits(acc, ratio, speed, scale, ac
         raise AssertionError(f"not at rest after {bound:.0f} steps: v = {v!r}, a = {a!r}")
     if avoidable:
         assert not reversed_, "reversed although a stop without reversing existed"
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    acc=st.floats(0.01, 1.0),
+    ratio=st.floats(1.0, 300.0),
+    speed=st.floats(-60.0, 60.0),
+    excess=st.floats(0.0, 1.0),
+    sign=st.sampled_from([-1.0, 1.0]),
+)
+def test_an_acceleration_beyond_its_limit_is_brought_back_at_once(acc, ratio, speed, excess, sign):
+    jerk = acc / ratio
+    assert can_keep_limits([sign * (acc + excess * jerk)], [acc], [jerk])
+    assert not can_keep_limits([sign * (acc + jerk) * (1 + 1e-9)], [acc], [jerk])
+    v, a = speed * acc, sign * (acc + excess * jerk)
+    for _ in range(int(3 * (abs(v) / acc + 2 * ratio)) + 20):
+        v_next = axis_stop_velocities([v], [a], [acc], [jerk])[0]
+        a_next = v_next - v
+        assert abs(a_next) <= acc * (1 + 1e-9)
+        assert abs(a_next - a) <= jerk * (1 + 1e-9)
+        v, a = v_next, a_next
+        if v == 0.0 and a == 0.0:
+            break
+    else:
+        raise AssertionError("not at rest")
 
 
 def test_axes_are_independent_and_a_resting_axis_stays():

@@ -32,8 +32,9 @@ parameter ``s(k)`` that never decreases -- and changes how ``s(k)`` is chosen:
    check (the desired path itself is infeasible there: a correction with a kink or noise beyond
    the limits, or an ignored sample the path then departs from), the stop is finished off the
    path by :mod:`pathstop.methods.axis_stop`, every axis braking on its own within its limits;
-   those steps report ``on_path=False``. Only a state already beyond an acceleration limit (an
-   infeasible history at the trigger) keeps the least bad ``s`` with ``feasible=False``.
+   those steps report ``on_path=False``. This also brings a state beyond an acceleration limit
+   (an infeasible history at the trigger) back within it at once, where the jerk limit allows
+   that (``|a| <= abar + jbar``); beyond that the least bad ``s`` is taken, ``feasible=False``.
 
 Standstill within the step is taken whenever it and holding still are within the limits.
 With ``final_stop=False`` there is no final ramp and no look-ahead: ``s`` still never
@@ -51,7 +52,7 @@ from dataclasses import dataclass
 
 from pathstop.curve import SegmentCache
 from pathstop.final_stop import reduced_acceleration_limit
-from pathstop.methods.axis_stop import axis_stop_velocities, within_acceleration_limits
+from pathstop.methods.axis_stop import axis_stop_velocities, can_keep_limits
 from pathstop.methods.base import BrakingMethod, StepLimits, StepOutcome
 from pathstop.path import DesiredPath
 from pathstop.status import ActiveConstraint, ConstraintKind
@@ -330,7 +331,11 @@ class Ali(BrakingMethod):
                 self._plan, self._plan_revision = new_plan or None, path.revision
             elif plan is not None:  # no checked continuation from the candidate: keep the plan
                 s, q = self._follow(path, plan, s1, q1)
-        if not feasible and limits.final_stop and within_acceleration_limits(a1, limits.acc_check):
+        if (
+            not feasible
+            and limits.final_stop
+            and can_keep_limits(a1, limits.acc_target, limits.jerk_target)
+        ):
             # (6.) no point of the path is within the limits: leave it rather than exceed one
             self._axis_stop = True
             self._plan = None

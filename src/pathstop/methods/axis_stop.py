@@ -12,22 +12,25 @@ finishes the stop with this rule, on every axis by itself. With the deceleration
 3. else holds the deceleration if that is still true;
 4. else ramps the deceleration down by ``jbar``.
 
-Every choice keeps the acceleration and jerk limits, and 2.-4. keep the ramp-down possible, so
-an axis that could stop without reversing does (no rebound); only an axis already braking too
-hard for its speed reverses, as it must. Unlike the paper's final stop (eqs. (5)-(10)), which
-assumes a deceleration ramped up from zero, this rule holds from any state within the limits.
+From a state within the limits every choice keeps the acceleration and jerk limits, and 2.-4.
+keep the ramp-down possible, so an axis that could stop without reversing does (no rebound);
+only an axis already braking too hard for its speed reverses, as it must. Unlike the paper's
+final stop (eqs. (5)-(10)), which assumes a deceleration ramped up from zero, this rule holds
+from any state within the limits. From a state beyond an acceleration limit (an infeasible
+history) the velocity is clamped into the range both limits allow; that range is not empty
+while ``|a_c(k-1)| <= abar + jbar``, so the acceleration is back within its limit at once.
 """
 
 from __future__ import annotations
 
 import math
 
-__all__ = ["axis_stop_velocities", "within_acceleration_limits"]
+__all__ = ["axis_stop_velocities", "can_keep_limits"]
 
 
-def within_acceleration_limits(a1: list[float], acc: list[float]) -> bool:
-    """True if every axis' last acceleration is within its limit (the fallback's precondition)."""
-    return all(abs(a) <= limit for a, limit in zip(a1, acc))
+def can_keep_limits(a1: list[float], acc: list[float], jerk: list[float]) -> bool:
+    """True if a step within both limits exists on every axis: ``|a_c(k-1)| <= abar + jbar``."""
+    return all(abs(a) <= ab + jb for a, ab, jb in zip(a1, acc, jerk))
 
 
 def _ramp_down_loss(decel: float, jerk: float) -> float:
@@ -62,8 +65,8 @@ def axis_stop_velocities(
     Parameters
     ----------
     v1, a1
-        Commanded velocity and acceleration of the last step per axis, per-step units; each
-        ``|a1|`` within its ``acc`` (see :func:`within_acceleration_limits`).
+        Commanded velocity and acceleration of the last step per axis, per-step units, with
+        :func:`can_keep_limits` true.
     acc, jerk
         Per-step acceleration and jerk limits to keep (already reduced by the margin).
     """
@@ -71,7 +74,10 @@ def axis_stop_velocities(
     for v, a, ab, jb in zip(v1, a1, acc, jerk):
         # the direction of motion; at v = 0 the one the acceleration came from
         if v > 0.0 or (v == 0.0 and a <= 0.0):
-            out.append(_axis_velocity(v, a, ab, jb))
+            v_next = _axis_velocity(v, a, ab, jb)
         else:
-            out.append(-_axis_velocity(-v, -a, ab, jb))
+            v_next = -_axis_velocity(-v, -a, ab, jb)
+        lo = max(v - ab, v + a - jb)  # (20), (21) for one axis
+        hi = min(v + ab, v + a + jb)
+        out.append(min(max(v_next, lo), hi))  # a no-op from a state within the limits
     return out
