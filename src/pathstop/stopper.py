@@ -373,9 +373,15 @@ class Stopper:
         """
         try:
             if isinstance(q_d_k, np.ndarray):
-                if q_d_k.shape != (self._n,) or q_d_k.dtype.kind not in "fiu":
+                if q_d_k.shape != (self._n,):
                     return None
-                sample = [float(x) for x in q_d_k.tolist()]
+                kind = q_d_k.dtype.kind
+                if kind == "f" and q_d_k.dtype.itemsize == 8:
+                    sample = q_d_k.tolist()  # already Python floats
+                elif kind in "fiu":
+                    sample = [float(x) for x in q_d_k.tolist()]
+                else:
+                    return None
             elif isinstance(q_d_k, (str, bytes, bytearray)):
                 return None
             else:
