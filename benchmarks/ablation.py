@@ -16,6 +16,7 @@ import numpy as np
 
 import pathstop
 import pathstop.curve
+import pathstop.methods.ali
 from pathstop import corpus
 from pathstop.bounds import lower_bound_steps
 from pathstop.methods.ali import Ali
@@ -57,6 +58,12 @@ VARIANTS: dict[str, Callable[[], object]] = {
     "no reserve for the unreceived path (reach_margin 1)": lambda: _patched(
         Ali, "reach_margin", 1.0
     ),
+    "credit for samples arriving during the stop (arrival_credit 0.5, reach_floor 1)": (
+        lambda: _multi([(Ali, "arrival_credit", 0.5), (Ali, "reach_floor", 1.0)])
+    ),
+    "no per-axis fallback (least-violating s instead)": lambda: _patched(
+        pathstop.methods.ali, "can_keep_limits", lambda *args: False
+    ),
 }
 
 
@@ -82,7 +89,8 @@ def run(n_cases: int, seed: int) -> str:
         else:
             context = make()  # type: ignore[assignment]
         with context:  # type: ignore[attr-defined]
-            violating, worst, ratios, infeasible = 0, 1.0, [], 0
+            violating, worst, ratios, infeasible, off_path = 0, 1.0, [], 0, 0
+            lines: list[float] = []
             start = time.perf_counter()
             for case, bound in zip(cases, bounds):
                 result = pathstop.simulate_stop(
@@ -92,21 +100,26 @@ def run(n_cases: int, seed: int) -> str:
                 violating += not report.ok
                 worst = max(worst, report.worst_ratio)
                 infeasible += result.infeasible_steps
+                off_path += result.status is pathstop.StopStatus.OFF_PATH
                 if bound > 0:
                     ratios.append(result.stop_steps / bound)
+                    if case.family == "line":
+                        lines.append(result.stop_steps / bound)
             seconds = time.perf_counter() - start
         r = np.array(ratios)
         rows.append(
-            f"| {name} | {violating} | {worst:.3g} | {infeasible} | {np.median(r):.3f} | "
-            f"{np.percentile(r, 95):.3f} | {1e3 * seconds / len(cases):.2f} |"
+            f"| {name} | {violating} | {worst:.3g} | {infeasible} | {off_path} | "
+            f"{np.median(r):.3f} | {np.percentile(r, 95):.3f} | {np.median(lines):.3f} | "
+            f"{1e3 * seconds / len(cases):.2f} |"
         )
     header = (
         f"# Ablation of the robust ALI\n\n"
         f"`python -m benchmarks.ablation --cases {n_cases} --seed {seed}`: "
         f"`pathstop.corpus.generate({n_cases}, seed={seed})`, one process, on a machine shared "
         f"with other work (times are indicative).\n\n"
-        "| variant | violating stops | worst ratio | infeasible steps | stop-time ratio median "
-        "| p95 | ms per stop |\n|---|---|---|---|---|---|---|\n"
+        "| variant | violating stops | worst ratio | infeasible steps | stops off the path "
+        "| stop-time ratio median | p95 | median on lines | ms per stop |\n"
+        "|---|---|---|---|---|---|---|---|---|\n"
     )
     return header + "\n".join(rows) + "\n"
 

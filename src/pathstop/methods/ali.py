@@ -104,10 +104,16 @@ class Ali(BrakingMethod):
     plan_max_steps = 2000
     """Longest look-ahead plan simulated."""
     replan_every = 2
+    """While a checked plan exists, a better one is sought every this many steps."""
     reach_margin = 2.5
+    """The rest of the stop is taken as this many times its estimated length."""
+    reach_floor = 2.0
+    """Steps added to the estimated length of the rest of the stop."""
+    arrival_credit = 0.0
+    """Share of the stop's estimated steps credited, as samples, to the unreceived path (the
+    ablation measures 0.5: faster stops, but more that leave the path)."""
     geometry_fractions: tuple[float, ...] = (0.5, 1.0)
     """Points of the rest of the stop (fractions of its length) where the geometry is read."""
-    """While a checked plan exists, a better one is sought every this many steps."""
     join_share = 0.25
     """Share of each axis' limits that a join onto a corrected path may use by itself."""
 
@@ -470,12 +476,11 @@ class Ali(BrakingMethod):
             # more than the rest of the stop needs (reach_margin times the length of a stop whose
             # deceleration peaks at acc_s or, where the jerk reaches no more, at sqrt(sigma1 J))
             peak = min(acc_s, math.sqrt(sigma1 * jerk))
-            reach = (
-                self.reach_margin * sigma1 * (sigma1 / peak + peak / jerk + 2.0)
-                if peak > 0
-                else 0.0
-            )
-            beyond = max(s1 + reach - s_top, 0.0)
+            steps = sigma1 / peak + peak / jerk + self.reach_floor if peak > 0 else 0.0
+            reach = self.reach_margin * sigma1 * steps
+            # samples that arrive while the robot gets there are known by then (a credit of
+            # arrival_credit of the stop's steps; 0 = none, the default)
+            beyond = max(s1 + reach - s_top - self.arrival_credit * steps, 0.0)
             for fraction in self.geometry_fractions:
                 slopes = self._slope(path, min(s1 + fraction * reach, s_top))
                 if fraction == 1.0 and beyond > 0.0:
