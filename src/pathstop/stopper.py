@@ -371,13 +371,14 @@ class Stopper:
         Accepted: a float or integer array of shape ``(n_axes,)``, or a sequence of ``n_axes``
         real numbers. Booleans, strings, complex numbers and other objects are not samples.
         """
+        sample: list[float]
         try:
             if isinstance(q_d_k, np.ndarray):
                 if q_d_k.shape != (self._n,):
                     return None
                 kind = q_d_k.dtype.kind
                 if kind == "f" and q_d_k.dtype.itemsize == 8:
-                    sample = q_d_k.tolist()  # already Python floats
+                    sample = q_d_k.tolist()  # already Python floats  # type: ignore[assignment]
                 elif kind in "fiu":
                     sample = [float(x) for x in q_d_k.tolist()]
                 else:
