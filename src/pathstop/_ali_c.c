@@ -1,0 +1,2231 @@
+/*
+ * pathstop._ali_c: the robust arc-length interpolation "ali" of pathstop.methods.ali, compiled.
+ *
+ * This is a port of src/pathstop/methods/ali.py (class Ali), src/pathstop/curve.py (quintic
+ * segments, SegmentCache), the reduced acceleration limit of src/pathstop/final_stop.py and the
+ * per-axis stop of src/pathstop/methods/axis_stop.py, made to give the SAME BITS as the Python
+ * reference: every command q, every s and every StepOutcome field, every step. ali.py is the
+ * readable reference and documents the method (the numbered steps (2.)-(6.) below are those of
+ * its module docstring, the equation numbers those of the paper); this file follows it function
+ * by function, in the same floating-point operation order:
+ *
+ * - Python evaluates left to right: ``a + b + c`` is ``(a + b) + c`` and ``t * 5.0 * f`` is
+ *   ``(t * 5.0) * f``; every expression here is parenthesised the way Python groups it.
+ * - ``max(a, b)`` returns ``b`` only if ``b > a`` (the first argument on ties, and NaN-safe in
+ *   the same way); ``min(a, b)`` returns ``b`` only if ``b < a``: py_max2/py_min2/py_max3.
+ * - ``int * float`` converts the int to a double first, ``(kappa + 1) * kappa / 2.0``
+ *   multiplies the ints first; math.floor/ceil/int() give ints (kept as 64-bit integers, with
+ *   the Python functions called for values too large for that, so that nothing is rounded
+ *   differently).
+ * - float division by zero, math.sqrt of a negative number, ``x ** y`` overflowing and
+ *   floor/ceil/int of NaN or infinity raise the exceptions Python raises.
+ * - the extension must be compiled without contraction of a * b + c into fused multiply-adds
+ *   (-ffp-contract=off, see setup.py), or the bits differ.
+ *
+ * Segment coefficients are cached as SegmentCache caches them: by segment index, cleared when
+ * path.revision changes, 32 oldest indices dropped when more than 64 are kept. A segment depends
+ * only on received samples, so whether it comes from the cache never changes a result.
+ *
+ * The Python class pathstop.methods.ali_compiled.AliCompiled derives from AliCore and
+ * BrakingMethod; it passes the tunables of Ali (its class attributes) to AliCore.__init__.
+ */
+
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* ---------------------------------------------------------------------------------------------
+ * objects taken from the Python package at import */
+
+static PyObject *StepOutcome_type;       /* pathstop.methods.base.StepOutcome */
+static PyObject *ActiveConstraint_type;  /* pathstop.status.ActiveConstraint */
+static PyObject *kind_acc;               /* ConstraintKind.ACCELERATION */
+static PyObject *kind_jerk;              /* ConstraintKind.JERK */
+static PyObject *py_steps_for_ratio;     /* pathstop.final_stop._steps_for_ratio */
+static PyObject *py_reduced_limit;       /* pathstop.final_stop.reduced_acceleration_limit */
+static PyObject *py_ramp_down_loss;      /* pathstop.methods.axis_stop._ramp_down_loss */
+static int outcome_fast_alloc;           /* StepOutcome can be allocated like a tuple */
+
+static PyObject *str_samples, *str_offset, *str_revision, *str_n_axes;
+static PyObject *str_acc_target, *str_jerk_target, *str_acc_check, *str_jerk_check;
+static PyObject *str_final_stop;
+
+/* ---------------------------------------------------------------------------------------------
+ * Python float semantics
+ *
+ * Arithmetic errors set a Python exception (the first one only) and return a harmless value; a
+ * step checks PyErr_Occurred() before it returns a result, and the loops below all end. */
+
+static void
+set_error(PyObject *type, const char *message)
+{
+    if (!PyErr_Occurred()) {
+        PyErr_SetString(type, message);
+    }
+}
+
+static inline double
+py_max2(double a, double b)
+{
+    return (b > a) ? b : a;
+}
+
+static inline double
+py_min2(double a, double b)
+{
+    return (b < a) ? b : a;
+}
+
+static inline double
+py_max3(double a, double b, double c)
+{
+    double r = a;
+    if (b > r) {
+        r = b;
+    }
+    if (c > r) {
+        r = c;
+    }
+    return r;
+}
+
+/* a / b for floats: ZeroDivisionError for b == 0 */
+static inline double
+py_div(double a, double b)
+{
+    if (b == 0.0) {
+        set_error(PyExc_ZeroDivisionError, "float division by zero");
+        return NAN;
+    }
+    return a / b;
+}
+
+/* math.sqrt: ValueError for a negative argument */
+static inline double
+py_sqrt(double x)
+{
+    double r = sqrt(x);
+    if (isnan(r) && !isnan(x)) {
+        set_error(PyExc_ValueError, "math domain error");
+    }
+    return r;
+}
+
+/* x ** y for floats, following CPython's float_pow (special cases, then the platform pow) */
+static double
+py_pow(double iv, double iw)
+{
+    if (iw == 0.0) {
+        return 1.0;
+    }
+    if (isnan(iv)) {
+        return iv;
+    }
+    if (isnan(iw)) {
+        return iv == 1.0 ? 1.0 : iw;
+    }
+    if (isinf(iw) || isinf(iv) || iv <= 0.0) {
+        /* not reached by ali's arguments (a square and a cube root of non-negative numbers);
+           defer to Python for the exact special cases and errors */
+        PyObject *a, *b, *r;
+        double out;
+        if (PyErr_Occurred()) {
+            return NAN;
+        }
+        a = PyFloat_FromDouble(iv);
+        b = PyFloat_FromDouble(iw);
+        r = (a && b) ? PyNumber_Power(a, b, Py_None) : NULL;
+        Py_XDECREF(a);
+        Py_XDECREF(b);
+        if (r == NULL) {
+            return NAN;
+        }
+        if (!PyFloat_Check(r)) {
+            /* a complex result: the next comparison in Python raises TypeError */
+            Py_DECREF(r);
+            set_error(PyExc_TypeError, "a negative number raised to a fractional power");
+            return NAN;
+        }
+        out = PyFloat_AS_DOUBLE(r);
+        Py_DECREF(r);
+        return out;
+    }
+    if (iv == 1.0) {
+        return 1.0;
+    }
+    {
+        double ix = pow(iv, iw);
+        if (isinf(ix)) {
+            set_error(PyExc_OverflowError, "(34, 'Numerical result out of range')");
+        }
+        return ix;
+    }
+}
+
+#define BIG_INT 4611686018427387904.0 /* 2**62: integers below it are exact in 64 bits */
+
+/* math.floor(x) as an integer; values beyond +-2**62 are clamped (they index nothing) */
+static int
+py_floor(double x, long long *out)
+{
+    double f;
+    if (isnan(x)) {
+        set_error(PyExc_ValueError, "cannot convert float NaN to integer");
+        return -1;
+    }
+    if (isinf(x)) {
+        set_error(PyExc_OverflowError, "cannot convert float infinity to integer");
+        return -1;
+    }
+    f = floor(x);
+    if (f >= BIG_INT) {
+        *out = (long long)BIG_INT;
+    }
+    else if (f <= -BIG_INT) {
+        *out = -(long long)BIG_INT;
+    }
+    else {
+        *out = (long long)f;
+    }
+    return 0;
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * the desired path as the step reads it */
+
+typedef struct {
+    PyObject *samples; /* list of lists of floats (borrowed for the step) */
+    Py_ssize_t len;
+    long long offset;
+    long long newest; /* path.newest = offset + len(samples) - 1 */
+    long long revision;
+    Py_ssize_t n; /* path.n_axes */
+} PathView;
+
+/* values of a sequence of n numbers into out */
+static int
+read_vector(PyObject *seq, Py_ssize_t n, double *out, const char *what)
+{
+    Py_ssize_t i, size;
+    PyObject **items;
+    PyObject *fast;
+    if (PyList_CheckExact(seq) || PyTuple_CheckExact(seq)) {
+        fast = seq;
+        Py_INCREF(fast);
+    }
+    else {
+        fast = PySequence_Fast(seq, what);
+        if (fast == NULL) {
+            return -1;
+        }
+    }
+    size = PySequence_Fast_GET_SIZE(fast);
+    if (size != n) {
+        Py_DECREF(fast);
+        PyErr_Format(PyExc_ValueError, "%s has %zd values, expected n_axes = %zd", what, size,
+                     n);
+        return -1;
+    }
+    items = PySequence_Fast_ITEMS(fast);
+    for (i = 0; i < n; i++) {
+        PyObject *x = items[i];
+        if (PyFloat_CheckExact(x)) {
+            out[i] = PyFloat_AS_DOUBLE(x);
+        }
+        else {
+            out[i] = PyFloat_AsDouble(x);
+            if (out[i] == -1.0 && PyErr_Occurred()) {
+                Py_DECREF(fast);
+                return -1;
+            }
+        }
+    }
+    Py_DECREF(fast);
+    return 0;
+}
+
+/* sample m (an absolute index): ``path.samples[m - path.offset]``, with Python's indexing
+   (a negative position counts from the end) */
+static int
+read_sample(const PathView *p, long long m, double *out)
+{
+    long long i = m - p->offset;
+    if (i < 0) {
+        i += p->len;
+    }
+    if (i < 0 || i >= p->len) {
+        set_error(PyExc_IndexError, "list index out of range");
+        return -1;
+    }
+    return read_vector(PyList_GET_ITEM(p->samples, (Py_ssize_t)i), p->n, out, "a sample");
+}
+
+static long long
+get_int_attr(PyObject *obj, PyObject *name, int *error)
+{
+    long long value;
+    PyObject *x = PyObject_GetAttr(obj, name);
+    if (x == NULL) {
+        *error = 1;
+        return 0;
+    }
+    value = PyLong_AsLongLong(x);
+    Py_DECREF(x);
+    if (value == -1 && PyErr_Occurred()) {
+        *error = 1;
+    }
+    return value;
+}
+
+/* fills p; p->samples is a new reference on success */
+static int
+read_path(PyObject *path, PathView *p)
+{
+    int error = 0;
+    p->samples = PyObject_GetAttr(path, str_samples);
+    if (p->samples == NULL) {
+        return -1;
+    }
+    if (!PyList_Check(p->samples)) {
+        PyErr_SetString(PyExc_TypeError, "path.samples must be a list");
+        Py_CLEAR(p->samples);
+        return -1;
+    }
+    p->len = PyList_GET_SIZE(p->samples);
+    p->offset = get_int_attr(path, str_offset, &error);
+    if (!error) {
+        p->revision = get_int_attr(path, str_revision, &error);
+    }
+    if (!error) {
+        p->n = (Py_ssize_t)get_int_attr(path, str_n_axes, &error);
+    }
+    if (!error && p->n < 1) {
+        PyErr_SetString(PyExc_ValueError, "path.n_axes must be at least 1");
+        error = 1;
+    }
+    if (error) {
+        Py_CLEAR(p->samples);
+        return -1;
+    }
+    p->newest = p->offset + (long long)p->len - 1;
+    return 0;
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * segment coefficients (pathstop.curve) and their cache (SegmentCache)
+ *
+ * A segment is 6 vectors of n doubles, c0..c5: q(m + t) = c0 + c1 t + ... + c5 t^5. */
+
+#define CACHE_KEEP 64  /* more than this many segments: drop the 32 smallest indices */
+#define CACHE_DROP 32
+#define CACHE_SLOTS (CACHE_KEEP + 1)
+#define CACHE_TABLE 256 /* open addressing, a power of two well above CACHE_SLOTS */
+
+typedef struct {
+    long long revision;           /* SegmentCache._revision */
+    Py_ssize_t n;                 /* axes the storage is sized for (0: none yet) */
+    int count;
+    long long keys[CACHE_SLOTS];  /* segment index per slot */
+    unsigned char used[CACHE_SLOTS];
+    short table[CACHE_TABLE];     /* slot + 1 per hash position, 0 for empty */
+    double *coef;                 /* CACHE_SLOTS * 6 * n */
+} SegCache;
+
+static void
+cache_init(SegCache *c)
+{
+    memset(c, 0, sizeof(*c));
+    c->revision = -1;
+}
+
+static void
+cache_clear(SegCache *c)
+{
+    c->count = 0;
+    memset(c->used, 0, sizeof(c->used));
+    memset(c->table, 0, sizeof(c->table));
+}
+
+static void
+cache_free(SegCache *c)
+{
+    PyMem_Free(c->coef);
+    c->coef = NULL;
+    c->n = 0;
+    cache_clear(c);
+}
+
+static int
+cache_ensure(SegCache *c, Py_ssize_t n)
+{
+    if (c->n == n) {
+        return 0;
+    }
+    PyMem_Free(c->coef);
+    c->coef = PyMem_Malloc(sizeof(double) * CACHE_SLOTS * 6 * (size_t)n);
+    if (c->coef == NULL) {
+        c->n = 0;
+        PyErr_NoMemory();
+        return -1;
+    }
+    c->n = n;
+    cache_clear(c);
+    return 0;
+}
+
+static inline unsigned
+cache_hash(long long m)
+{
+    return (unsigned)((unsigned long long)m & (CACHE_TABLE - 1));
+}
+
+static int
+cache_find(const SegCache *c, long long m)
+{
+    unsigned h = cache_hash(m);
+    for (;;) {
+        int slot = c->table[h];
+        if (slot == 0) {
+            return -1;
+        }
+        if (c->keys[slot - 1] == m) {
+            return slot - 1;
+        }
+        h = (h + 1) & (CACHE_TABLE - 1);
+    }
+}
+
+static void
+cache_insert_key(SegCache *c, int slot)
+{
+    unsigned h = cache_hash(c->keys[slot]);
+    while (c->table[h] != 0) {
+        h = (h + 1) & (CACHE_TABLE - 1);
+    }
+    c->table[h] = (short)(slot + 1);
+}
+
+static int
+compare_keys(const void *a, const void *b)
+{
+    long long x = *(const long long *)a, y = *(const long long *)b;
+    return (x > y) - (x < y);
+}
+
+/* ``for old in sorted(segments)[:32]: del segments[old]`` */
+static void
+cache_evict(SegCache *c)
+{
+    long long sorted[CACHE_SLOTS];
+    long long cut;
+    int i, count = 0;
+    for (i = 0; i < CACHE_SLOTS; i++) {
+        if (c->used[i]) {
+            sorted[count++] = c->keys[i];
+        }
+    }
+    qsort(sorted, (size_t)count, sizeof(long long), compare_keys);
+    cut = sorted[CACHE_DROP - 1]; /* keys are distinct: drop every key <= the 32nd smallest */
+    memset(c->table, 0, sizeof(c->table));
+    c->count = 0;
+    for (i = 0; i < CACHE_SLOTS; i++) {
+        if (c->used[i] && c->keys[i] <= cut) {
+            c->used[i] = 0;
+        }
+        if (c->used[i]) {
+            cache_insert_key(c, i);
+            c->count++;
+        }
+    }
+}
+
+/* curve.segment(path, m) into out (6 n doubles): the quintic Hermite segment from m to m + 1
+   with the backward tangents T and curvatures C of curve.tangent and curve.curvature */
+static int
+compute_segment(const PathView *p, long long m, double *out)
+{
+    Py_ssize_t i, n = p->n;
+    double p0[n], p1[n], b1[n], b2[n], b3[n];
+    double *c0 = out, *c1 = out + n, *c2 = out + 2 * n, *c3 = out + 3 * n, *c4 = out + 4 * n,
+           *c5 = out + 5 * n;
+    double v1[n], a0[n], a1[n];
+    long long mm1 = m - 1 > 0 ? m - 1 : 0, mm2 = m - 2 > 0 ? m - 2 : 0;
+    long long mm3 = m - 3 > 0 ? m - 3 : 0, m0 = m > 0 ? m : 0;
+    /* p0 = samples[m], p1 = samples[m + 1] */
+    if (read_sample(p, m, p0) < 0 || read_sample(p, m + 1, p1) < 0) {
+        return -1;
+    }
+    /* v0 = tangent(m): samples m, max(m-1, 0), max(m-2, 0) */
+    if (read_sample(p, mm1, b1) < 0 || read_sample(p, mm2, b2) < 0) {
+        return -1;
+    }
+    for (i = 0; i < n; i++) {
+        c1[i] = ((1.5 * p0[i]) - (2.0 * b1[i])) + (0.5 * b2[i]);
+    }
+    /* a0 = curvature(m): samples m, max(m-1, 0), max(m-2, 0), max(m-3, 0) */
+    if (read_sample(p, mm3, b3) < 0) {
+        return -1;
+    }
+    for (i = 0; i < n; i++) {
+        a0[i] = (((2.0 * p0[i]) - (5.0 * b1[i])) + (4.0 * b2[i])) - b3[i];
+    }
+    /* v1 = tangent(m + 1), a1 = curvature(m + 1): samples m+1, max(m, 0), max(m-1, 0),
+       max(m-2, 0) */
+    if (read_sample(p, m0, b3) < 0) {
+        return -1;
+    }
+    for (i = 0; i < n; i++) {
+        v1[i] = ((1.5 * p1[i]) - (2.0 * b3[i])) + (0.5 * b1[i]);
+        a1[i] = (((2.0 * p1[i]) - (5.0 * b3[i])) + (4.0 * b1[i])) - b2[i];
+    }
+    for (i = 0; i < n; i++) {
+        double d = p1[i] - p0[i];
+        double v0 = c1[i];
+        c0[i] = p0[i];
+        c3[i] = ((((10.0 * d) - (6.0 * v0)) - (4.0 * v1[i])) - (1.5 * a0[i])) + (0.5 * a1[i]);
+        c4[i] = ((((-15.0 * d) + (8.0 * v0)) + (7.0 * v1[i])) + (1.5 * a0[i])) - a1[i];
+        c5[i] = ((((6.0 * d) - (3.0 * v0)) - (3.0 * v1[i])) - (0.5 * a0[i])) + (0.5 * a1[i]);
+        c2[i] = 0.5 * a0[i];
+    }
+    return 0;
+}
+
+/* SegmentCache.get(path, m): coefficients of segment m, valid until the next get */
+static const double *
+cache_get(SegCache *c, const PathView *p, long long m)
+{
+    int slot;
+    double *coef;
+    if (cache_ensure(c, p->n) < 0) {
+        return NULL;
+    }
+    if (p->revision != c->revision) {
+        cache_clear(c);
+        c->revision = p->revision;
+    }
+    slot = cache_find(c, m);
+    if (slot >= 0) {
+        return c->coef + (size_t)slot * 6 * (size_t)c->n;
+    }
+    for (slot = 0; slot < CACHE_SLOTS; slot++) {
+        if (!c->used[slot]) {
+            break;
+        }
+    }
+    coef = c->coef + (size_t)slot * 6 * (size_t)c->n;
+    if (compute_segment(p, m, coef) < 0) {
+        return NULL;
+    }
+    c->keys[slot] = m;
+    c->used[slot] = 1;
+    cache_insert_key(c, slot);
+    c->count++;
+    if (c->count > CACHE_KEEP) {
+        cache_evict(c); /* the slot's values stay in place until the next get */
+    }
+    return coef;
+}
+
+/* ---------------------------------------------------------------------------------------------
+ * the method's state */
+
+typedef struct {
+    PyObject_HEAD
+    /* tunables: the class attributes of Ali */
+    double final_share;
+    int capacity_window;
+    int newton_steps;
+    int search_points;
+    double *plan_jerk_factors;
+    int n_factors;
+    int plan_max_steps;
+    long long replan_every;
+    double reach_margin;
+    double *fractions; /* geometry_fractions */
+    int n_fractions;
+    double join_share;
+    /* state (the attributes of Ali) */
+    SegCache cache;
+    int has_hist; /* _s_hist is not None */
+    double s_hist[3];
+    double *capacities; /* the last capacity_window upward capacities, oldest first */
+    int n_capacities;
+    double *plan; /* _plan: plan[plan_start:plan_len]; None when empty */
+    Py_ssize_t plan_start, plan_len;
+    double *plan_new; /* scratch for _braking_plan */
+    Py_ssize_t plan_new_len;
+    long long plan_revision;
+    int plan_left_path;
+    long long steps;
+    int has_revision;
+    long long revision;
+    int has_join;
+    double join0, join1;
+    int has_old; /* _old: the path before a revision and its cache */
+    PyObject *old_samples; /* list(path.samples) at before_revision */
+    long long old_offset;
+    Py_ssize_t old_n;
+    SegCache old_cache;
+    int join_off_path;
+    int axis_stop;
+    /* ActiveConstraint objects by axis and kind, made once */
+    PyObject **active;
+    Py_ssize_t n_active;
+} AliCore;
+
+typedef struct {
+    const double *acc_t, *jerk_t, *acc_c, *jerk_c;
+    int final_stop;
+} Lim;
+
+static PathView
+old_view(const AliCore *self)
+{
+    PathView v;
+    v.samples = self->old_samples;
+    v.len = PyList_GET_SIZE(self->old_samples);
+    v.offset = self->old_offset;
+    v.newest = self->old_offset + (long long)v.len - 1;
+    v.revision = 0; /* a new DesiredPath */
+    v.n = self->old_n;
+    return v;
+}
+
+/* -- the curve ------------------------------------------------------------------------------ */
+
+/* Ali._curve_point: position on the curve at s (the newest sample at and beyond s = k) */
+static int
+curve_point(SegCache *c, const PathView *p, double s, double *out)
+{
+    Py_ssize_t i, n = p->n;
+    long long k = p->newest, m;
+    const double *seg;
+    double t;
+    if (py_floor(s, &m) < 0) {
+        return -1;
+    }
+    if (m >= k) {
+        return read_sample(p, k, out);
+    }
+    seg = cache_get(c, p, m);
+    if (seg == NULL) {
+        return -1;
+    }
+    t = s - (double)m;
+    for (i = 0; i < n; i++) {
+        double a = seg[i], b = seg[n + i], cc = seg[2 * n + i], d = seg[3 * n + i],
+               e = seg[4 * n + i], f = seg[5 * n + i];
+        out[i] = a + t * (b + t * (cc + t * (d + t * (e + t * f))));
+    }
+    return 0;
+}
+
+/* Ali._curve_slope: first derivative of the curve [rad/sample] (from the left at s = k) */
+static int
+curve_slope(SegCache *c, const PathView *p, double s, double *out)
+{
+    Py_ssize_t i, n = p->n;
+    long long k = p->newest, m;
+    const double *seg;
+    double t;
+    if (k == 0) {
+        for (i = 0; i < n; i++) {
+            out[i] = 0.0;
+        }
+        return 0;
+    }
+    if (py_floor(s, &m) < 0) {
+        return -1;
+    }
+    if (k - 1 < m) {
+        m = k - 1;
+    }
+    seg = cache_get(c, p, m);
+    if (seg == NULL) {
+        return -1;
+    }
+    t = s - (double)m;
+    for (i = 0; i < n; i++) {
+        double b = seg[n + i], cc = seg[2 * n + i], d = seg[3 * n + i], e = seg[4 * n + i],
+               f = seg[5 * n + i];
+        out[i] = b + t * ((2.0 * cc) + t * ((3.0 * d) + t * ((4.0 * e) + (t * 5.0) * f)));
+    }
+    return 0;
+}
+
+/* Ali._bend: second derivative of the curve [rad/sample^2] */
+static int
+curve_bend(SegCache *c, const PathView *p, double s, double *out)
+{
+    Py_ssize_t i, n = p->n;
+    long long k = p->newest, m;
+    const double *seg;
+    double t;
+    if (k == 0) {
+        for (i = 0; i < n; i++) {
+            out[i] = 0.0;
+        }
+        return 0;
+    }
+    if (py_floor(s, &m) < 0) {
+        return -1;
+    }
+    if (k - 1 < m) {
+        m = k - 1;
+    }
+    seg = cache_get(c, p, m);
+    if (seg == NULL) {
+        return -1;
+    }
+    t = s - (double)m;
+    for (i = 0; i < n; i++) {
+        double cc = seg[2 * n + i], d = seg[3 * n + i], e = seg[4 * n + i], f = seg[5 * n + i];
+        out[i] = (2.0 * cc) + t * ((6.0 * d) + t * ((12.0 * e) + (t * 20.0) * f));
+    }
+    return 0;
+}
+
+/* Ali._old_point: the old path (order 0) or its slope (1) at s, extrapolated past its end with
+   its slope and bend there */
+static int
+old_point(AliCore *self, double s, int order, double *out)
+{
+    PathView old = old_view(self);
+    Py_ssize_t i, n = old.n;
+    double end = (double)old.newest;
+    double d, slope[n], bend[n], at_end[n];
+    if (s <= end) {
+        return order == 0 ? curve_point(&self->old_cache, &old, s, out)
+                          : curve_slope(&self->old_cache, &old, s, out);
+    }
+    d = s - end;
+    if (curve_slope(&self->old_cache, &old, end, slope) < 0 ||
+        curve_bend(&self->old_cache, &old, end, bend) < 0) {
+        return -1;
+    }
+    if (order == 1) {
+        for (i = 0; i < n; i++) {
+            out[i] = slope[i] + bend[i] * d;
+        }
+        return 0;
+    }
+    if (curve_point(&self->old_cache, &old, end, at_end) < 0) {
+        return -1;
+    }
+    for (i = 0; i < n; i++) {
+        out[i] = (at_end[i] + slope[i] * d) + ((0.5 * bend[i]) * d) * d;
+    }
+    return 0;
+}
+
+/* Ali._old_minus_new: old path minus corrected curve at s */
+static int
+old_minus_new(AliCore *self, const PathView *p, double s, double *out)
+{
+    Py_ssize_t i, n = p->n;
+    double now[n];
+    if (old_point(self, s, 0, out) < 0 || curve_point(&self->cache, p, s, now) < 0) {
+        return -1;
+    }
+    for (i = 0; i < n; i++) {
+        out[i] = out[i] - now[i];
+    }
+    return 0;
+}
+
+/* Ali._old_minus_new_slope: its derivative with respect to s */
+static int
+old_minus_new_slope(AliCore *self, const PathView *p, double s, double *out)
+{
+    Py_ssize_t i, n = p->n;
+    double now[n];
+    if (old_point(self, s, 1, out) < 0 || curve_slope(&self->cache, p, s, now) < 0) {
+        return -1;
+    }
+    for (i = 0; i < n; i++) {
+        out[i] = out[i] - now[i];
+    }
+    return 0;
+}
+
+/* Ali._point: position on the path at s, the curve blended from the old one after a revision */
+static int
+point(AliCore *self, const PathView *p, double s, double *out)
+{
+    Py_ssize_t i, n = p->n;
+    if (curve_point(&self->cache, p, s, out) < 0) {
+        return -1;
+    }
+    if (self->has_join && self->join0 <= s && s < self->join1) {
+        double gap[n];
+        double u = py_div(s - self->join0, self->join1 - self->join0);
+        double w = 1.0 - ((u * u) * u) * (10.0 + u * (-15.0 + 6.0 * u)); /* 1 - smootherstep */
+        if (old_minus_new(self, p, s, gap) < 0) {
+            return -1;
+        }
+        for (i = 0; i < n; i++) {
+            out[i] = out[i] + w * gap[i];
+        }
+    }
+    return 0;
+}
+
+/* Ali._slope: first derivative of the path at s [rad/sample] (from the left at s = k) */
+static int
+path_slope(AliCore *self, const PathView *p, double s, double *out)
+{
+    Py_ssize_t i, n = p->n;
+    if (curve_slope(&self->cache, p, s, out) < 0) {
+        return -1;
+    }
+    if (self->has_join && self->join0 <= s && s < self->join1) {
+        double gap[n], gap_slope[n];
+        double length = self->join1 - self->join0;
+        double u = py_div(s - self->join0, length);
+        double w = 1.0 - ((u * u) * u) * (10.0 + u * (-15.0 + 6.0 * u));
+        double dw = py_div((((-30.0 * u) * u) * (u - 1.0)) * (u - 1.0), length);
+        if (old_minus_new(self, p, s, gap) < 0 || old_minus_new_slope(self, p, s, gap_slope) < 0) {
+            return -1;
+        }
+        for (i = 0; i < n; i++) {
+            out[i] = (out[i] + w * gap_slope[i]) + dw * gap[i];
+        }
+    }
+    return 0;
+}
+
+/* -- the final stop of Section II-B (pathstop.final_stop) ----------------------------------- */
+
+/* Eq. (7) settled on (6), as final_stop._steps_for_ratio and its copy inlined in
+   Ali._braking_plan: sets *positive to kappa > 0, *kd and *kd1 to float(kappa) and
+   float(kappa + 1). Returns -1 with an exception. */
+static int
+steps_for_ratio(double ratio, int *positive, double *kd, double *kd1)
+{
+    if (ratio >= 0.0 && ratio < 1e18) {
+        /* kappa < 1.5e9: (kappa + 2) * (kappa + 1) is exact in 64 bits, and its conversion to
+           a double rounds as Python's int-to-float conversion does */
+        long long kappa = (long long)ceil(-1.5 + sqrt(0.25 + 2.0 * ratio)); /* (7) */
+        while (kappa > -1 && ratio <= (double)((kappa + 1) * kappa) / 2.0) {
+            kappa -= 1;
+        }
+        while (ratio > (double)((kappa + 2) * (kappa + 1)) / 2.0) { /* (6) */
+            kappa += 1;
+        }
+        *positive = kappa > 0;
+        *kd = (double)kappa;
+        *kd1 = (double)(kappa + 1);
+        return 0;
+    }
+    /* very large, negative or NaN ratios: the Python function, for its exact ints and errors */
+    {
+        PyObject *r, *k, *one, *zero, *k1;
+        if (PyErr_Occurred()) {
+            return -1;
+        }
+        r = PyFloat_FromDouble(ratio);
+        if (r == NULL) {
+            return -1;
+        }
+        k = PyObject_CallOneArg(py_steps_for_ratio, r);
+        Py_DECREF(r);
+        if (k == NULL) {
+            return -1;
+        }
+        one = PyLong_FromLong(1);
+        k1 = one ? PyNumber_Add(k, one) : NULL;
+        Py_XDECREF(one);
+        if (k1 == NULL) {
+            Py_DECREF(k);
+            return -1;
+        }
+        zero = PyLong_FromLong(0);
+        *positive = zero ? PyObject_RichCompareBool(k, zero, Py_GT) : -1; /* kappa > 0 */
+        Py_XDECREF(zero);
+        *kd = PyLong_AsDouble(k);
+        *kd1 = PyLong_AsDouble(k1);
+        Py_DECREF(k);
+        Py_DECREF(k1);
+        return (*positive < 0 || PyErr_Occurred()) ? -1 : 0;
+    }
+}
+
+/* final_stop.reduced_acceleration_limit(v_prev, a_prev, abar, jbar): eqs. (7)-(10), one axis */
+static double
+reduced_acceleration_limit(double v_prev, double a_prev, double abar, double jbar)
+{
+    int positive;
+    double kd, kd1, limit, ratio = py_div(fabs(v_prev), jbar);
+    if (PyErr_Occurred()) {
+        return NAN;
+    }
+    if (!(ratio >= 0.0 && ratio < 1e18)) {
+        /* the Python function itself (the same arithmetic) for its exact ints and errors */
+        PyObject *r = PyObject_CallFunction(py_reduced_limit, "dddd", v_prev, a_prev, abar, jbar);
+        double out;
+        if (r == NULL) {
+            return NAN;
+        }
+        out = PyFloat_AsDouble(r);
+        Py_DECREF(r);
+        return out;
+    }
+    if (steps_for_ratio(ratio, &positive, &kd, &kd1) < 0) { /* (7), (8) */
+        return NAN;
+    }
+    if (!positive) {
+        return abar;
+    }
+    limit = fabs(v_prev) / kd1 + (kd / 2.0) * jbar; /* (9) */
+    if (limit <= 0.0 || limit > abar) {
+        return abar;
+    }
+    return py_max2(limit, fabs(a_prev) - jbar); /* (10) */
+}
+
+/* -- the per-axis stop (pathstop.methods.axis_stop) ----------------------------------------- */
+
+/* axis_stop._ramp_down_loss: velocity lost while decel ramps down to zero at jerk per step */
+static double
+ramp_down_loss(double decel, double jerk)
+{
+    double x;
+    long long n;
+    if (decel <= 0.0) {
+        return 0.0;
+    }
+    x = py_div(decel, jerk);
+    if (PyErr_Occurred()) {
+        return NAN;
+    }
+    if (!(x > -BIG_INT && x < BIG_INT)) {
+        PyObject *r = PyObject_CallFunction(py_ramp_down_loss, "dd", decel, jerk);
+        double out;
+        if (r == NULL) {
+            return NAN;
+        }
+        out = PyFloat_AsDouble(r);
+        Py_DECREF(r);
+        return out;
+    }
+    n = (long long)ceil(x) - 1;
+    return (double)n * decel - ((jerk * (double)n) * (double)(n + 1)) / 2.0;
+}
+
+/* axis_stop._axis_velocity: next velocity of one axis moving with v >= 0 */
+static double
+axis_velocity(double v, double a, double acc, double jerk)
+{
+    double decel, harder;
+    if (v <= jerk && fabs(v + a) <= jerk && v <= acc) {
+        return 0.0; /* 1. rest now */
+    }
+    decel = -a;
+    harder = py_min2(decel + jerk, acc);
+    if (harder > decel && v - harder >= ramp_down_loss(harder, jerk)) {
+        return v - harder; /* 2. */
+    }
+    if (v - decel >= ramp_down_loss(decel, jerk)) {
+        return v - decel; /* 3. */
+    }
+    return v - (decel - jerk); /* 4. */
+}
+
+/* -- the outcome ---------------------------------------------------------------------------- */
+
+static PyObject *
+active_constraint(AliCore *self, Py_ssize_t axis, int jerk)
+{
+    Py_ssize_t index = 2 * axis + (jerk ? 1 : 0);
+    if (index >= self->n_active) {
+        Py_ssize_t i, size = 2 * (axis + 1);
+        PyObject **grown = PyMem_Realloc(self->active, sizeof(PyObject *) * (size_t)size);
+        if (grown == NULL) {
+            PyErr_NoMemory();
+            return NULL;
+        }
+        for (i = self->n_active; i < size; i++) {
+            grown[i] = NULL;
+        }
+        self->active = grown;
+        self->n_active = size;
+    }
+    if (self->active[index] == NULL) {
+        self->active[index] = PyObject_CallFunction(ActiveConstraint_type, "nO", axis,
+                                                    jerk ? kind_jerk : kind_acc);
+    }
+    Py_XINCREF(self->active[index]);
+    return self->active[index];
+}
+
+/* StepOutcome(q, s, active, iterations, feasible, on_path); steals active */
+static PyObject *
+make_outcome(const double *q, Py_ssize_t n, double s, PyObject *active, long iterations,
+             int feasible, int on_path)
+{
+    Py_ssize_t i;
+    PyObject *items[6], *out;
+    if (PyErr_Occurred()) {
+        Py_XDECREF(active);
+        return NULL;
+    }
+    items[0] = PyList_New(n);
+    if (items[0] == NULL) {
+        Py_XDECREF(active);
+        return NULL;
+    }
+    for (i = 0; i < n; i++) {
+        PyObject *x = PyFloat_FromDouble(q[i]);
+        if (x == NULL) {
+            Py_DECREF(items[0]);
+            Py_XDECREF(active);
+            return NULL;
+        }
+        PyList_SET_ITEM(items[0], i, x);
+    }
+    items[1] = PyFloat_FromDouble(s);
+    if (active == NULL) {
+        active = Py_None;
+        Py_INCREF(active);
+    }
+    items[2] = active;
+    items[3] = PyLong_FromLong(iterations);
+    items[4] = PyBool_FromLong(feasible);
+    items[5] = PyBool_FromLong(on_path);
+    if (items[1] == NULL || items[3] == NULL) {
+        for (i = 0; i < 6; i++) {
+            Py_XDECREF(items[i]);
+        }
+        return NULL;
+    }
+    if (outcome_fast_alloc) {
+        /* what tuple.__new__(StepOutcome, items) does, without the intermediate tuple */
+        PyTypeObject *type = (PyTypeObject *)StepOutcome_type;
+        out = type->tp_alloc(type, 6);
+        if (out == NULL) {
+            for (i = 0; i < 6; i++) {
+                Py_DECREF(items[i]);
+            }
+            return NULL;
+        }
+        for (i = 0; i < 6; i++) {
+            PyTuple_SET_ITEM(out, i, items[i]);
+        }
+        return out;
+    }
+    out = PyObject_Vectorcall(StepOutcome_type, items, 6, NULL);
+    for (i = 0; i < 6; i++) {
+        Py_DECREF(items[i]);
+    }
+    return out;
+}
+
+/* -- pieces of a step ----------------------------------------------------------------------- */
+
+typedef struct {
+    double acc_lo, acc_hi, jerk_lo, jerk_hi;
+    Py_ssize_t acc_axis, jerk_axis;
+    int blocked; /* an axis that does not move along the path violates a bound */
+} Range;
+
+static inline double
+range_lo(const Range *r)
+{
+    return py_max2(r->acc_lo, r->jerk_lo);
+}
+
+static inline double
+range_hi(const Range *r)
+{
+    return py_min2(r->acc_hi, r->jerk_hi);
+}
+
+/* Ali._shift_range: shifts of s from the point q_at (slope `slope`) that keep eqs. (20), (21).
+   Each axis bounds v_c(k) = q_i(s) - q_ci(k-1) to v1 +- abar and v1 + a1 +- jbar (target
+   limits); linearised, these bound the shift of s. */
+static Range
+shift_range(const double *slope, const double *q_at, const double *q1, const double *v1,
+            const double *a1, const Lim *lim, Py_ssize_t n)
+{
+    Range out = {-INFINITY, INFINITY, -INFINITY, INFINITY, 0, 0, 0};
+    Py_ssize_t i;
+    for (i = 0; i < n; i++) {
+        double g = slope[i];
+        double x = q_at[i] - q1[i];
+        double v = v1[i], w = v1[i] + a1[i];
+        double lo_a, hi_a, lo_j, hi_j;
+        if (g == 0.0) {
+            if (py_max2(v - lim->acc_t[i], w - lim->jerk_t[i]) > x ||
+                py_min2(v + lim->acc_t[i], w + lim->jerk_t[i]) < x) {
+                out.blocked = 1;
+            }
+            continue;
+        }
+        lo_a = ((v - lim->acc_t[i]) - x) / g;
+        hi_a = ((v + lim->acc_t[i]) - x) / g;
+        lo_j = ((w - lim->jerk_t[i]) - x) / g;
+        hi_j = ((w + lim->jerk_t[i]) - x) / g;
+        if (g < 0.0) {
+            double t;
+            t = lo_a;
+            lo_a = hi_a;
+            hi_a = t;
+            t = lo_j;
+            lo_j = hi_j;
+            hi_j = t;
+        }
+        if (lo_a > out.acc_lo) {
+            out.acc_lo = lo_a;
+            out.acc_axis = i;
+        }
+        if (lo_j > out.jerk_lo) {
+            out.jerk_lo = lo_j;
+            out.jerk_axis = i;
+        }
+        out.acc_hi = py_min2(out.acc_hi, hi_a);
+        out.jerk_hi = py_min2(out.jerk_hi, hi_j);
+    }
+    return out;
+}
+
+/* Ali._final_jerk: jerk in s [samples/step^3] that the final ramp of (5)-(10) plans with. The
+   smallest upward capacity of the last capacity_window steps, no more than each axis' jerk
+   limit through its slope over the rest of the stop, times final_share. Beyond the newest
+   sample a desired trajectory within the limits steepens by at most |q''| d + jbar d^2 / 2. */
+static int
+final_jerk(AliCore *self, const PathView *p, double jerk_up, double sigma1, double acc_s,
+           double s1, double s_top, const Lim *lim, double *result)
+{
+    Py_ssize_t i, n = p->n;
+    int f;
+    double jerk;
+    if (self->n_capacities < self->capacity_window) {
+        self->capacities[self->n_capacities++] = jerk_up;
+    }
+    else {
+        memmove(self->capacities, self->capacities + 1,
+                sizeof(double) * (size_t)(self->capacity_window - 1));
+        self->capacities[self->capacity_window - 1] = jerk_up;
+    }
+    jerk = self->capacities[0]; /* min(self._capacities) */
+    for (f = 1; f < self->n_capacities; f++) {
+        jerk = py_min2(jerk, self->capacities[f]);
+    }
+    if (jerk > 0.0 && acc_s > 0.0) {
+        const double *jerk_t = lim->jerk_t;
+        /* more than the rest of the stop needs (reach_margin times the length of a stop whose
+           deceleration peaks at acc_s or, where the jerk reaches no more, at sqrt(sigma1 J)) */
+        double peak = py_min2(acc_s, py_sqrt(sigma1 * jerk));
+        double reach = peak > 0.0 ? (self->reach_margin * sigma1) *
+                                        ((py_div(sigma1, peak) + py_div(peak, jerk)) + 2.0)
+                                  : 0.0;
+        double beyond = py_max2((s1 + reach) - s_top, 0.0);
+        for (f = 0; f < self->n_fractions; f++) {
+            double fraction = self->fractions[f];
+            double slopes[n];
+            if (path_slope(self, p, py_min2(s1 + fraction * reach, s_top), slopes) < 0) {
+                return -1;
+            }
+            if (fraction == 1.0 && beyond > 0.0) {
+                double bends[n];
+                if (curve_bend(&self->cache, p, s_top, bends) < 0) {
+                    return -1;
+                }
+                for (i = 0; i < n; i++) {
+                    slopes[i] = (fabs(slopes[i]) + fabs(bends[i]) * beyond) +
+                                ((0.5 * jerk_t[i]) * beyond) * beyond;
+                }
+            }
+            for (i = 0; i < n; i++) {
+                if (slopes[i] != 0.0) {
+                    jerk = py_min2(jerk, jerk_t[i] / fabs(slopes[i]));
+                }
+            }
+        }
+    }
+    *result = jerk * self->final_share;
+    return 0;
+}
+
+/* Ali._violation: largest excess over a check limit at s, in units of that limit (<= 0:
+   feasible); the command at s into q */
+static int
+violation(AliCore *self, const PathView *p, double s, double s1, const double *q1,
+          const double *v1, const double *a1, const Lim *lim, double *worst, double *q)
+{
+    Py_ssize_t i, n = p->n;
+    double w = -INFINITY;
+    if (s == s1) {
+        memcpy(q, q1, sizeof(double) * (size_t)n);
+    }
+    else if (point(self, p, s, q) < 0) {
+        return -1;
+    }
+    for (i = 0; i < n; i++) {
+        double acc = (q[i] - q1[i]) - v1[i];
+        w = py_max3(w, py_div(fabs(acc), lim->acc_c[i]) - 1.0,
+                    py_div(fabs(acc - a1[i]), lim->jerk_c[i]) - 1.0);
+    }
+    *worst = w;
+    return 0;
+}
+
+/* `shortest` of Ali._braking_plan with Python ints, for n beyond 64-bit floats' exact range:
+   n * sigma - decel * n * (n + 1) / 2.0 - half * n * (n + 1) * (n + 2) / 3.0 */
+static double
+shortest_with_python_ints(double x, double sigma, double decel, double half)
+{
+    PyObject *v[20]; /* every new reference, in order; a NULL ends the computation */
+    int k = 0;
+    double out = NAN;
+#define PUSH(expr)                                                                             \
+    do {                                                                                       \
+        PyObject *made_ = (expr);                                                              \
+        if (made_ == NULL) goto done;                                                          \
+        v[k++] = made_;                                                                        \
+    } while (0)
+    if (PyErr_Occurred()) {
+        return NAN;
+    }
+    PUSH(PyLong_FromDouble(x));             /* 0: n = int(x), truncated */
+    PUSH(PyLong_FromLong(1));               /* 1 */
+    PUSH(PyLong_FromLong(2));               /* 2 */
+    PUSH(PyNumber_Add(v[0], v[1]));         /* 3: n + 1 */
+    PUSH(PyNumber_Add(v[0], v[2]));         /* 4: n + 2 */
+    PUSH(PyFloat_FromDouble(sigma));        /* 5 */
+    PUSH(PyFloat_FromDouble(decel));        /* 6 */
+    PUSH(PyFloat_FromDouble(half));         /* 7 */
+    PUSH(PyFloat_FromDouble(2.0));          /* 8 */
+    PUSH(PyFloat_FromDouble(3.0));          /* 9 */
+    PUSH(PyNumber_Multiply(v[0], v[5]));    /* 10: n * sigma */
+    PUSH(PyNumber_Multiply(v[6], v[0]));    /* 11: decel * n */
+    PUSH(PyNumber_Multiply(v[11], v[3]));   /* 12: ... * (n + 1) */
+    PUSH(PyNumber_TrueDivide(v[12], v[8])); /* 13: ... / 2.0 */
+    PUSH(PyNumber_Multiply(v[7], v[0]));    /* 14: half * n */
+    PUSH(PyNumber_Multiply(v[14], v[3]));   /* 15: ... * (n + 1) */
+    PUSH(PyNumber_Multiply(v[15], v[4]));   /* 16: ... * (n + 2) */
+    PUSH(PyNumber_TrueDivide(v[16], v[9])); /* 17: ... / 3.0 */
+    PUSH(PyNumber_Subtract(v[10], v[13]));  /* 18 */
+    PUSH(PyNumber_Subtract(v[18], v[17]));  /* 19 */
+    out = PyFloat_AsDouble(v[19]);
+done:
+    while (k > 0) {
+        Py_DECREF(v[--k]);
+    }
+#undef PUSH
+    return out;
+}
+
+/* Ali._braking_plan: path parameters of a scalar final stop after step s0, each step checked
+   exactly, into self->plan_new. Returns 1 for a plan, 0 for None, -1 with an exception.
+
+   The stop is the one-axis final stop of Section II-B in s with constant limits acc_s and
+   jerk_s, from the state s(k) = s0, s(k-1) = s1, s(k-2) = s2: the s of the steps after this one
+   up to standstill, or None if a step leaves the received path or exceeds a check limit. The
+   checks use the arithmetic of a later step exactly, so following the plan passes them. */
+static int
+braking_plan(AliCore *self, const PathView *p, double s0, const double *q0, double s1, double s2,
+             const double *q1, const double *v1, double acc_s, double jerk_s, const Lim *lim)
+{
+    Py_ssize_t i, j, n = p->n, len = 0;
+    double s_top = (double)p->newest;
+    double sigma = s0 - s1, decel = py_max2((s1 - s2) - (s0 - s1), 0.0);
+    double sa, sb, sc;
+    int step, broke = 0;
+    self->plan_left_path = 0;
+    self->plan_new_len = 0;
+    /* the scalar stop first: cheap, and most plans early in a stop leave the received path.
+       Before it, a lower bound on its length in closed form: the deceleration grows by at most
+       jerk_s per step, so sigma_i >= sigma - i decel - jerk_s i (i + 1) / 2 */
+    if (sigma > 0.0 && jerk_s > 0.0) {
+        double half = 0.5 * jerk_s;
+        double root = py_sqrt(py_pow(decel + half, 2.0) + (4.0 * half) * sigma);
+        double x = py_div(root - (decel + half), jerk_s); /* steps while the bound stays > 0 */
+        double shortest;
+        if (isnan(x)) {
+            set_error(PyExc_ValueError, "cannot convert float NaN to integer");
+        }
+        else if (isinf(x)) {
+            set_error(PyExc_OverflowError, "cannot convert float infinity to integer");
+        }
+        if (PyErr_Occurred()) {
+            return -1;
+        }
+        if (x > -9007199254740992.0 && x < 9007199254740992.0) { /* |x| < 2**53 */
+            long long nn = (long long)x;                          /* int() truncates */
+            double d = (double)nn;
+            shortest = (d * sigma - ((decel * d) * (double)(nn + 1)) / 2.0) -
+                       (((half * d) * (double)(nn + 1)) * (double)(nn + 2)) / 3.0;
+        }
+        else {
+            shortest = shortest_with_python_ints(x, sigma, decel, half);
+            if (PyErr_Occurred()) {
+                return -1;
+            }
+        }
+        if (s0 + shortest > s_top) {
+            self->plan_left_path = 1;
+            return 0;
+        }
+    }
+    sa = s0;
+    sb = s1;
+    sc = s2;
+    for (step = 0; step < self->plan_max_steps; step++) {
+        double alpha, ratio, acc_plan, sigma_next, sn;
+        int positive;
+        double kd, kd1;
+        sigma = sa - sb;
+        alpha = sigma - (sb - sc);
+        if (sigma == 0.0 && alpha == 0.0) {
+            broke = 1;
+            break;
+        }
+        /* reduced_acceleration_limit(sigma, alpha, acc_s, jerk_s), inlined: (7)-(10) */
+        ratio = py_div(fabs(sigma), jerk_s);
+        if (PyErr_Occurred() || steps_for_ratio(ratio, &positive, &kd, &kd1) < 0) {
+            return -1;
+        }
+        acc_plan = acc_s;
+        if (positive) {
+            double limit = fabs(sigma) / kd1 + (kd / 2.0) * jerk_s;
+            if (0.0 < limit && limit <= acc_s) {
+                acc_plan = py_max2(limit, fabs(alpha) - jerk_s);
+            }
+        }
+        sigma_next = py_max3(sigma - acc_plan, (sigma + alpha) - jerk_s, 0.0); /* (13), (14) */
+        sn = sa + sigma_next;
+        if (sigma_next > (sigma + alpha) + jerk_s) {
+            return 0;
+        }
+        if (sn > s_top) {
+            self->plan_left_path = 1;
+            return 0;
+        }
+        self->plan_new[len++] = sn;
+        sc = sb;
+        sb = sa;
+        sa = sn;
+    }
+    if (!broke) {
+        return 0;
+    }
+    /* then every step of it on the curve, with the arithmetic of the later steps */
+    {
+        double qa[n], va[n], aa[n], qn[n];
+        for (i = 0; i < n; i++) {
+            qa[i] = q0[i];
+            va[i] = q0[i] - q1[i];
+            aa[i] = va[i] - v1[i];
+        }
+        sa = s0;
+        for (j = 0; j < len; j++) {
+            double sn = self->plan_new[j];
+            if (sn == sa) {
+                memcpy(qn, qa, sizeof(double) * (size_t)n);
+            }
+            else if (point(self, p, sn, qn) < 0) {
+                return -1;
+            }
+            for (i = 0; i < n; i++) {
+                double acc = (qn[i] - qa[i]) - va[i];
+                if (fabs(acc) > lim->acc_c[i] || fabs(acc - aa[i]) > lim->jerk_c[i]) {
+                    return 0;
+                }
+            }
+            for (i = 0; i < n; i++) {
+                double vn = qn[i] - qa[i];
+                aa[i] = vn - va[i];
+                va[i] = vn;
+                qa[i] = qn[i];
+            }
+            sa = sn;
+        }
+    }
+    self->plan_new_len = len;
+    return 1;
+}
+
+/* adopt the plan in plan_new: ``self._plan = new_plan or None`` */
+static void
+adopt_plan(AliCore *self)
+{
+    double *t = self->plan;
+    self->plan = self->plan_new;
+    self->plan_new = t;
+    self->plan_start = 0;
+    self->plan_len = self->plan_new_len;
+    self->plan_new_len = 0;
+}
+
+static inline int
+has_plan(const AliCore *self)
+{
+    return self->plan_start < self->plan_len;
+}
+
+static inline void
+drop_plan(AliCore *self)
+{
+    self->plan_start = self->plan_len = 0;
+}
+
+/* Ali._follow: take the next step of the checked plan (the plan in effect is self->plan) */
+static int
+follow(AliCore *self, const PathView *p, double s1, const double *q1, double *s, double *q)
+{
+    *s = self->plan[self->plan_start];
+    self->plan_start += 1; /* plan[1:] or None */
+    if (*s == s1) {
+        memcpy(q, q1, sizeof(double) * (size_t)p->n);
+        return 0;
+    }
+    return point(self, p, *s, q);
+}
+
+/* Ali._stops_here: 1 if standstill in this step, and holding it, are within the limits */
+static int
+stops_here(AliCore *self, const PathView *p, double s1, double s2, const double *q1,
+           const double *v1, const double *a1, const Lim *lim)
+{
+    Py_ssize_t i, n = p->n;
+    double worst, q[n];
+    int r;
+    for (i = 0; i < n; i++) {
+        /* v_c(k) = 0 gives a = -v1, j = -v1 - a1 */
+        if (fabs(v1[i]) > lim->acc_c[i] || fabs(v1[i] + a1[i]) > lim->jerk_c[i]) {
+            return 0;
+        }
+    }
+    if (violation(self, p, s1, s1, q1, v1, a1, lim, &worst, q) < 0) {
+        return -1;
+    }
+    if (worst > 0.0) {
+        return 0;
+    }
+    r = braking_plan(self, p, s1, q1, s1, s2, q1, v1, 1.0, 1.0, lim);
+    if (r < 0) {
+        return -1;
+    }
+    return r == 1 && self->plan_new_len == 1 && self->plan_new[0] == s1; /* == [s1] */
+}
+
+/* Ali._settle: the planned s if it passes the check, else the nearest that does, else the
+   least bad. Sets *s, q, *feasible, *iterations. */
+static int
+settle(AliCore *self, const PathView *p, double s_plan, double s1, const double *q1,
+       const double *v1, const double *a1, const Lim *lim, double *s_out, double *q_out,
+       int *feasible, long *iterations_out)
+{
+    Py_ssize_t n = p->n;
+    double g, q[n], best_q[n], best_g, best_s, s, s_top, span;
+    double previous[2];
+    long iterations;
+    int it, j, side_index;
+    if (violation(self, p, s_plan, s1, q1, v1, a1, lim, &g, q) < 0) {
+        return -1;
+    }
+    if (g <= 0.0) {
+        *s_out = s_plan;
+        memcpy(q_out, q, sizeof(double) * (size_t)n);
+        *feasible = 1;
+        *iterations_out = 1;
+        return 0;
+    }
+    iterations = 1;
+    s_top = (double)p->newest;
+    best_g = g;
+    best_s = s_plan;
+    memcpy(best_q, q, sizeof(double) * (size_t)n);
+    /* Newton steps: re-linearise at s and move to the nearest point of the feasible range,
+       nudged inward */
+    s = s_plan;
+    for (it = 0; it < self->newton_steps; it++) {
+        double slope[n], delta;
+        Range shift;
+        if (path_slope(self, p, s, slope) < 0) {
+            return -1;
+        }
+        shift = shift_range(slope, q, q1, v1, a1, lim, n);
+        if (shift.blocked || range_lo(&shift) > range_hi(&shift)) {
+            break;
+        }
+        if (range_lo(&shift) > 0.0) {
+            delta = range_lo(&shift) + 1e-3 * (range_hi(&shift) - range_lo(&shift));
+        }
+        else if (range_hi(&shift) < 0.0) {
+            delta = range_hi(&shift) - 1e-3 * (range_hi(&shift) - range_lo(&shift));
+        }
+        else {
+            delta = 0.0;
+        }
+        s = py_min2(py_max2(s + delta, s1), s_top);
+        iterations += 1;
+        if (violation(self, p, s, s1, q1, v1, a1, lim, &g, q) < 0) {
+            return -1;
+        }
+        if (g <= 0.0) {
+            *s_out = s;
+            memcpy(q_out, q, sizeof(double) * (size_t)n);
+            *feasible = 1;
+            *iterations_out = iterations;
+            return 0;
+        }
+        if (g < best_g) {
+            best_g = g;
+            best_s = s;
+            memcpy(best_q, q, sizeof(double) * (size_t)n);
+        }
+    }
+    /* a search on both sides of the plan, then bisection toward it */
+    span = py_max2(2.0 * (s_plan - s1), 1e-6);
+    previous[0] = s_plan; /* side +1.0 */
+    previous[1] = s_plan; /* side -1.0 */
+    for (j = 1; j <= self->search_points; j++) {
+        for (side_index = 0; side_index < 2; side_index++) {
+            double side = side_index == 0 ? 1.0 : -1.0;
+            s = s_plan + ((side * span) * (double)j) / (double)self->search_points;
+            if (s < s1 || s > s_top) {
+                continue;
+            }
+            iterations += 1;
+            if (violation(self, p, s, s1, q1, v1, a1, lim, &g, q) < 0) {
+                return -1;
+            }
+            if (g < best_g) {
+                best_g = g;
+                best_s = s;
+                memcpy(best_q, q, sizeof(double) * (size_t)n);
+            }
+            if (g <= 0.0) {
+                double lo = previous[side_index], hi = s, q_hi[n], q_mid[n];
+                int b;
+                memcpy(q_hi, q, sizeof(double) * (size_t)n);
+                for (b = 0; b < 30; b++) {
+                    double mid = 0.5 * (lo + hi), g_mid;
+                    iterations += 1;
+                    if (violation(self, p, mid, s1, q1, v1, a1, lim, &g_mid, q_mid) < 0) {
+                        return -1;
+                    }
+                    if (g_mid <= 0.0) {
+                        hi = mid;
+                        memcpy(q_hi, q_mid, sizeof(double) * (size_t)n);
+                    }
+                    else {
+                        lo = mid;
+                    }
+                }
+                *s_out = hi;
+                memcpy(q_out, q_hi, sizeof(double) * (size_t)n);
+                *feasible = 1;
+                *iterations_out = iterations;
+                return 0;
+            }
+            previous[side_index] = s;
+        }
+    }
+    *s_out = best_s;
+    memcpy(q_out, best_q, sizeof(double) * (size_t)n);
+    *feasible = 0;
+    *iterations_out = iterations;
+    return 0;
+}
+
+/* Ali._start_join: after a revision, join the command smoothly onto the corrected curve: the
+   path becomes w(s) old(s) + (1 - w(s)) new(s), w a smootherstep falling from 1 to 0 until the
+   next sample but one, or later for a correction too large to reach that soon within the
+   limits (the steps on such a longer join are reported as off the path). */
+static int
+start_join(AliCore *self, const PathView *p, double s1, const Lim *lim)
+{
+    Py_ssize_t i, n = p->n;
+    double gap[n], sigma, nominal, length;
+    long long m, f1, last;
+    int any = 0;
+    self->revision = p->revision;
+    drop_plan(self);
+    if (!self->has_hist || !self->has_old) {
+        self->has_join = 0;
+        return 0;
+    }
+    /* the size of the correction: old minus new at the command and at the received samples */
+    if (old_minus_new(self, p, s1, gap) < 0) {
+        return -1;
+    }
+    for (i = 0; i < n; i++) {
+        gap[i] = fabs(gap[i]);
+    }
+    if (py_floor(s1, &f1) < 0) {
+        return -1;
+    }
+    {
+        PathView old = old_view(self);
+        double a[n], b[n];
+        last = old.newest < p->newest ? old.newest : p->newest;
+        for (m = f1 + 1; m < last + 1; m++) {
+            if (read_sample(&old, m, a) < 0 || read_sample(p, m, b) < 0) {
+                return -1;
+            }
+            for (i = 0; i < n; i++) {
+                gap[i] = py_max2(gap[i], fabs(a[i] - b[i]));
+            }
+        }
+    }
+    for (i = 0; i < n; i++) {
+        if (gap[i] != 0.0) {
+            any = 1;
+        }
+    }
+    if (!any) {
+        self->has_join = 0;
+        return 0;
+    }
+    /* long enough that the join alone uses at most join_share of each axis' limits at the
+       current speed: over L samples the smootherstep's second and third derivatives reach
+       5.78 / L^2 and 60 / L^3 */
+    sigma = py_max2(self->s_hist[0] - self->s_hist[1], 1e-3);
+    nominal = (double)(f1 + 2) - s1;
+    length = nominal;
+    for (i = 0; i < n; i++) {
+        double share = self->join_share, e = gap[i];
+        length = py_max3(
+            length, sigma * py_sqrt(py_div(5.78 * fabs(e), share * lim->acc_t[i])),
+            sigma * py_pow(py_div(60.0 * fabs(e), share * lim->jerk_t[i]), 1.0 / 3.0));
+    }
+    if (PyErr_Occurred()) {
+        return -1;
+    }
+    self->has_join = 1;
+    self->join0 = s1;
+    self->join1 = s1 + length;
+    self->join_off_path = length > nominal;
+    return 0;
+}
+
+/* Ali._axis_step: a step of the per-axis stop of pathstop.methods.axis_stop, off the path */
+static PyObject *
+axis_step(const double *q1, const double *v1, const double *a1, double s1, const Lim *lim,
+          Py_ssize_t n)
+{
+    Py_ssize_t i;
+    double q[n];
+    for (i = 0; i < n; i++) {
+        double v = v1[i], a = a1[i], velocity;
+        /* the direction of motion; at v = 0 the one the acceleration came from */
+        if (v > 0.0 || (v == 0.0 && a <= 0.0)) {
+            velocity = axis_velocity(v, a, lim->acc_t[i], lim->jerk_t[i]);
+        }
+        else {
+            velocity = -axis_velocity(-v, -a, lim->acc_t[i], lim->jerk_t[i]);
+        }
+        q[i] = q1[i] + velocity;
+    }
+    return make_outcome(q, n, s1, NULL, 1, 1, 0);
+}
+
+/* -- one step ------------------------------------------------------------------------------- */
+
+static inline int
+on_path_at(const AliCore *self, double s)
+{
+    return !(self->has_join && self->join_off_path && s < self->join1);
+}
+
+static int
+ensure_capacity(AliCore *self)
+{
+    if (self->capacities == NULL) {
+        self->capacities = PyMem_Malloc(sizeof(double) * (size_t)self->capacity_window);
+        self->plan = PyMem_Malloc(sizeof(double) * (size_t)(self->plan_max_steps + 1));
+        self->plan_new = PyMem_Malloc(sizeof(double) * (size_t)(self->plan_max_steps + 1));
+        if (self->capacities == NULL || self->plan == NULL || self->plan_new == NULL) {
+            PyErr_NoMemory();
+            return -1;
+        }
+    }
+    return 0;
+}
+
+/* Ali.step after the arguments are read: choose s(k) by steps 2-5 of ali.py's docstring */
+static PyObject *
+step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, const double *a1,
+          double s_prev, const Lim *lim)
+{
+    Py_ssize_t n = p->n;
+    long long k = p->newest;
+    double s1, s2, s3, sigma1, alpha1, s_top;
+    double q[n], s;
+    double nat, s_lin, sigma_lin, q_lin[n], slope[n];
+    double acc_s, jerk_down, jerk_up, jerk_final, acc_plan, sigma_acc, sigma_jerk, sigma;
+    Range shift;
+    Py_ssize_t active_axis;
+    int active_jerk, feasible, on_path, plan_valid;
+    long iterations;
+
+    if (self->axis_stop) {
+        return axis_step(q1, v1, a1, s_prev, lim, n);
+    }
+    if (!self->has_hist) {
+        /* the command followed the desired samples until now: s(k-m) = k-m */
+        self->has_hist = 1;
+        self->s_hist[0] = s_prev;
+        self->s_hist[1] = s_prev - 1.0;
+        self->s_hist[2] = s_prev - 2.0;
+    }
+    s1 = self->s_hist[0];
+    s2 = self->s_hist[1];
+    s3 = self->s_hist[2];
+    sigma1 = s1 - s2;
+    alpha1 = sigma1 - (s2 - s3);
+    s_top = (double)k;
+    self->steps += 1;
+    if (!self->has_revision) {
+        self->has_revision = 1;
+        self->revision = p->revision;
+    }
+    else if (p->revision != self->revision) {
+        if (start_join(self, p, s1, lim) < 0) {
+            return NULL;
+        }
+    }
+    plan_valid = self->plan_revision == p->revision && has_plan(self);
+    if (plan_valid && self->steps % self->replan_every) {
+        /* between attempts to improve it, follow the checked plan */
+        if (follow(self, p, s1, q1, &s, q) < 0) {
+            return NULL;
+        }
+        self->s_hist[2] = s2;
+        self->s_hist[1] = s1;
+        self->s_hist[0] = s;
+        return make_outcome(q, n, s, NULL, 1, 1, on_path_at(self, s));
+    }
+
+    /* (2.) capacities of this step, from the curve linearised at the zero-jerk continuation */
+    nat = sigma1 + alpha1;
+    s_lin = py_min2(py_max2(s1 + nat, s1), s_top);
+    sigma_lin = s_lin - s1;
+    if (point(self, p, s_lin, q_lin) < 0 || path_slope(self, p, s_lin, slope) < 0) {
+        return NULL;
+    }
+    shift = shift_range(slope, q_lin, q1, v1, a1, lim, n);
+    if (isfinite(shift.acc_lo)) {
+        acc_s = py_max2(sigma1 - (sigma_lin + shift.acc_lo), 0.0); /* deceleration, (13) in s */
+    }
+    else {
+        acc_s = 1.0;
+    }
+    if (isfinite(shift.jerk_lo)) {
+        jerk_down = py_max2(nat - (sigma_lin + shift.jerk_lo), 0.0); /* (14) in s */
+        jerk_up = py_max2((sigma_lin + shift.jerk_hi) - nat, 0.0);
+    }
+    else {
+        jerk_down = jerk_up = 1.0;
+    }
+
+    /* (3.) the final stop of Section II-B on the scalar s */
+    if (final_jerk(self, p, jerk_up, sigma1, acc_s, s1, s_top, lim, &jerk_final) < 0) {
+        return NULL;
+    }
+    acc_plan = acc_s;
+    if (lim->final_stop && acc_s > 0.0) {
+        /* no upward capacity: plan with almost none, i.e. brake no harder than now */
+        jerk_final = py_max2(jerk_final, 1e-12 * acc_s);
+        acc_plan = reduced_acceleration_limit(sigma1, alpha1, acc_s, jerk_final);
+    }
+    sigma_acc = sigma1 - acc_plan;
+    sigma_jerk = nat - jerk_down;
+    if (sigma_jerk >= sigma_acc) {
+        sigma = sigma_jerk;
+        active_axis = shift.jerk_axis;
+        active_jerk = 1;
+    }
+    else {
+        sigma = sigma_acc;
+        active_axis = shift.acc_axis;
+        active_jerk = 0;
+    }
+    sigma = py_min2(py_max2(sigma, sigma_lin + range_lo(&shift)), sigma_lin + range_hi(&shift));
+    /* s never decreases and stays on known samples */
+    sigma = py_min2(py_max2(sigma, 0.0), s_top - s1);
+    if (PyErr_Occurred()) {
+        return NULL;
+    }
+
+    /* (4.) exact check, and the nearest feasible s if it fails */
+    if (settle(self, p, s1 + sigma, s1, q1, v1, a1, lim, &s, q, &feasible, &iterations) < 0) {
+        return NULL;
+    }
+    if (s != s1 && lim->final_stop) {
+        int here = stops_here(self, p, s1, s2, q1, v1, a1, lim);
+        if (here < 0) {
+            return NULL;
+        }
+        if (here) {
+            s = s1;
+            memcpy(q, q1, sizeof(double) * (size_t)n);
+            feasible = 1;
+            drop_plan(self);
+        }
+    }
+
+    /* (5.) look-ahead: take a step only if a checked plan to standstill continues from it */
+    plan_valid = self->plan_revision == p->revision && has_plan(self);
+    if (plan_valid && !(feasible && s < self->plan[self->plan_start])) {
+        if (follow(self, p, s1, q1, &s, q) < 0) {
+            return NULL;
+        }
+        feasible = 1;
+    }
+    else if (feasible && lim->final_stop && jerk_final > 0.0 && acc_s > 0.0) {
+        int f, found = 0;
+        for (f = 0; f < self->n_factors; f++) { /* the most aggressive first */
+            iterations += 1;
+            found = braking_plan(self, p, s, q, s1, s2, q1, v1, acc_s,
+                                 self->plan_jerk_factors[f] * jerk_final, lim);
+            if (found < 0) {
+                return NULL;
+            }
+            if (found || self->plan_left_path) {
+                break; /* a gentler plan would need even more of the path */
+            }
+        }
+        if (found) {
+            adopt_plan(self);
+            self->plan_revision = p->revision;
+        }
+        else if (plan_valid) { /* no checked continuation from the candidate: keep the plan */
+            if (follow(self, p, s1, q1, &s, q) < 0) {
+                return NULL;
+            }
+        }
+    }
+    if (!feasible && lim->final_stop) {
+        /* within_acceleration_limits(a1, limits.acc_check) */
+        Py_ssize_t i;
+        int within = 1;
+        for (i = 0; i < n; i++) {
+            if (!(fabs(a1[i]) <= lim->acc_c[i])) {
+                within = 0;
+                break;
+            }
+        }
+        if (within) {
+            /* (6.) no point of the path is within the limits: leave it rather than exceed one */
+            self->axis_stop = 1;
+            drop_plan(self);
+            return axis_step(q1, v1, a1, s1, lim, n);
+        }
+    }
+    if (PyErr_Occurred()) {
+        return NULL;
+    }
+    self->s_hist[2] = s2;
+    self->s_hist[1] = s1;
+    self->s_hist[0] = s;
+    on_path = on_path_at(self, s);
+    if (s == s1 && sigma1 == 0.0) {
+        return make_outcome(q, n, s, NULL, iterations, feasible, on_path);
+    }
+    {
+        PyObject *active = active_constraint(self, active_axis, active_jerk);
+        if (active == NULL) {
+            return NULL;
+        }
+        return make_outcome(q, n, s, active, iterations, feasible, on_path);
+    }
+}
+
+static PyObject *
+read_limit_list(PyObject *limits, PyObject *name, Py_ssize_t n, double *out)
+{
+    PyObject *x = PyObject_GetAttr(limits, name);
+    if (x == NULL) {
+        return NULL;
+    }
+    if (read_vector(x, n, out, "a limit list") < 0) {
+        Py_DECREF(x);
+        return NULL;
+    }
+    return x;
+}
+
+static const char *step_names[] = {"path", "q1", "v1", "a1", "s_prev", "limits"};
+
+/* AliCore.step(path, q1, v1, a1, s_prev, limits) -> StepOutcome */
+static PyObject *
+AliCore_step(AliCore *self, PyObject *const *args, Py_ssize_t nargs, PyObject *kwnames)
+{
+    PyObject *argv[6] = {NULL, NULL, NULL, NULL, NULL, NULL};
+    PyObject *result = NULL, *x;
+    PathView p;
+    Py_ssize_t i, n, nkw = kwnames ? PyTuple_GET_SIZE(kwnames) : 0;
+    double s_prev;
+    int final_stop;
+
+    if (nargs > 6) {
+        PyErr_Format(PyExc_TypeError, "step() takes 6 arguments (%zd given)", nargs);
+        return NULL;
+    }
+    for (i = 0; i < nargs; i++) {
+        argv[i] = args[i];
+    }
+    for (i = 0; i < nkw; i++) {
+        PyObject *key = PyTuple_GET_ITEM(kwnames, i);
+        int j, found = 0;
+        for (j = 0; j < 6; j++) {
+            if (PyUnicode_CompareWithASCIIString(key, step_names[j]) == 0) {
+                if (argv[j] != NULL) {
+                    PyErr_Format(PyExc_TypeError, "step() got multiple values for '%s'",
+                                 step_names[j]);
+                    return NULL;
+                }
+                argv[j] = args[nargs + i];
+                found = 1;
+            }
+        }
+        if (!found) {
+            PyErr_Format(PyExc_TypeError, "step() got an unexpected keyword argument '%U'", key);
+            return NULL;
+        }
+    }
+    for (i = 0; i < 6; i++) {
+        if (argv[i] == NULL) {
+            PyErr_Format(PyExc_TypeError, "step() missing argument '%s'", step_names[i]);
+            return NULL;
+        }
+    }
+    if (ensure_capacity(self) < 0 || read_path(argv[0], &p) < 0) {
+        return NULL;
+    }
+    n = p.n;
+    {
+        double q1[n], v1[n], a1[n], acc_t[n], jerk_t[n], acc_c[n], jerk_c[n];
+        PyObject *held[4] = {NULL, NULL, NULL, NULL};
+        Lim lim;
+        if (read_vector(argv[1], n, q1, "q1") < 0 || read_vector(argv[2], n, v1, "v1") < 0 ||
+            read_vector(argv[3], n, a1, "a1") < 0) {
+            goto done;
+        }
+        s_prev = PyFloat_AsDouble(argv[4]);
+        if (s_prev == -1.0 && PyErr_Occurred()) {
+            goto done;
+        }
+        held[0] = read_limit_list(argv[5], str_acc_target, n, acc_t);
+        held[1] = held[0] ? read_limit_list(argv[5], str_jerk_target, n, jerk_t) : NULL;
+        held[2] = held[1] ? read_limit_list(argv[5], str_acc_check, n, acc_c) : NULL;
+        held[3] = held[2] ? read_limit_list(argv[5], str_jerk_check, n, jerk_c) : NULL;
+        for (i = 0; i < 4; i++) {
+            Py_XDECREF(held[i]);
+        }
+        if (held[3] == NULL) {
+            goto done;
+        }
+        x = PyObject_GetAttr(argv[5], str_final_stop);
+        if (x == NULL) {
+            goto done;
+        }
+        final_stop = PyObject_IsTrue(x);
+        Py_DECREF(x);
+        if (final_stop < 0) {
+            goto done;
+        }
+        lim.acc_t = acc_t;
+        lim.jerk_t = jerk_t;
+        lim.acc_c = acc_c;
+        lim.jerk_c = jerk_c;
+        lim.final_stop = final_stop;
+        result = step_impl(self, &p, q1, v1, a1, s_prev, &lim);
+        if (result == NULL && !PyErr_Occurred()) {
+            PyErr_SetString(PyExc_SystemError, "pathstop._ali_c: step failed without an error");
+        }
+    }
+done:
+    Py_DECREF(p.samples);
+    return result;
+}
+
+/* AliCore.reset(): forget the path parameter history, the look-ahead plan and cached segments */
+static PyObject *
+AliCore_reset(AliCore *self, PyObject *Py_UNUSED(ignored))
+{
+    cache_clear(&self->cache);
+    self->has_hist = 0;
+    self->n_capacities = 0;
+    drop_plan(self);
+    self->plan_revision = -1;
+    self->steps = 0;
+    self->has_revision = 0;
+    self->has_join = 0;
+    self->has_old = 0;
+    Py_CLEAR(self->old_samples);
+    self->join_off_path = 0;
+    self->axis_stop = 0;
+    Py_RETURN_NONE;
+}
+
+/* AliCore.before_revision(path): keep the path as it is before a revision, to blend from it
+   onto the corrected one */
+static PyObject *
+AliCore_before_revision(AliCore *self, PyObject *path)
+{
+    PyObject *samples, *copy;
+    long long offset, n;
+    int error = 0;
+    if (!self->has_hist) {
+        Py_RETURN_NONE;
+    }
+    samples = PyObject_GetAttr(path, str_samples);
+    if (samples == NULL) {
+        return NULL;
+    }
+    copy = PySequence_List(samples); /* list(path.samples) */
+    Py_DECREF(samples);
+    if (copy == NULL) {
+        return NULL;
+    }
+    offset = get_int_attr(path, str_offset, &error);
+    n = error ? 0 : get_int_attr(path, str_n_axes, &error);
+    if (error) {
+        Py_DECREF(copy);
+        return NULL;
+    }
+    Py_XSETREF(self->old_samples, copy);
+    self->old_offset = offset;
+    self->old_n = (Py_ssize_t)n;
+    self->has_old = 1;
+    cache_clear(&self->old_cache); /* a new SegmentCache */
+    self->old_cache.revision = -1;
+    Py_RETURN_NONE;
+}
+
+/* -- the type ------------------------------------------------------------------------------- */
+
+static PyObject *
+AliCore_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
+{
+    AliCore *self = (AliCore *)type->tp_alloc(type, 0);
+    if (self == NULL) {
+        return NULL;
+    }
+    /* tp_alloc zeroes the object; the defaults of Ali until __init__ sets them */
+    cache_init(&self->cache);
+    cache_init(&self->old_cache);
+    self->final_share = 0.9;
+    self->capacity_window = 10;
+    self->newton_steps = 4;
+    self->search_points = 24;
+    self->plan_max_steps = 2000;
+    self->replan_every = 2;
+    self->reach_margin = 2.5;
+    self->join_share = 0.25;
+    self->plan_revision = -1;
+    return (PyObject *)self;
+}
+
+static int
+read_float_tuple(PyObject *seq, double **out, int *count, const char *what)
+{
+    PyObject *fast = PySequence_Fast(seq, what);
+    Py_ssize_t i, size;
+    double *values;
+    if (fast == NULL) {
+        return -1;
+    }
+    size = PySequence_Fast_GET_SIZE(fast);
+    values = PyMem_Malloc(sizeof(double) * (size_t)(size > 0 ? size : 1));
+    if (values == NULL) {
+        Py_DECREF(fast);
+        PyErr_NoMemory();
+        return -1;
+    }
+    for (i = 0; i < size; i++) {
+        values[i] = PyFloat_AsDouble(PySequence_Fast_GET_ITEM(fast, i));
+        if (values[i] == -1.0 && PyErr_Occurred()) {
+            PyMem_Free(values);
+            Py_DECREF(fast);
+            return -1;
+        }
+    }
+    Py_DECREF(fast);
+    PyMem_Free(*out);
+    *out = values;
+    *count = (int)size;
+    return 0;
+}
+
+/* AliCore(final_share, capacity_window, newton_steps, search_points, plan_jerk_factors,
+           plan_max_steps, replan_every, reach_margin, geometry_fractions, join_share) */
+static int
+AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
+{
+    static char *names[] = {"final_share",    "capacity_window", "newton_steps",
+                            "search_points",  "plan_jerk_factors", "plan_max_steps",
+                            "replan_every",   "reach_margin",    "geometry_fractions",
+                            "join_share",     NULL};
+    double final_share, reach_margin, join_share;
+    int capacity_window, newton_steps, search_points, plan_max_steps;
+    long long replan_every;
+    PyObject *factors, *fractions;
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOd", names, &final_share,
+                                     &capacity_window, &newton_steps, &search_points, &factors,
+                                     &plan_max_steps, &replan_every, &reach_margin, &fractions,
+                                     &join_share)) {
+        return -1;
+    }
+    if (capacity_window < 1 || newton_steps < 0 || search_points < 0 || plan_max_steps < 0 ||
+        replan_every < 1) {
+        PyErr_SetString(PyExc_ValueError,
+                        "capacity_window and replan_every must be >= 1, newton_steps, "
+                        "search_points and plan_max_steps >= 0");
+        return -1;
+    }
+    if (read_float_tuple(factors, &self->plan_jerk_factors, &self->n_factors,
+                         "plan_jerk_factors must be a sequence") < 0 ||
+        read_float_tuple(fractions, &self->fractions, &self->n_fractions,
+                         "geometry_fractions must be a sequence") < 0) {
+        return -1;
+    }
+    self->final_share = final_share;
+    self->capacity_window = capacity_window;
+    self->newton_steps = newton_steps;
+    self->search_points = search_points;
+    self->plan_max_steps = plan_max_steps;
+    self->replan_every = replan_every;
+    self->reach_margin = reach_margin;
+    self->join_share = join_share;
+    /* buffers sized by the tunables are made at the first step */
+    PyMem_Free(self->capacities);
+    PyMem_Free(self->plan);
+    PyMem_Free(self->plan_new);
+    self->capacities = self->plan = self->plan_new = NULL;
+    if (AliCore_reset(self, NULL) == NULL) {
+        return -1;
+    }
+    Py_DECREF(Py_None);
+    return 0;
+}
+
+static void
+AliCore_dealloc(AliCore *self)
+{
+    Py_ssize_t i;
+    cache_free(&self->cache);
+    cache_free(&self->old_cache);
+    PyMem_Free(self->capacities);
+    PyMem_Free(self->plan);
+    PyMem_Free(self->plan_new);
+    PyMem_Free(self->plan_jerk_factors);
+    PyMem_Free(self->fractions);
+    Py_CLEAR(self->old_samples);
+    for (i = 0; i < self->n_active; i++) {
+        Py_CLEAR(self->active[i]);
+    }
+    PyMem_Free(self->active);
+    Py_TYPE(self)->tp_free((PyObject *)self);
+}
+
+static PyMethodDef AliCore_methods[] = {
+    {"step", (PyCFunction)(void (*)(void))AliCore_step, METH_FASTCALL | METH_KEYWORDS,
+     "step(path, q1, v1, a1, s_prev, limits) -> StepOutcome\n\n"
+     "Compute braking step k = path.newest, bit for bit as pathstop.methods.ali.Ali.step."},
+    {"reset", (PyCFunction)AliCore_reset, METH_NOARGS,
+     "Forget the path parameter history, the look-ahead plan and cached segments."},
+    {"before_revision", (PyCFunction)AliCore_before_revision, METH_O,
+     "Keep the path as it is before a revision, to blend from it onto the corrected one."},
+    {NULL, NULL, 0, NULL},
+};
+
+static PyTypeObject AliCoreType = {
+    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "pathstop._ali_c.AliCore",
+    .tp_basicsize = sizeof(AliCore),
+    .tp_itemsize = 0,
+    .tp_dealloc = (destructor)AliCore_dealloc,
+    .tp_flags = Py_TPFLAGS_DEFAULT | Py_TPFLAGS_BASETYPE,
+    .tp_doc = "The state and step of the robust arc-length interpolation \"ali\", compiled "
+              "(see pathstop.methods.ali for the method).",
+    .tp_methods = AliCore_methods,
+    .tp_init = (initproc)AliCore_init,
+    .tp_new = AliCore_new,
+};
+
+/* -- the module ----------------------------------------------------------------------------- */
+
+static PyObject *
+import_attr(const char *module, const char *name)
+{
+    PyObject *m = PyImport_ImportModule(module), *x;
+    if (m == NULL) {
+        return NULL;
+    }
+    x = PyObject_GetAttrString(m, name);
+    Py_DECREF(m);
+    return x;
+}
+
+static struct PyModuleDef ali_c_module = {
+    PyModuleDef_HEAD_INIT,
+    "pathstop._ali_c",
+    "Compiled core of the \"ali\" braking method (bit for bit pathstop.methods.ali.Ali).",
+    -1,
+    NULL,
+};
+
+PyMODINIT_FUNC
+PyInit__ali_c(void)
+{
+    PyObject *m, *kind;
+    PyTypeObject *outcome;
+    if (PyType_Ready(&AliCoreType) < 0) {
+        return NULL;
+    }
+#define INTERN(var, text)                                                                      \
+    if ((var = PyUnicode_InternFromString(text)) == NULL) return NULL
+    INTERN(str_samples, "samples");
+    INTERN(str_offset, "offset");
+    INTERN(str_revision, "revision");
+    INTERN(str_n_axes, "n_axes");
+    INTERN(str_acc_target, "acc_target");
+    INTERN(str_jerk_target, "jerk_target");
+    INTERN(str_acc_check, "acc_check");
+    INTERN(str_jerk_check, "jerk_check");
+    INTERN(str_final_stop, "final_stop");
+#undef INTERN
+    StepOutcome_type = import_attr("pathstop.methods.base", "StepOutcome");
+    ActiveConstraint_type = import_attr("pathstop.status", "ActiveConstraint");
+    kind = import_attr("pathstop.status", "ConstraintKind");
+    if (StepOutcome_type == NULL || ActiveConstraint_type == NULL || kind == NULL) {
+        Py_XDECREF(kind);
+        return NULL;
+    }
+    kind_acc = PyObject_GetAttrString(kind, "ACCELERATION");
+    kind_jerk = PyObject_GetAttrString(kind, "JERK");
+    Py_DECREF(kind);
+    py_steps_for_ratio = import_attr("pathstop.final_stop", "_steps_for_ratio");
+    py_reduced_limit = import_attr("pathstop.final_stop", "reduced_acceleration_limit");
+    py_ramp_down_loss = import_attr("pathstop.methods.axis_stop", "_ramp_down_loss");
+    if (kind_acc == NULL || kind_jerk == NULL || py_steps_for_ratio == NULL ||
+        py_reduced_limit == NULL || py_ramp_down_loss == NULL) {
+        return NULL;
+    }
+    /* StepOutcome is a NamedTuple: a tuple subclass without instance dict; it is allocated as
+       tuple.__new__ allocates it (from Python 3.14 tuples cache their hash: call the class) */
+    outcome = (PyTypeObject *)StepOutcome_type;
+    outcome_fast_alloc = PY_VERSION_HEX < 0x030E0000 && PyType_Check(StepOutcome_type) &&
+                         PyType_IsSubtype(outcome, &PyTuple_Type) &&
+                         outcome->tp_basicsize == PyTuple_Type.tp_basicsize &&
+                         outcome->tp_itemsize == PyTuple_Type.tp_itemsize &&
+                         outcome->tp_dictoffset == 0;
+    m = PyModule_Create(&ali_c_module);
+    if (m == NULL) {
+        return NULL;
+    }
+    Py_INCREF(&AliCoreType);
+    if (PyModule_AddObject(m, "AliCore", (PyObject *)&AliCoreType) < 0) {
+        Py_DECREF(&AliCoreType);
+        Py_DECREF(m);
+        return NULL;
+    }
+    return m;
+}

@@ -1,0 +1,149 @@
+"""The compiled ``"ali"``: :class:`~pathstop.methods.ali.Ali`, bit for bit, in C.
+
+:mod:`pathstop.methods.ali` is the reference implementation of the method and its
+documentation. The optional C extension ``pathstop._ali_c`` (``src/pathstop/_ali_c.c``, built
+by ``setup.py`` where a C compiler exists) is a port of it that gives the same bits -- the
+same commands, path parameters and :class:`~pathstop.methods.base.StepOutcome` fields in every
+step -- at a fraction of the cost per step. ``"ali"`` in :data:`pathstop.methods.METHODS` is
+:class:`AliCompiled` when the extension imports, else :class:`~pathstop.methods.ali.Ali`;
+setting the environment variable ``PATHSTOP_PURE_PYTHON=1`` before :mod:`pathstop` is imported
+forces the Python class. :data:`ALI_COMPILED` tells which one ``"ali"`` is.
+
+The tunables of the method are the class attributes of :class:`~pathstop.methods.ali.Ali`
+(``final_share``, ``newton_steps``, ...): :class:`AliCompiled` reads them when it is made, so
+changing one on ``Ali`` (as :mod:`benchmarks.ablation` does) changes both implementations. If a
+function of the reference has been replaced (``pathstop.curve.segment`` by the ablation, a method
+of ``Ali``), or a tunable has a value the C port does not take, an :class:`AliCompiled` made
+then runs the Python reference instead (:attr:`AliCompiled.compiled` is ``False``), so that
+what runs is always what the Python code says.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+import pathstop.curve as _curve
+import pathstop.final_stop as _final_stop
+import pathstop.methods.ali as _ali
+import pathstop.methods.axis_stop as _axis_stop
+from pathstop.methods.ali import Ali
+from pathstop.methods.base import BrakingMethod
+
+__all__ = ["ALI", "ALI_COMPILED", "COMPILED_AVAILABLE", "PURE_PYTHON", "AliCompiled"]
+
+try:
+    from pathstop._ali_c import AliCore as _AliCore
+except ImportError:  # built without a C compiler: the Python reference only
+    COMPILED_AVAILABLE = False
+else:
+    COMPILED_AVAILABLE = True
+
+PURE_PYTHON = os.environ.get("PATHSTOP_PURE_PYTHON", "").strip() not in ("", "0")
+"""``PATHSTOP_PURE_PYTHON`` was set (to anything but ``0``) when this module was imported."""
+
+ALI_COMPILED = COMPILED_AVAILABLE and not PURE_PYTHON
+"""``"ali"`` runs the compiled core (else the Python :class:`~pathstop.methods.ali.Ali`)."""
+
+_INT_TUNABLES = ("capacity_window", "newton_steps", "search_points", "plan_max_steps")
+_FLOAT_TUNABLES = ("final_share", "reach_margin", "join_share")
+
+
+def _reference_functions() -> tuple[object, ...]:
+    """Every function the Python reference calls, as it is now (compared by identity)."""
+    methods = tuple(
+        value
+        for _, value in sorted(vars(Ali).items())
+        if callable(value) or isinstance(value, (staticmethod, classmethod, property))
+    )
+    return (
+        _curve.segment,
+        _curve.tangent,
+        _curve.curvature,
+        _curve.SegmentCache.get,
+        _ali.SegmentCache,
+        _ali.reduced_acceleration_limit,
+        _ali.axis_stop_velocities,
+        _ali.within_acceleration_limits,
+        _final_stop._steps_for_ratio,
+        _axis_stop._axis_velocity,
+        _axis_stop._ramp_down_loss,
+        *methods,
+    )
+
+
+_REFERENCE = _reference_functions()
+
+
+def _tunables() -> dict[str, Any] | None:
+    """The tunables of :class:`Ali` for the C core, or ``None`` if the port cannot take them."""
+    values: dict[str, Any] = {}
+    for name in _INT_TUNABLES:
+        value = getattr(Ali, name)
+        if type(value) is not int or value < 0:
+            return None
+        values[name] = value
+    replan_every = Ali.replan_every
+    if type(replan_every) is not int or replan_every < 1 or Ali.capacity_window < 1:
+        return None
+    values["replan_every"] = replan_every
+    for name in _FLOAT_TUNABLES:
+        value = getattr(Ali, name)
+        if type(value) not in (int, float):
+            return None
+        values[name] = float(value)
+    for name in ("plan_jerk_factors", "geometry_fractions"):
+        seq = getattr(Ali, name)
+        if not isinstance(seq, (tuple, list)) or any(type(x) not in (int, float) for x in seq):
+            return None
+        values[name] = tuple(float(x) for x in seq)
+    if _reference_functions() != _REFERENCE:
+        return None
+    return values
+
+
+if COMPILED_AVAILABLE:
+
+    class AliCompiled(_AliCore, BrakingMethod):
+        """Robust arc-length interpolation, compiled: :class:`~pathstop.methods.ali.Ali` in C.
+
+        ``step``, ``reset`` and ``before_revision`` are those of the C type (no Python frame
+        per step). See the module docstring for when it runs the Python reference instead.
+        """
+
+        name = "ali"
+        own_final_stop = True
+
+        def __init__(self) -> None:
+            tunables = _tunables()
+            self.compiled = tunables is not None
+            """``False`` if this object runs the Python reference (see the module docstring)."""
+            if tunables is None:
+                super().__init__(**_default_tunables())
+                reference = Ali()
+                # instance attributes come before the C type's methods
+                self.__dict__.update(
+                    step=reference.step,
+                    reset=reference.reset,
+                    before_revision=reference.before_revision,
+                )
+            else:
+                super().__init__(**tunables)
+
+    def _default_tunables() -> dict[str, Any]:
+        return {
+            "final_share": 0.9,
+            "capacity_window": 10,
+            "newton_steps": 4,
+            "search_points": 24,
+            "plan_jerk_factors": (1.0,),
+            "plan_max_steps": 1,
+            "replan_every": 2,
+            "reach_margin": 2.5,
+            "geometry_fractions": (),
+            "join_share": 0.25,
+        }
+
+
+ALI: type[BrakingMethod] = AliCompiled if ALI_COMPILED else Ali
+"""The class registered as ``"ali"``."""
