@@ -2150,6 +2150,148 @@ static PyTypeObject AliCoreType = {
     .tp_new = AliCore_new,
 };
 
+/* -- the helpers on their own, for tests of bit identity --------------------------------------- */
+
+static PyObject *
+list_from(const double *x, Py_ssize_t n)
+{
+    Py_ssize_t i;
+    PyObject *out = PyList_New(n);
+    if (out == NULL) {
+        return NULL;
+    }
+    for (i = 0; i < n; i++) {
+        PyObject *v = PyFloat_FromDouble(x[i]);
+        if (v == NULL) {
+            Py_DECREF(out);
+            return NULL;
+        }
+        PyList_SET_ITEM(out, i, v);
+    }
+    return out;
+}
+
+/* segment(path, m): curve.segment(path, m) as computed here, a tuple of 6 lists */
+static PyObject *
+mod_segment(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
+{
+    PathView p;
+    long long m;
+    PyObject *out = NULL;
+    if (nargs != 2) {
+        PyErr_SetString(PyExc_TypeError, "segment(path, m) takes 2 arguments");
+        return NULL;
+    }
+    m = PyLong_AsLongLong(args[1]);
+    if ((m == -1 && PyErr_Occurred()) || read_path(args[0], &p) < 0) {
+        return NULL;
+    }
+    {
+        Py_ssize_t j, n = p.n;
+        double coef[6 * n];
+        if (compute_segment(&p, m, coef) == 0 && (out = PyTuple_New(6)) != NULL) {
+            for (j = 0; j < 6; j++) {
+                PyObject *c = list_from(coef + j * n, n);
+                if (c == NULL) {
+                    Py_CLEAR(out);
+                    break;
+                }
+                PyTuple_SET_ITEM(out, j, c);
+            }
+        }
+    }
+    Py_DECREF(p.samples);
+    return out;
+}
+
+/* reduced_acceleration_limit(v_prev, a_prev, abar, jbar): final_stop's, as computed here */
+static PyObject *
+mod_reduced_acceleration_limit(PyObject *module, PyObject *args)
+{
+    double v, a, abar, jbar, r;
+    if (!PyArg_ParseTuple(args, "dddd", &v, &a, &abar, &jbar)) {
+        return NULL;
+    }
+    r = reduced_acceleration_limit(v, a, abar, jbar);
+    if (PyErr_Occurred()) {
+        return NULL;
+    }
+    return PyFloat_FromDouble(r);
+}
+
+/* braking_plan_acc(sigma, alpha, acc_s, jerk_s): the reduced limit inlined in _braking_plan */
+static PyObject *
+mod_plan_acceleration(PyObject *module, PyObject *args)
+{
+    double sigma, alpha, acc_s, jerk_s, ratio, kd, kd1, acc_plan;
+    int positive;
+    if (!PyArg_ParseTuple(args, "dddd", &sigma, &alpha, &acc_s, &jerk_s)) {
+        return NULL;
+    }
+    ratio = py_div(fabs(sigma), jerk_s);
+    if (PyErr_Occurred() || steps_for_ratio(ratio, &positive, &kd, &kd1) < 0) {
+        return NULL;
+    }
+    acc_plan = acc_s;
+    if (positive) {
+        double limit = fabs(sigma) / kd1 + (kd / 2.0) * jerk_s;
+        if (0.0 < limit && limit <= acc_s) {
+            acc_plan = py_max2(limit, fabs(alpha) - jerk_s);
+        }
+    }
+    return PyFloat_FromDouble(acc_plan);
+}
+
+/* axis_stop_velocities(v1, a1, acc, jerk): axis_stop's, as computed here */
+static PyObject *
+mod_axis_stop_velocities(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
+{
+    Py_ssize_t i, n;
+    if (nargs != 4) {
+        PyErr_SetString(PyExc_TypeError, "axis_stop_velocities takes 4 arguments");
+        return NULL;
+    }
+    n = PyObject_Length(args[0]);
+    if (n < 0) {
+        return NULL;
+    }
+    {
+        double v1[n + 1], a1[n + 1], acc[n + 1], jerk[n + 1], out[n + 1];
+        if (read_vector(args[0], n, v1, "v1") < 0 || read_vector(args[1], n, a1, "a1") < 0 ||
+            read_vector(args[2], n, acc, "acc") < 0 || read_vector(args[3], n, jerk, "jerk") < 0) {
+            return NULL;
+        }
+        for (i = 0; i < n; i++) {
+            if (v1[i] > 0.0 || (v1[i] == 0.0 && a1[i] <= 0.0)) {
+                out[i] = axis_velocity(v1[i], a1[i], acc[i], jerk[i]);
+            }
+            else {
+                out[i] = -axis_velocity(-v1[i], -a1[i], acc[i], jerk[i]);
+            }
+        }
+        if (PyErr_Occurred()) {
+            return NULL;
+        }
+        return list_from(out, n);
+    }
+}
+
+static PyMethodDef module_methods[] = {
+    {"segment", (PyCFunction)(void (*)(void))mod_segment, METH_FASTCALL,
+     "segment(path, m): pathstop.curve.segment as the compiled core computes it."},
+    {"reduced_acceleration_limit", mod_reduced_acceleration_limit, METH_VARARGS,
+     "reduced_acceleration_limit(v_prev, a_prev, abar, jbar): as the compiled core computes "
+     "pathstop.final_stop.reduced_acceleration_limit."},
+    {"plan_acceleration", mod_plan_acceleration, METH_VARARGS,
+     "plan_acceleration(sigma, alpha, acc_s, jerk_s): the reduced acceleration limit inlined "
+     "in Ali._braking_plan, as the compiled core computes it."},
+    {"axis_stop_velocities", (PyCFunction)(void (*)(void))mod_axis_stop_velocities,
+     METH_FASTCALL,
+     "axis_stop_velocities(v1, a1, acc, jerk): pathstop.methods.axis_stop's, as the compiled "
+     "core computes it."},
+    {NULL, NULL, 0, NULL},
+};
+
 /* -- the module ----------------------------------------------------------------------------- */
 
 static PyObject *
@@ -2169,7 +2311,7 @@ static struct PyModuleDef ali_c_module = {
     "pathstop._ali_c",
     "Compiled core of the \"ali\" braking method (bit for bit pathstop.methods.ali.Ali).",
     -1,
-    NULL,
+    module_methods,
 };
 
 PyMODINIT_FUNC

@@ -49,27 +49,25 @@ _INT_TUNABLES = ("capacity_window", "newton_steps", "search_points", "plan_max_s
 _FLOAT_TUNABLES = ("final_share", "reach_margin", "join_share")
 
 
+_REFERENCE_NAMES = (
+    (_curve, ("segment", "tangent", "curvature", "SegmentCache")),
+    (_ali, ("SegmentCache", "reduced_acceleration_limit", "axis_stop_velocities")),
+    (_ali, ("within_acceleration_limits", "math", "StepOutcome", "ActiveConstraint")),
+    (_final_stop, ("_steps_for_ratio", "reduced_acceleration_limit")),
+    (_axis_stop, ("_axis_velocity", "_ramp_down_loss", "axis_stop_velocities")),
+)
+
+
 def _reference_functions() -> tuple[object, ...]:
-    """Every function the Python reference calls, as it is now (compared by identity)."""
+    """Everything the Python reference calls, as it is now (compared by identity)."""
+    names = tuple(getattr(module, name) for module, group in _REFERENCE_NAMES for name in group)
     methods = tuple(
         value
-        for _, value in sorted(vars(Ali).items())
+        for cls in (Ali, _curve.SegmentCache)
+        for _, value in sorted(vars(cls).items())
         if callable(value) or isinstance(value, (staticmethod, classmethod, property))
     )
-    return (
-        _curve.segment,
-        _curve.tangent,
-        _curve.curvature,
-        _curve.SegmentCache.get,
-        _ali.SegmentCache,
-        _ali.reduced_acceleration_limit,
-        _ali.axis_stop_velocities,
-        _ali.within_acceleration_limits,
-        _final_stop._steps_for_ratio,
-        _axis_stop._axis_velocity,
-        _axis_stop._ramp_down_loss,
-        *methods,
-    )
+    return names + methods
 
 
 _REFERENCE = _reference_functions()

@@ -1,0 +1,57 @@
+"""Compiled core of the ``"ali"`` braking method: bit for bit :class:`pathstop.methods.ali.Ali`.
+
+Built from ``_ali_c.c`` by ``setup.py`` where a C compiler exists; see
+:mod:`pathstop.methods.ali_compiled`.
+"""
+
+from collections.abc import Sequence
+
+from pathstop.methods.base import StepLimits, StepOutcome
+from pathstop.path import DesiredPath
+
+class AliCore:
+    """The state and step of the robust arc-length interpolation ``"ali"``."""
+
+    def __init__(
+        self,
+        final_share: float,
+        capacity_window: int,
+        newton_steps: int,
+        search_points: int,
+        plan_jerk_factors: Sequence[float],
+        plan_max_steps: int,
+        replan_every: int,
+        reach_margin: float,
+        geometry_fractions: Sequence[float],
+        join_share: float,
+    ) -> None: ...
+    def step(
+        self,
+        path: DesiredPath,
+        q1: list[float],
+        v1: list[float],
+        a1: list[float],
+        s_prev: float,
+        limits: StepLimits,
+    ) -> StepOutcome:
+        """Compute braking step ``k = path.newest`` as :meth:`pathstop.methods.ali.Ali.step`."""
+    def reset(self) -> None:
+        """Forget the path parameter history, the look-ahead plan and cached segments."""
+    def before_revision(self, path: DesiredPath) -> None:
+        """Keep the path as it is before a revision, to blend from it onto the corrected one."""
+
+def segment(
+    path: DesiredPath, m: int
+) -> tuple[list[float], list[float], list[float], list[float], list[float], list[float]]:
+    """:func:`pathstop.curve.segment` as the compiled core computes it."""
+
+def reduced_acceleration_limit(v_prev: float, a_prev: float, abar: float, jbar: float) -> float:
+    """:func:`pathstop.final_stop.reduced_acceleration_limit` as the compiled core computes it."""
+
+def plan_acceleration(sigma: float, alpha: float, acc_s: float, jerk_s: float) -> float:
+    """The reduced acceleration limit inlined in ``Ali._braking_plan``, as computed here."""
+
+def axis_stop_velocities(
+    v1: Sequence[float], a1: Sequence[float], acc: Sequence[float], jerk: Sequence[float]
+) -> list[float]:
+    """:func:`pathstop.methods.axis_stop.axis_stop_velocities` as computed here."""

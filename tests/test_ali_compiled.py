@@ -1,0 +1,438 @@
+"""The compiled "ali" (pathstop._ali_c) against the Python reference Ali, bit for bit.
+
+Every comparison runs both implementations side by side through pathstop.Stopper: a
+method object that steps the Python Ali and the compiled AliCompiled on the same inputs,
+checks that the two StepOutcome are identical (bits of every command and of s, the active
+constraint, iterations, feasible, on_path) and hands the Python outcome on. Registered as
+"ali", it runs under the corpus stops, the fuzz harness (faults, sensor corrections) and a few
+of the existing ali tests, which so also keep checking the Python reference while the suite
+otherwise runs the compiled "ali".
+"""
+
+import contextlib
+import dataclasses
+import math
+import os
+import struct
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from benchmarks.fuzz.cases import build_case, draw_case
+from benchmarks.fuzz.invariants import run_built
+from hypothesis import given
+from hypothesis import strategies as st
+
+import pathstop
+import pathstop.curve
+from pathstop import corpus, final_stop
+from pathstop.methods import METHODS, ali_compiled
+from pathstop.methods.ali import Ali
+from pathstop.methods.axis_stop import axis_stop_velocities
+from pathstop.methods.base import BrakingMethod, StepOutcome
+from pathstop.path import DesiredPath
+from pathstop.status import ActiveConstraint
+
+_ali_c = pytest.importorskip(
+    "pathstop._ali_c",
+    reason="the C extension pathstop._ali_c is not built (no C compiler at install time?): "
+    "only the Python reference Ali is available",
+)
+AliCompiled = ali_compiled.AliCompiled
+
+
+def bits(x):
+    return struct.pack("<d", x)
+
+
+def outcome_difference(expected, got):
+    """Why two StepOutcome differ ("" if identical to the bit)."""
+    if type(got) is not StepOutcome:
+        return f"type {type(got).__name__}"
+    if len(got.q) != len(expected.q) or [bits(x) for x in got.q] != [bits(x) for x in expected.q]:
+        return f"q {got.q!r} vs {expected.q!r}"
+    if type(got.s) is not float or bits(got.s) != bits(expected.s):
+        return f"s {got.s!r} vs {expected.s!r}"
+    if got.active != expected.active or type(got.active) is not type(expected.active):
+        return f"active {got.active!r} vs {expected.active!r}"
+    for field in ("iterations", "feasible", "on_path"):
+        a, b = getattr(got, field), getattr(expected, field)
+        if a != b or type(a) is not type(b):
+            return f"{field} {a!r} vs {b!r}"
+    return ""
+
+
+class Lockstep(BrakingMethod):
+    """The Python Ali and the compiled one on the same inputs; returns the Python outcome."""
+
+    name = "ali"
+    own_final_stop = True
+    steps = 0
+    mismatches: list[str] = []
+
+    def __init__(self):
+        self.reference = Ali()
+        self.compiled = AliCompiled()
+        assert self.compiled.compiled
+
+    def reset(self):
+        self.reference.reset()
+        self.compiled.reset()
+
+    def before_revision(self, path):
+        self.reference.before_revision(path)
+        self.compiled.before_revision(path)
+
+    def step(self, path, q1, v1, a1, s_prev, limits):
+        try:
+            expected = self.reference.step(path, q1, v1, a1, s_prev, limits)
+        except Exception as error:
+            with pytest.raises(type(error)):
+                self.compiled.step(path, q1, v1, a1, s_prev, limits)
+            raise
+        got = self.compiled.step(path, q1, v1, a1, s_prev, limits)
+        Lockstep.steps += 1
+        why = outcome_difference(expected, got)
+        if why:
+            Lockstep.mismatches.append(f"step k={path.newest}: {why}")
+        return expected
+
+
+@contextlib.contextmanager
+def registered(cls):
+    old = METHODS["ali"]
+    METHODS["ali"] = cls
+    try:
+        yield
+    finally:
+        METHODS["ali"] = old
+
+
+@pytest.fixture
+def lockstep():
+    Lockstep.steps = 0
+    Lockstep.mismatches = []
+    with registered(Lockstep):
+        yield Lockstep
+    assert Lockstep.mismatches == []
+
+
+def test_ali_is_the_compiled_class_unless_pure_python_is_asked_for():
+    assert ali_compiled.COMPILED_AVAILABLE
+    assert pathstop.methods.ALI_COMPILED is (not ali_compiled.PURE_PYTHON)
+    expected = AliCompiled if pathstop.methods.ALI_COMPILED else Ali
+    assert METHODS["ali"] is expected
+    method = AliCompiled()
+    assert method.compiled and method.name == "ali" and method.own_final_stop
+    assert isinstance(method, BrakingMethod)
+    code = "import pathstop.methods as m; print(m.ALI_COMPILED, m.METHODS['ali'].__name__)"
+    for value, shown in (("1", "False Ali"), ("0", "True AliCompiled")):
+        env = {**os.environ, "PATHSTOP_PURE_PYTHON": value}
+        out = subprocess.run(
+            [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
+        )
+        assert out.stdout.strip() == shown
+
+
+# ------------------------------------------------------------------------------------------------
+# the helpers on their own
+
+
+def random_path(rng, n_axes, n_samples, offset=0, revision=0):
+    path = DesiredPath(n_axes)
+    path.offset = offset
+    path.revision = revision
+    steps = rng.normal(0.0, 1e-3, (n_samples, n_axes)) * rng.uniform(0, 3, n_axes)
+    path.samples = (np.cumsum(steps, axis=0) + rng.normal(0, 1, n_axes)).tolist()
+    return path
+
+
+def test_segments_are_those_of_curve_py_to_the_bit():
+    rng = np.random.default_rng(11)
+    for trial in range(200):
+        n = int(rng.integers(1, 8))
+        offset = int(rng.integers(0, 4)) * int(rng.integers(0, 50))
+        path = random_path(rng, n, int(rng.integers(2, 12)), offset)
+        # every segment whose samples exist, including the ones at the start whose backward
+        # differences reach before sample 0 or (Python list indexing) wrap around
+        for m in range(offset - 2, path.newest + 1):
+            try:
+                expected = pathstop.curve.segment(path, m)
+            except IndexError:
+                with pytest.raises(IndexError):
+                    _ali_c.segment(path, m)
+                continue
+            got = _ali_c.segment(path, m)
+            assert [[bits(x) for x in c] for c in got] == [
+                [bits(x) for x in c] for c in expected
+            ], (trial, m)
+
+
+finite = st.floats(-1e6, 1e6, allow_nan=False, allow_infinity=False)
+positive = st.floats(1e-12, 1e6, allow_nan=False, allow_infinity=False)
+
+
+@given(finite, finite, positive, positive)
+def test_reduced_acceleration_limit_to_the_bit(v, a, abar, jbar):
+    assert bits(_ali_c.reduced_acceleration_limit(v, a, abar, jbar)) == bits(
+        final_stop.reduced_acceleration_limit(v, a, abar, jbar)
+    )
+
+
+def test_reduced_acceleration_limit_at_extremes_and_errors():
+    # ratios of 1e18 and more take Python's own integers (up to 3e38: kappa beyond 64 bits;
+    # far larger ratios make the Python reference loop for ever); errors are Python's
+    for v, a, abar, jbar in [
+        (1e10, 0.0, 1.0, 1e-12),
+        (3.0, 2.0, 1.0, 1e-38),
+        (3.0, 2.0, 1e20, 1e-38),
+        (0.0, 0.0, 1.0, 1.0),
+        (-2.5, -1.0, 1.0, 0.5),
+        (1e300, 0.0, 1e300, 1e-300),
+    ]:
+        try:
+            expected = final_stop.reduced_acceleration_limit(v, a, abar, jbar)
+        except (OverflowError, ValueError, ZeroDivisionError) as error:
+            with pytest.raises(type(error)):
+                _ali_c.reduced_acceleration_limit(v, a, abar, jbar)
+        else:
+            assert bits(_ali_c.reduced_acceleration_limit(v, a, abar, jbar)) == bits(expected)
+    for args in [(1.0, 0.0, 1.0, 0.0), (math.nan, 0.0, 1.0, 1.0), (math.inf, 0.0, 1.0, 1.0)]:
+        for function in (final_stop.reduced_acceleration_limit, _ali_c.reduced_acceleration_limit):
+            with pytest.raises((ZeroDivisionError, ValueError, OverflowError)):
+                function(*args)
+
+
+@given(finite, finite, positive, positive)
+def test_the_limit_inlined_in_the_braking_plan_to_the_bit(sigma, alpha, acc_s, jerk_s):
+    # the copy of (7)-(10) in Ali._braking_plan, on the same numbers as the function
+    expected = acc_s
+    kappa = final_stop._steps_for_ratio(abs(sigma) / jerk_s)
+    if kappa > 0:
+        limit = abs(sigma) / (kappa + 1) + kappa / 2.0 * jerk_s
+        if 0.0 < limit <= acc_s:
+            expected = max(limit, abs(alpha) - jerk_s)
+    assert bits(_ali_c.plan_acceleration(sigma, alpha, acc_s, jerk_s)) == bits(expected)
+
+
+def test_the_inlined_limit_with_integers_beyond_64_bits():
+    for sigma, alpha, acc_s, jerk_s in [(3.0, 0.5, 1e20, 1e-38), (2.0, 0.0, 1e9, 1e-20)]:
+        kappa = final_stop._steps_for_ratio(abs(sigma) / jerk_s)
+        limit = abs(sigma) / (kappa + 1) + kappa / 2.0 * jerk_s
+        expected = max(limit, abs(alpha) - jerk_s) if 0.0 < limit <= acc_s else acc_s
+        assert bits(_ali_c.plan_acceleration(sigma, alpha, acc_s, jerk_s)) == bits(expected)
+
+
+@given(
+    st.lists(st.tuples(finite, finite, positive, positive), min_size=1, max_size=7),
+)
+def test_axis_stop_velocities_to_the_bit(rows):
+    v1, a1, acc, jerk = (list(column) for column in zip(*rows))
+    a1 = [max(min(a, limit), -limit) for a, limit in zip(a1, acc)]  # the fallback's premise
+    expected = axis_stop_velocities(v1, a1, acc, jerk)
+    assert [bits(x) for x in _ali_c.axis_stop_velocities(v1, a1, acc, jerk)] == [
+        bits(x) for x in expected
+    ]
+
+
+# ------------------------------------------------------------------------------------------------
+# whole stops, side by side
+
+
+def test_300_corpus_stops_step_for_step(lockstep):
+    cases = corpus.generate(300, seed=5)
+    for case in cases:
+        with_both = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
+        with registered(AliCompiled):
+            alone = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
+        assert alone.q.tobytes() == with_both.q.tobytes(), case.name
+        assert alone.s.tobytes() == with_both.s.tobytes(), case.name
+        assert alone.steps == with_both.steps and alone.status is with_both.status, case.name
+    assert lockstep.steps > 12_000
+
+
+FUZZ_BASE_SEED = 20_000
+
+
+@pytest.mark.parametrize(
+    ("profile", "n_cases", "least_steps"), [("short", 1000, 25_000), ("full", 100, 5_000)]
+)
+def test_fuzz_cases_with_faults_and_corrections_step_for_step(
+    profile, n_cases, least_steps, lockstep
+):
+    # the fuzz harness's cases (short programs), every one with "ali": invalid samples, sensor
+    # corrections through revise_path, cut programs, infeasible histories; each run online
+    # (and offline, causality, reset replay for the plain ones) with both side by side, then
+    # with the compiled class alone, whose digest of commands, s and statuses must match
+    kinds, corrections, steps = set(), 0, 0
+    for seed in range(FUZZ_BASE_SEED, FUZZ_BASE_SEED + n_cases):
+        params = dataclasses.replace(draw_case(seed, profile), method="ali")
+        case = build_case(params)
+        with_both = run_built(case)
+        with registered(AliCompiled):
+            alone = run_built(case)
+        assert alone.digest == with_both.digest and alone.digest, seed
+        assert alone.failures == with_both.failures, seed
+        assert "no_exception" not in with_both.failures, (seed, with_both.failures)
+        kinds.add(with_both.kind)
+        corrections += bool(params.corrections)
+        steps += with_both.stop_steps
+    assert kinds >= {"clean", "cut", "faults"}
+    assert corrections >= n_cases // 7
+    assert lockstep.steps > least_steps
+
+
+# ------------------------------------------------------------------------------------------------
+# corrections, joins and the per-axis fallback: existing tests, again with both side by side
+
+
+def test_revise_path_tests_step_for_step(lockstep):
+    import test_revise_path as t
+
+    corrections = [p.values[0] for p in t.test_small_corrections_are_followed.pytestmark[0].args[1]]
+    for correction in corrections:
+        t.test_small_corrections_are_followed("ali", correction)
+    for jump in (1e-3, 1e-2):
+        for start_after in (1, 10):
+            t.test_a_jump_too_large_to_follow_keeps_the_limits_and_is_reported(jump, start_after)
+    assert lockstep.steps > 500
+
+
+def test_axis_stop_tests_step_for_step(lockstep):
+    import test_axis_stop as t
+
+    t.test_ali_leaves_an_infeasible_path_rather_than_a_limit()
+    t.test_noise_larger_than_the_limits_in_a_correction_keeps_the_limits()
+    assert lockstep.steps > 100
+
+
+def test_ali_tests_step_for_step(lockstep):
+    import test_ali as t
+    from trajectories import blended_corner, corner_limits
+
+    corner = blended_corner(speed=0.004, blend_steps=125, n_samples=500), corner_limits()
+    t.test_robust_ali_stays_within_limits_on_the_path_and_stops(corner)
+    t.test_stop_time_on_straight_lines_against_the_per_axis_bound()
+    assert lockstep.steps > 1000
+
+
+def test_many_corrections_while_braking_step_for_step(lockstep):
+    # repeated revisions, some during a join, some of the samples the join blends from
+    rng = np.random.default_rng(4)
+    for trial in range(12):
+        n = int(rng.integers(1, 7))
+        k = np.arange(700, dtype=float)
+        direction = rng.uniform(-1, 1, n)
+        q = np.outer(0.004 * k, direction) + 0.01 * np.sin(np.outer(k / 60.0, 1 + np.arange(n)))
+        limits = pathstop.Limits([5.0] * n, [50.0] * n, cycle_time=0.004)
+        stopper = pathstop.Stopper(limits)
+        stopper.follow(q[:300])
+        stopper.trigger()
+        corrected = q.copy()
+        for k in range(300, 700):
+            if rng.uniform() < 0.15 and stopper.state is pathstop.StopperState.BRAKING:
+                start = math.floor(stopper.s) + int(rng.integers(1, 3))
+                if start <= k - 1:
+                    size = rng.choice([1e-7, 1e-5, 1e-3])
+                    corrected[start:] += rng.normal(0.0, size, (700 - start, n))
+                    stopper.revise_path(start, corrected[start:k])
+            stopper.update(corrected[k])
+            if stopper.state is pathstop.StopperState.STOPPED:
+                break
+        assert stopper.state is pathstop.StopperState.STOPPED, trial
+    assert lockstep.steps > 500
+
+
+def test_a_stopper_reused_across_stops_and_resets(lockstep):
+    q = np.outer(0.003 * np.arange(900), [1.0, -0.5, 0.25])
+    stopper = pathstop.Stopper(pathstop.Limits([4.0] * 3, [40.0] * 3, cycle_time=0.004))
+    for trigger in (100, 400, 700):
+        stopper.reset()
+        stopper.follow(q[:trigger])
+        stopper.trigger()
+        for row in q[trigger:]:
+            stopper.update(row)
+            if stopper.state is pathstop.StopperState.STOPPED:
+                break
+        assert stopper.state is pathstop.StopperState.STOPPED
+    assert lockstep.steps > 100
+
+
+# ------------------------------------------------------------------------------------------------
+# the tunables of Ali, and a replaced reference function
+
+
+@pytest.mark.parametrize(
+    "changes",
+    [
+        {"plan_jerk_factors": ()},
+        {"newton_steps": 0, "search_points": 0},
+        {"final_share": 1.0, "capacity_window": 1},
+        {"reach_margin": 1.0},
+        {"replan_every": 1, "geometry_fractions": (0.25, 1.0), "join_share": 0.5},
+    ],
+    ids=lambda changes: ",".join(changes),
+)
+def test_tunables_of_ali_apply_to_the_compiled_class(changes, lockstep):
+    with contextlib.ExitStack() as stack:
+        for name, value in changes.items():
+            stack.enter_context(_patched(Ali, name, value))
+        assert AliCompiled().compiled
+        for case in corpus.generate(30, seed=2):
+            pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
+    assert lockstep.steps > 1000
+
+
+@contextlib.contextmanager
+def _patched(obj, name, value):
+    old = getattr(obj, name)
+    setattr(obj, name, value)
+    try:
+        yield
+    finally:
+        setattr(obj, name, old)
+
+
+def test_a_replaced_reference_function_runs_the_python_reference():
+    def straight(path, m):
+        p0, p1 = path.sample(m), path.sample(m + 1)
+        zero = [0.0] * len(p0)
+        return (p0, [b - a for a, b in zip(p0, p1)], zero, zero, zero, zero)
+
+    case = corpus.generate(4, seed=3)[1]
+    with registered(AliCompiled):
+        normal = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
+        with _patched(pathstop.curve, "segment", straight):
+            assert not AliCompiled().compiled
+            patched = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
+            with registered(Ali):
+                reference = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
+        assert AliCompiled().compiled
+    assert patched.q.tobytes() == reference.q.tobytes()
+    assert patched.q.tobytes() != normal.q.tobytes()
+    with _patched(Ali, "capacity_window", 0):  # a value the C port does not take
+        assert not AliCompiled().compiled
+
+
+def test_outcomes_are_step_outcomes_with_active_constraints():
+    q = np.outer(0.004 * np.arange(400), [1.0, 0.5])
+    stopper = pathstop.Stopper(pathstop.Limits([5.0, 5.0], [50.0, 50.0], cycle_time=0.004))
+    method = AliCompiled()
+    stopper._method = method
+    stopper.follow(q[:200])
+    stopper.trigger()
+    for row in q[200:230]:
+        stopper.update(row)
+        info = stopper.last_step
+        assert info.active is None or type(info.active) is ActiveConstraint
+    path = stopper.path
+    limits = stopper._static_limits
+    out = method.step(
+        path=path, q1=[0.0, 0.0], v1=[0.0, 0.0], a1=[0.0, 0.0], s_prev=stopper.s, limits=limits
+    )
+    assert type(out) is StepOutcome
+    with pytest.raises(TypeError):
+        method.step(path, [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], stopper.s)
+    with pytest.raises(ValueError, match="n_axes"):
+        method.step(path, [0.0], [0.0, 0.0], [0.0, 0.0], stopper.s, limits)
