@@ -7,7 +7,7 @@ OUT ?= demo-out
 
 .PHONY: test lint typecheck pytest demo bench bench-quick fuzz clean
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml setup.py src/pathstop/_ali_c.c
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e '.[dev,bench,progress]'

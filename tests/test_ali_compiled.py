@@ -10,9 +10,11 @@ otherwise runs the compiled "ali".
 """
 
 import contextlib
+import copy
 import dataclasses
 import math
 import os
+import pickle
 import struct
 import subprocess
 import sys
@@ -436,3 +438,39 @@ def test_outcomes_are_step_outcomes_with_active_constraints():
         method.step(path, [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], stopper.s)
     with pytest.raises(ValueError, match="n_axes"):
         method.step(path, [0.0], [0.0, 0.0], [0.0, 0.0], stopper.s, limits)
+
+
+# ------------------------------------------------------------------------------------------------
+# copies
+
+
+def _continue_after(cls, case, split, how, correct):
+    """Commands and s of a stop whose stopper is replaced by ``how(stopper)`` at ``split``."""
+    with registered(cls):
+        stopper = pathstop.Stopper(case.limits)
+        rows = list(case.q_desired) + [case.q_desired[-1]] * 3000
+        stopper.follow(case.q_desired[: case.trigger])
+        stopper.trigger()
+        out = []
+        for k in range(case.trigger, len(rows)):
+            if k == split:
+                start = math.floor(stopper.s) + 1
+                if correct and start <= k - 1:  # a revision just before: the join's state too
+                    stopper.revise_path(start, np.array(rows[start:k]) + 1e-4)
+                stopper = how(stopper)
+            out.append(stopper.update(rows[k]).tobytes() + bits(stopper.s))
+            if stopper.state is pathstop.StopperState.STOPPED:
+                break
+        return out
+
+
+@pytest.mark.parametrize(
+    "how",
+    [copy.deepcopy, copy.copy, lambda stopper: pickle.loads(pickle.dumps(stopper))],
+    ids=["deepcopy", "copy", "pickle"],
+)
+def test_a_copied_stopper_continues_as_the_python_one_does(how):
+    for case in corpus.generate(12, seed=9):
+        for split, correct in ((case.trigger + 3, False), (case.trigger + 8, True)):
+            expected = _continue_after(Ali, case, split, lambda stopper: stopper, correct)
+            assert _continue_after(AliCompiled, case, split, how, correct) == expected, case.name

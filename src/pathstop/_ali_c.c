@@ -2000,6 +2000,175 @@ AliCore_before_revision(AliCore *self, PyObject *path)
     Py_RETURN_NONE;
 }
 
+/* -- copies and pickles ---------------------------------------------------------------------- */
+
+static int AliCore_init(AliCore *self, PyObject *args, PyObject *kwds);
+
+static PyObject *
+tuple_of(const double *x, Py_ssize_t n)
+{
+    Py_ssize_t i;
+    PyObject *out = PyTuple_New(n);
+    if (out == NULL) {
+        return NULL;
+    }
+    for (i = 0; i < n; i++) {
+        PyObject *v = PyFloat_FromDouble(x[i]);
+        if (v == NULL) {
+            Py_DECREF(out);
+            return NULL;
+        }
+        PyTuple_SET_ITEM(out, i, v);
+    }
+    return out;
+}
+
+/* __getstate__(): (instance __dict__ or None, the method's state). The segment caches are
+   left out: a segment depends only on received samples, so it is recomputed identically. */
+static PyObject *
+AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
+{
+    PyObject *dict, *state;
+    dict = PyObject_GetAttrString((PyObject *)self, "__dict__");
+    if (dict == NULL) {
+        if (!PyErr_ExceptionMatches(PyExc_AttributeError)) {
+            return NULL;
+        }
+        PyErr_Clear();
+        dict = Py_None;
+        Py_INCREF(dict);
+    }
+    state = Py_BuildValue(
+        "(i(diiiNiLdNd)NNNLiLNNNii)", 1, self->final_share, self->capacity_window,
+        self->newton_steps, self->search_points,
+        tuple_of(self->plan_jerk_factors, self->n_factors), self->plan_max_steps,
+        self->replan_every, self->reach_margin, tuple_of(self->fractions, self->n_fractions),
+        self->join_share,
+        self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
+        tuple_of(self->capacities, self->capacities ? self->n_capacities : 0),
+        self->plan ? tuple_of(self->plan + self->plan_start, self->plan_len - self->plan_start)
+                   : PyTuple_New(0),
+        self->plan_revision, self->plan_left_path, self->steps,
+        self->has_revision ? PyLong_FromLongLong(self->revision) : Py_NewRef(Py_None),
+        self->has_join ? Py_BuildValue("(dd)", self->join0, self->join1) : Py_NewRef(Py_None),
+        self->has_old ? Py_BuildValue("(OLn)", self->old_samples, self->old_offset, self->old_n)
+                      : Py_NewRef(Py_None),
+        self->join_off_path, self->axis_stop);
+    if (state == NULL) {
+        Py_DECREF(dict);
+        return NULL;
+    }
+    return Py_BuildValue("(NN)", dict, state);
+}
+
+static int
+doubles_from(PyObject *seq, double *out, Py_ssize_t most, Py_ssize_t *count)
+{
+    Py_ssize_t n = PyObject_Length(seq);
+    if (n < 0) {
+        return -1;
+    }
+    if (n > most) {
+        PyErr_SetString(PyExc_ValueError, "AliCore state: sequence too long");
+        return -1;
+    }
+    *count = n;
+    return n == 0 ? 0 : read_vector(seq, n, out, "AliCore state");
+}
+
+/* __setstate__(state): the inverse of __getstate__ */
+static PyObject *
+AliCore_setstate(AliCore *self, PyObject *arg)
+{
+    PyObject *dict, *state, *tunables, *hist, *caps, *plan, *revision, *join, *old;
+    int version, plan_left_path, join_off_path, axis_stop;
+    long long plan_revision, steps;
+    Py_ssize_t count;
+    PyObject *init_args, *r;
+    if (!PyArg_ParseTuple(arg, "OO!", &dict, &PyTuple_Type, &state) ||
+        !PyArg_ParseTuple(state, "iO!OOOLpLOOOpp", &version, &PyTuple_Type, &tunables, &hist,
+                          &caps, &plan, &plan_revision, &plan_left_path, &steps, &revision,
+                          &join, &old, &join_off_path, &axis_stop)) {
+        return NULL;
+    }
+    if (version != 1) {
+        PyErr_Format(PyExc_ValueError, "AliCore state version %d is not known", version);
+        return NULL;
+    }
+    if (dict != Py_None) {
+        PyObject *own = PyObject_GetAttrString((PyObject *)self, "__dict__");
+        int failed = own == NULL || PyDict_Update(own, dict) < 0;
+        Py_XDECREF(own);
+        if (failed) {
+            return NULL;
+        }
+    }
+    /* the tunables, then a reset state with buffers, then the state */
+    init_args = PySequence_Tuple(tunables);
+    if (init_args == NULL) {
+        return NULL;
+    }
+    r = AliCore_init(self, init_args, NULL) < 0 ? NULL : Py_None;
+    Py_DECREF(init_args);
+    if (r == NULL || ensure_capacity(self) < 0) {
+        return NULL;
+    }
+    if (hist != Py_None) {
+        if (doubles_from(hist, self->s_hist, 3, &count) < 0) {
+            return NULL;
+        }
+        if (count != 3) {
+            PyErr_SetString(PyExc_ValueError, "AliCore state: s history of 3 values expected");
+            return NULL;
+        }
+        self->has_hist = 1;
+    }
+    if (doubles_from(caps, self->capacities, self->capacity_window, &count) < 0) {
+        return NULL;
+    }
+    self->n_capacities = (int)count;
+    if (doubles_from(plan, self->plan, self->plan_max_steps + 1, &count) < 0) {
+        return NULL;
+    }
+    self->plan_start = 0;
+    self->plan_len = count;
+    self->plan_revision = plan_revision;
+    self->plan_left_path = plan_left_path;
+    self->steps = steps;
+    if (revision != Py_None) {
+        self->revision = PyLong_AsLongLong(revision);
+        if (self->revision == -1 && PyErr_Occurred()) {
+            return NULL;
+        }
+        self->has_revision = 1;
+    }
+    if (join != Py_None) {
+        if (!PyArg_ParseTuple(join, "dd", &self->join0, &self->join1)) {
+            return NULL;
+        }
+        self->has_join = 1;
+    }
+    if (old != Py_None) {
+        PyObject *samples, *copy;
+        long long offset;
+        Py_ssize_t n;
+        if (!PyArg_ParseTuple(old, "OLn", &samples, &offset, &n)) {
+            return NULL;
+        }
+        copy = PySequence_List(samples);
+        if (copy == NULL) {
+            return NULL;
+        }
+        Py_XSETREF(self->old_samples, copy);
+        self->old_offset = offset;
+        self->old_n = n;
+        self->has_old = 1;
+    }
+    self->join_off_path = join_off_path;
+    self->axis_stop = axis_stop;
+    Py_RETURN_NONE;
+}
+
 /* -- the type ------------------------------------------------------------------------------- */
 
 static PyObject *
@@ -2134,6 +2303,9 @@ static PyMethodDef AliCore_methods[] = {
      "Forget the path parameter history, the look-ahead plan and cached segments."},
     {"before_revision", (PyCFunction)AliCore_before_revision, METH_O,
      "Keep the path as it is before a revision, to blend from it onto the corrected one."},
+    {"__getstate__", (PyCFunction)AliCore_getstate, METH_NOARGS,
+     "The state, for copy and pickle (the segment caches are recomputed)."},
+    {"__setstate__", (PyCFunction)AliCore_setstate, METH_O, "Restore a state of __getstate__."},
     {NULL, NULL, 0, NULL},
 };
 
