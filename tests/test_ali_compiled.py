@@ -254,6 +254,17 @@ def test_300_corpus_stops_step_for_step(lockstep):
     assert lockstep.steps > 12_000
 
 
+@pytest.mark.parametrize(
+    ("final_stop", "margin"), [(False, 1e-7), (True, 0.0), (True, 1e-3), (False, 1e-3)]
+)
+def test_corpus_stops_without_the_final_stop_and_with_other_margins(final_stop, margin, lockstep):
+    for case in corpus.generate(40, seed=6):
+        pathstop.simulate_stop(
+            case.q_desired, case.trigger, case.limits, "ali", final_stop=final_stop, margin=margin
+        )
+    assert lockstep.steps > 1500
+
+
 FUZZ_BASE_SEED = 20_000
 
 
