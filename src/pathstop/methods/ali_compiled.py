@@ -117,7 +117,7 @@ if COMPILED_AVAILABLE:
             self.compiled = tunables is not None
             """``False`` if this object runs the Python reference (see the module docstring)."""
             if tunables is None:
-                super().__init__(**_default_tunables())
+                super().__init__(**_UNUSED_CORE)  # a valid core that never steps
                 reference = Ali()
                 # instance attributes come before the C type's methods
                 self.__dict__.update(
@@ -128,19 +128,19 @@ if COMPILED_AVAILABLE:
             else:
                 super().__init__(**tunables)
 
-    def _default_tunables() -> dict[str, Any]:
-        return {
-            "final_share": 0.9,
-            "capacity_window": 10,
-            "newton_steps": 4,
-            "search_points": 24,
-            "plan_jerk_factors": (1.0,),
-            "plan_max_steps": 1,
-            "replan_every": 2,
-            "reach_margin": 2.5,
-            "geometry_fractions": (),
-            "join_share": 0.25,
-        }
+    _UNUSED_CORE: dict[str, Any] = {
+        "final_share": 0.9,
+        "capacity_window": 1,
+        "newton_steps": 0,
+        "search_points": 0,
+        "plan_jerk_factors": (),
+        "plan_max_steps": 0,
+        "replan_every": 1,
+        "reach_margin": 1.0,
+        "geometry_fractions": (),
+        "join_share": 0.25,
+    }
+    """Arguments of the C core of an :class:`AliCompiled` that runs the Python reference."""
 
 
 ALI: type[BrakingMethod] = AliCompiled if ALI_COMPILED else Ali
