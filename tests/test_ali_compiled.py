@@ -231,7 +231,8 @@ def test_the_inlined_limit_with_integers_beyond_64_bits():
 )
 def test_axis_stop_velocities_to_the_bit(rows):
     v1, a1, acc, jerk = (list(column) for column in zip(*rows))
-    a1 = [max(min(a, limit), -limit) for a, limit in zip(a1, acc)]  # the fallback's premise
+    # the fallback's premise, |a1| <= acc + jerk (beyond acc: the clamp brings it back)
+    a1 = [max(min(a, limit + j), -limit - j) for a, limit, j in zip(a1, acc, jerk)]
     expected = axis_stop_velocities(v1, a1, acc, jerk)
     assert [bits(x) for x in _ali_c.axis_stop_velocities(v1, a1, acc, jerk)] == [
         bits(x) for x in expected
@@ -384,6 +385,7 @@ def test_a_stopper_reused_across_stops_and_resets(lockstep):
         {"final_share": 1.0, "capacity_window": 1},
         {"reach_margin": 1.0},
         {"replan_every": 1, "geometry_fractions": (0.25, 1.0), "join_share": 0.5},
+        {"arrival_credit": 0.5, "reach_floor": 1.0},
     ],
     ids=lambda changes: ",".join(changes),
 )

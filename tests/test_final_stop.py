@@ -25,6 +25,14 @@ def test_kappa_satisfies_eq_6_at_every_speed():
         assert kappa == -1 or v > (kappa + 1) * kappa / 2 * jbar
 
 
+@pytest.mark.parametrize("ratio", [1e20, 1e29, 1e40, 1e50, 1e60, 1e200])
+def test_kappa_of_huge_speed_ratios_is_found_and_nearly_eq_7(ratio):
+    # for ratios of 1e40-1e60 the settling loops of (6) never ended before
+    kappa = final_stop_steps(ratio, 1.0)
+    root = -1.5 + math.sqrt(0.25 + 2.0 * ratio)  # (7) before rounding up
+    assert abs(kappa - root) <= 1.0 + 1e-12 * root
+
+
 def test_eq_9_with_common_kappa():
     jbar = [1.0, 1.0]
     abar = [10.0, 10.0]

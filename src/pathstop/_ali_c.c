@@ -546,6 +546,8 @@ typedef struct {
     double *fractions; /* geometry_fractions */
     int n_fractions;
     double join_share;
+    double reach_floor;
+    double arrival_credit;
     /* state (the attributes of Ali) */
     SegCache cache;
     int has_hist; /* _s_hist is not None */
@@ -1118,10 +1120,11 @@ final_jerk(AliCore *self, const PathView *p, double jerk_up, double sigma1, doub
         /* more than the rest of the stop needs (reach_margin times the length of a stop whose
            deceleration peaks at acc_s or, where the jerk reaches no more, at sqrt(sigma1 J)) */
         double peak = py_min2(acc_s, py_sqrt(sigma1 * jerk));
-        double reach = peak > 0.0 ? (self->reach_margin * sigma1) *
-                                        ((py_div(sigma1, peak) + py_div(peak, jerk)) + 2.0)
-                                  : 0.0;
-        double beyond = py_max2((s1 + reach) - s_top, 0.0);
+        double steps =
+            peak > 0.0 ? (py_div(sigma1, peak) + py_div(peak, jerk)) + self->reach_floor : 0.0;
+        double reach = (self->reach_margin * sigma1) * steps;
+        /* samples that arrive while the robot gets there (arrival_credit of the steps) */
+        double beyond = py_max2(((s1 + reach) - s_top) - self->arrival_credit * steps, 0.0);
         for (f = 0; f < self->n_fractions; f++) {
             double fraction = self->fractions[f];
             double slopes[n];
@@ -1604,6 +1607,23 @@ start_join(AliCore *self, const PathView *p, double s1, const Lim *lim)
     return 0;
 }
 
+/* axis_stop_velocities for one axis: the rule, then clamped into the range both limits allow */
+static double
+axis_stop_velocity(double v, double a, double acc, double jerk)
+{
+    double velocity, lo, hi;
+    /* the direction of motion; at v = 0 the one the acceleration came from */
+    if (v > 0.0 || (v == 0.0 && a <= 0.0)) {
+        velocity = axis_velocity(v, a, acc, jerk);
+    }
+    else {
+        velocity = -axis_velocity(-v, -a, acc, jerk);
+    }
+    lo = py_max2(v - acc, (v + a) - jerk); /* (20), (21) for one axis */
+    hi = py_min2(v + acc, (v + a) + jerk);
+    return py_min2(py_max2(velocity, lo), hi); /* a no-op from a state within the limits */
+}
+
 /* Ali._axis_step: a step of the per-axis stop of pathstop.methods.axis_stop, off the path */
 static PyObject *
 axis_step(const double *q1, const double *v1, const double *a1, double s1, const Lim *lim,
@@ -1612,15 +1632,7 @@ axis_step(const double *q1, const double *v1, const double *a1, double s1, const
     Py_ssize_t i;
     double q[n];
     for (i = 0; i < n; i++) {
-        double v = v1[i], a = a1[i], velocity;
-        /* the direction of motion; at v = 0 the one the acceleration came from */
-        if (v > 0.0 || (v == 0.0 && a <= 0.0)) {
-            velocity = axis_velocity(v, a, lim->acc_t[i], lim->jerk_t[i]);
-        }
-        else {
-            velocity = -axis_velocity(-v, -a, lim->acc_t[i], lim->jerk_t[i]);
-        }
-        q[i] = q1[i] + velocity;
+        q[i] = q1[i] + axis_stop_velocity(v1[i], a1[i], lim->acc_t[i], lim->jerk_t[i]);
     }
     return make_outcome(q, n, s1, NULL, 1, 1, 0);
 }
@@ -1802,11 +1814,11 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
         }
     }
     if (!feasible && lim->final_stop) {
-        /* within_acceleration_limits(a1, limits.acc_check) */
+        /* can_keep_limits(a1, limits.acc_target, limits.jerk_target) */
         Py_ssize_t i;
         int within = 1;
         for (i = 0; i < n; i++) {
-            if (!(fabs(a1[i]) <= lim->acc_c[i])) {
+            if (!(fabs(a1[i]) <= lim->acc_t[i] + lim->jerk_t[i])) {
                 within = 0;
                 break;
             }
@@ -2039,11 +2051,11 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         Py_INCREF(dict);
     }
     state = Py_BuildValue(
-        "(i(diiiNiLdNd)NNNLiLNNNii)", 1, self->final_share, self->capacity_window,
+        "(i(diiiNiLdNddd)NNNLiLNNNii)", 1, self->final_share, self->capacity_window,
         self->newton_steps, self->search_points,
         tuple_of(self->plan_jerk_factors, self->n_factors), self->plan_max_steps,
         self->replan_every, self->reach_margin, tuple_of(self->fractions, self->n_fractions),
-        self->join_share,
+        self->join_share, self->reach_floor, self->arrival_credit,
         self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
         tuple_of(self->capacities, self->capacities ? self->n_capacities : 0),
         self->plan ? tuple_of(self->plan + self->plan_start, self->plan_len - self->plan_start)
@@ -2189,6 +2201,8 @@ AliCore_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     self->replan_every = 2;
     self->reach_margin = 2.5;
     self->join_share = 0.25;
+    self->reach_floor = 2.0;
+    self->arrival_credit = 0.0;
     self->plan_revision = -1;
     return (PyObject *)self;
 }
@@ -2225,22 +2239,24 @@ read_float_tuple(PyObject *seq, double **out, int *count, const char *what)
 }
 
 /* AliCore(final_share, capacity_window, newton_steps, search_points, plan_jerk_factors,
-           plan_max_steps, replan_every, reach_margin, geometry_fractions, join_share) */
+           plan_max_steps, replan_every, reach_margin, geometry_fractions, join_share,
+           reach_floor, arrival_credit) */
 static int
 AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
 {
     static char *names[] = {"final_share",    "capacity_window", "newton_steps",
                             "search_points",  "plan_jerk_factors", "plan_max_steps",
                             "replan_every",   "reach_margin",    "geometry_fractions",
-                            "join_share",     NULL};
-    double final_share, reach_margin, join_share;
+                            "join_share",     "reach_floor",     "arrival_credit",
+                            NULL};
+    double final_share, reach_margin, join_share, reach_floor, arrival_credit;
     int capacity_window, newton_steps, search_points, plan_max_steps;
     long long replan_every;
     PyObject *factors, *fractions;
-    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOd", names, &final_share,
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddd", names, &final_share,
                                      &capacity_window, &newton_steps, &search_points, &factors,
                                      &plan_max_steps, &replan_every, &reach_margin, &fractions,
-                                     &join_share)) {
+                                     &join_share, &reach_floor, &arrival_credit)) {
         return -1;
     }
     if (capacity_window < 1 || newton_steps < 0 || search_points < 0 || plan_max_steps < 0 ||
@@ -2264,6 +2280,8 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
     self->replan_every = replan_every;
     self->reach_margin = reach_margin;
     self->join_share = join_share;
+    self->reach_floor = reach_floor;
+    self->arrival_credit = arrival_credit;
     /* buffers sized by the tunables are made at the first step */
     PyMem_Free(self->capacities);
     PyMem_Free(self->plan);
@@ -2434,12 +2452,7 @@ mod_axis_stop_velocities(PyObject *module, PyObject *const *args, Py_ssize_t nar
             return NULL;
         }
         for (i = 0; i < n; i++) {
-            if (v1[i] > 0.0 || (v1[i] == 0.0 && a1[i] <= 0.0)) {
-                out[i] = axis_velocity(v1[i], a1[i], acc[i], jerk[i]);
-            }
-            else {
-                out[i] = -axis_velocity(-v1[i], -a1[i], acc[i], jerk[i]);
-            }
+            out[i] = axis_stop_velocity(v1[i], a1[i], acc[i], jerk[i]);
         }
         if (PyErr_Occurred()) {
             return NULL;

@@ -24,6 +24,8 @@ class AliCore:
         reach_margin: float,
         geometry_fractions: Sequence[float],
         join_share: float,
+        reach_floor: float,
+        arrival_credit: float,
     ) -> None: ...
     def step(
         self,

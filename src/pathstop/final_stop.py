@@ -27,6 +27,9 @@ def final_stop_steps(v_prev: float, jbar: float) -> int:
 def _steps_for_ratio(ratio: float) -> int:
     """Eq. (7) for ``ratio = |v| / jbar``, settled on (6) itself against rounding of the root."""
     kappa = math.ceil(-1.5 + math.sqrt(0.25 + 2.0 * ratio))  # (7)
+    if kappa > 2**50:
+        # (6) in floats cannot tell kappa from kappa - 1 any more (and the loops would not end)
+        return kappa
     while kappa > -1 and ratio <= (kappa + 1) * kappa / 2.0:
         kappa -= 1
     while ratio > (kappa + 2) * (kappa + 1) / 2.0:  # (6)

@@ -46,13 +46,13 @@ ALI_COMPILED = COMPILED_AVAILABLE and not PURE_PYTHON
 """``"ali"`` runs the compiled core (else the Python :class:`~pathstop.methods.ali.Ali`)."""
 
 _INT_TUNABLES = ("capacity_window", "newton_steps", "search_points", "plan_max_steps")
-_FLOAT_TUNABLES = ("final_share", "reach_margin", "join_share")
+_FLOAT_TUNABLES = ("final_share", "reach_margin", "join_share", "reach_floor", "arrival_credit")
 
 
 _REFERENCE_NAMES = (
     (_curve, ("segment", "tangent", "curvature", "SegmentCache")),
     (_ali, ("SegmentCache", "reduced_acceleration_limit", "axis_stop_velocities")),
-    (_ali, ("within_acceleration_limits", "math", "StepOutcome", "ActiveConstraint")),
+    (_ali, ("can_keep_limits", "math", "StepOutcome", "ActiveConstraint")),
     (_final_stop, ("_steps_for_ratio", "reduced_acceleration_limit")),
     (_axis_stop, ("_axis_velocity", "_ramp_down_loss", "axis_stop_velocities")),
 )
@@ -139,6 +139,8 @@ if COMPILED_AVAILABLE:
         "reach_margin": 1.0,
         "geometry_fractions": (),
         "join_share": 0.25,
+        "reach_floor": 2.0,
+        "arrival_credit": 0.0,
     }
     """Arguments of the C core of an :class:`AliCompiled` that runs the Python reference."""
 
