@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from operator import sub
 from typing import Any
 
 import numpy as np
@@ -22,6 +23,7 @@ DEFAULT_MARGIN = 1e-7
 """Relative margin inside the limits: the paper's epsilon, as a fraction of each limit."""
 
 _REAL_TYPES = (int, float, np.integer, np.floating)  # what a sample's entries may be
+_new_tuple = tuple.__new__
 
 
 class Stopper:
@@ -91,6 +93,7 @@ class Stopper:
         self._check_factor = (1.0 - margin) / (1.0 - 2.0 * margin)  # margin <= 1e-3
         self._jbar_check = [x * self._check_factor for x in self._jbar_target]
         self._n = n
+        self._shape = (n,)
         self._static_limits = StepLimits(
             self._abar_target,
             self._jbar_target,
@@ -374,7 +377,7 @@ class Stopper:
         sample: list[float]
         try:
             if isinstance(q_d_k, np.ndarray):
-                if q_d_k.shape != (self._n,):
+                if q_d_k.shape != self._shape:
                     return None
                 kind = q_d_k.dtype.kind
                 if kind == "f" and q_d_k.dtype.itemsize == 8:
@@ -397,15 +400,17 @@ class Stopper:
             return None
         if len(sample) != self._n:
             return None
-        for x in sample:
-            if x - x != 0.0:  # nan or inf
-                return None
+        total = sum(sample)
+        if total - total != 0.0:  # a nan or inf entry (or a sum that overflows): look closer
+            for x in sample:
+                if x - x != 0.0:
+                    return None
         return sample
 
     def _brake(self, k: int) -> tuple[list[float], StepInfo]:
         q1, q2, q3 = self._q1, self._q2, self._q3
-        v1 = [a - b for a, b in zip(q1, q2)]
-        a1 = [(a - b) - (b - c) for a, b, c in zip(q1, q2, q3)]
+        v1 = list(map(sub, q1, q2))
+        a1 = list(map(sub, v1, map(sub, q2, q3)))  # (q1 - q2) - (q2 - q3)
         if self.final_stop and not self._method.own_final_stop:
             acc_target = reduced_acceleration_limits(v1, a1, self._abar_target, self._jbar_target)
             limits = StepLimits(
@@ -432,5 +437,8 @@ class Stopper:
             self._state = StopperState.STOPPED
             if outcome.feasible:
                 status = StepStatus.STOPPED
-        info = StepInfo(k, outcome.s, status, outcome.active, outcome.iterations, outcome.feasible)
+        # StepInfo(...) without its Python-level __new__ (the hot path of a braking cycle)
+        info = _new_tuple(
+            StepInfo, (k, outcome.s, status, outcome.active, outcome.iterations, outcome.feasible)
+        )
         return q, info
