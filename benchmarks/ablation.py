@@ -16,6 +16,7 @@ import numpy as np
 
 import pathstop
 import pathstop.curve
+import pathstop.methods
 import pathstop.methods.ali
 from pathstop import corpus
 from pathstop.bounds import lower_bound_steps
@@ -58,6 +59,10 @@ VARIANTS: dict[str, Callable[[], object]] = {
     "no reserve for the unreceived path (reach_margin 1)": lambda: _patched(
         Ali, "reach_margin", 1.0
     ),
+    "a smaller reserve (reach_margin 2)": lambda: _patched(Ali, "reach_margin", 2.0),
+    "geometry read at 4 points, reach_margin 1.5": lambda: _multi(
+        [(Ali, "geometry_fractions", (0.25, 0.5, 0.75, 1.0)), (Ali, "reach_margin", 1.5)]
+    ),
     "credit for samples arriving during the stop (arrival_credit 0.5, reach_floor 1)": (
         lambda: _multi([(Ali, "arrival_credit", 0.5), (Ali, "reach_floor", 1.0)])
     ),
@@ -91,6 +96,8 @@ def run(n_cases: int, seed: int) -> str:
         with context:  # type: ignore[attr-defined]
             violating, worst, ratios, infeasible, off_path = 0, 1.0, [], 0, 0
             lines: list[float] = []
+            compiled = pathstop.methods.make_method("ali")
+            implementation = "C" if getattr(compiled, "compiled", False) else "Python"
             start = time.perf_counter()
             for case, bound in zip(cases, bounds):
                 result = pathstop.simulate_stop(
@@ -110,13 +117,14 @@ def run(n_cases: int, seed: int) -> str:
         rows.append(
             f"| {name} | {violating} | {worst:.3g} | {infeasible} | {off_path} | "
             f"{np.median(r):.3f} | {np.percentile(r, 95):.3f} | {np.median(lines):.3f} | "
-            f"{1e3 * seconds / len(cases):.2f} |"
+            f"{1e3 * seconds / len(cases):.2f} ({implementation}) |"
         )
     header = (
         f"# Ablation of the robust ALI\n\n"
         f"`python -m benchmarks.ablation --cases {n_cases} --seed {seed}`: "
         f"`pathstop.corpus.generate({n_cases}, seed={seed})`, one process, on a machine shared "
-        f"with other work (times are indicative).\n\n"
+        f"with other work (times are indicative; C: the compiled core, Python: the reference, "
+        f"which runs where a variant replaces one of its functions).\n\n"
         "| variant | violating stops | worst ratio | infeasible steps | stops off the path "
         "| stop-time ratio median | p95 | median on lines | ms per stop |\n"
         "|---|---|---|---|---|---|---|---|---|\n"
