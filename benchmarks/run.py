@@ -173,6 +173,56 @@ def targets(
     return rows
 
 
+FUZZ_SWEEP = Path(__file__).resolve().parent / "results" / "fuzz-1e6.json"
+"""Summary of the recorded long fuzz sweep (``python -m benchmarks.fuzz --json ...``)."""
+
+
+def fuzz_section(summary_path: Path = FUZZ_SWEEP) -> list[str]:
+    """Markdown lines on the recorded fuzz sweep (issue 6); it is not re-run by the benchmark."""
+    lines = ["", "## Fuzz sweep (issue 6)", ""]
+    if not summary_path.is_file():
+        return lines + [f"No recorded sweep ({summary_path.name} is missing)."]
+    sweep = json.loads(summary_path.read_text())
+    lines += [
+        f"Recorded by `python -m benchmarks.fuzz --cases {sweep['cases']} --seed "
+        f"{sweep['base_seed']}` (profile `{sweep['profile']}`, draw version "
+        f"{sweep['draw_version']}, build version {sweep['build_version']}); not re-run by "
+        f"`make bench`. Digest `{sweep['digest']}`. See `benchmarks/results/fuzz.md` and "
+        "`docs/fuzz.md`.",
+        "",
+        f"**{sweep['cases']:,} cases, {sweep['failed_cases']:,} failed.**",
+        "",
+    ]
+    rows = []
+    for name, group in sorted(sweep["groups"].items()):
+        failures = ", ".join(f"{k}: {v}" for k, v in sorted(group["failures"].items()))
+        statuses = ", ".join(f"{k} {v}" for k, v in sorted(group["statuses"].items()))
+        rows.append(
+            [
+                f"`{name}`",
+                f"{group['cases']:,}",
+                statuses,
+                f"{group['limit_violating']:,}",
+                report.fmt(group["worst_ratio"]),
+                f"{group['rebound']:,}",
+                failures or "none",
+            ]
+        )
+    lines += report.table(
+        [
+            "method/kind",
+            "cases",
+            "statuses",
+            "limit-violating stops",
+            "worst ratio",
+            "rebound",
+            "failed invariants",
+        ],
+        rows,
+    )
+    return lines
+
+
 def write_markdown(path: Path, data: dict[str, Any], methods: Sequence[str]) -> None:
     env = data["environment"]
     lines = [
@@ -291,6 +341,7 @@ def write_markdown(path: Path, data: dict[str, Any], methods: Sequence[str]) -> 
         "",
     ]
     lines += report.timing_table(data["timing"]["per_method"])
+    lines += fuzz_section()
     lines += [
         "",
         "## Plots",
