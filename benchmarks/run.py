@@ -372,7 +372,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         help="output folder (default benchmarks/, with --quick benchmarks/quick/, not committed)",
     )
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG files")
+    parser.add_argument(
+        "--render-only",
+        action="store_true",
+        help="rewrite RESULTS.md from the results.json of --out (after recording a fuzz sweep)",
+    )
     args = parser.parse_args(argv)
+    if args.render_only:
+        out = args.out or (Path(__file__).resolve().parent / ("quick" if args.quick else ""))
+        data = json.loads((out / "results.json").read_text())
+        write_markdown(out / "RESULTS.md", data, data["methods"])
+        print(f"rewrote {out / 'RESULTS.md'} from {out / 'results.json'}")
+        return 0
     mode = "quick" if args.quick else "full"
     defaults = QUICK if args.quick else FULL
     n_cases = defaults["cases"] if args.cases is None else args.cases
