@@ -183,8 +183,8 @@ def test_reduced_acceleration_limit_to_the_bit(v, a, abar, jbar):
 
 
 def test_reduced_acceleration_limit_at_extremes_and_errors():
-    # ratios of 1e18 and more take Python's own integers (up to 3e38: kappa beyond 64 bits;
-    # far larger ratios make the Python reference loop for ever); errors are Python's
+    # ratios of 1e18 and more take Python's own integers (kappa beyond 64 bits; from about
+    # 1e30 on the rounded root of (7)); errors are Python's
     for v, a, abar, jbar in [
         (1e10, 0.0, 1.0, 1e-12),
         (3.0, 2.0, 1.0, 1e-38),
@@ -192,6 +192,7 @@ def test_reduced_acceleration_limit_at_extremes_and_errors():
         (0.0, 0.0, 1.0, 1.0),
         (-2.5, -1.0, 1.0, 0.5),
         (1e300, 0.0, 1e300, 1e-300),
+        (1.0, 0.0, 1e300, 1e-50),
     ]:
         try:
             expected = final_stop.reduced_acceleration_limit(v, a, abar, jbar)
@@ -204,26 +205,6 @@ def test_reduced_acceleration_limit_at_extremes_and_errors():
         for function in (final_stop.reduced_acceleration_limit, _ali_c.reduced_acceleration_limit):
             with pytest.raises((ZeroDivisionError, ValueError, OverflowError)):
                 function(*args)
-
-
-@given(finite, finite, positive, positive)
-def test_the_limit_inlined_in_the_braking_plan_to_the_bit(sigma, alpha, acc_s, jerk_s):
-    # the copy of (7)-(10) in Ali._braking_plan, on the same numbers as the function
-    expected = acc_s
-    kappa = final_stop._steps_for_ratio(abs(sigma) / jerk_s)
-    if kappa > 0:
-        limit = abs(sigma) / (kappa + 1) + kappa / 2.0 * jerk_s
-        if 0.0 < limit <= acc_s:
-            expected = max(limit, abs(alpha) - jerk_s)
-    assert bits(_ali_c.plan_acceleration(sigma, alpha, acc_s, jerk_s)) == bits(expected)
-
-
-def test_the_inlined_limit_with_integers_beyond_64_bits():
-    for sigma, alpha, acc_s, jerk_s in [(3.0, 0.5, 1e20, 1e-38), (2.0, 0.0, 1e9, 1e-20)]:
-        kappa = final_stop._steps_for_ratio(abs(sigma) / jerk_s)
-        limit = abs(sigma) / (kappa + 1) + kappa / 2.0 * jerk_s
-        expected = max(limit, abs(alpha) - jerk_s) if 0.0 < limit <= acc_s else acc_s
-        assert bits(_ali_c.plan_acceleration(sigma, alpha, acc_s, jerk_s)) == bits(expected)
 
 
 @given(

@@ -800,8 +800,7 @@ path_slope(AliCore *self, const PathView *p, double s, double *out)
 
 /* -- the final stop of Section II-B (pathstop.final_stop) ----------------------------------- */
 
-/* Eq. (7) settled on (6), as final_stop._steps_for_ratio and its copy inlined in
-   Ali._braking_plan: sets *positive to kappa > 0, *kd and *kd1 to float(kappa) and
+/* Eq. (7) settled on (6), as final_stop._steps_for_ratio: sets *positive to kappa > 0, *kd and *kd1 to float(kappa) and
    float(kappa + 1). Returns -1 with an exception. */
 static int
 steps_for_ratio(double ratio, int *positive, double *kd, double *kd1)
@@ -1277,26 +1276,16 @@ braking_plan(AliCore *self, const PathView *p, double s0, const double *q0, doub
     sb = s1;
     sc = s2;
     for (step = 0; step < self->plan_max_steps; step++) {
-        double alpha, ratio, acc_plan, sigma_next, sn;
-        int positive;
-        double kd, kd1;
+        double alpha, acc_plan, sigma_next, sn;
         sigma = sa - sb;
         alpha = sigma - (sb - sc);
         if (sigma == 0.0 && alpha == 0.0) {
             broke = 1;
             break;
         }
-        /* reduced_acceleration_limit(sigma, alpha, acc_s, jerk_s), inlined: (7)-(10) */
-        ratio = py_div(fabs(sigma), jerk_s);
-        if (PyErr_Occurred() || steps_for_ratio(ratio, &positive, &kd, &kd1) < 0) {
+        acc_plan = reduced_acceleration_limit(sigma, alpha, acc_s, jerk_s); /* (7)-(10) */
+        if (PyErr_Occurred()) {
             return -1;
-        }
-        acc_plan = acc_s;
-        if (positive) {
-            double limit = fabs(sigma) / kd1 + (kd / 2.0) * jerk_s;
-            if (0.0 < limit && limit <= acc_s) {
-                acc_plan = py_max2(limit, fabs(alpha) - jerk_s);
-            }
         }
         sigma_next = py_max3(sigma - acc_plan, (sigma + alpha) - jerk_s, 0.0); /* (13), (14) */
         sn = sa + sigma_next;
@@ -2409,29 +2398,6 @@ mod_reduced_acceleration_limit(PyObject *module, PyObject *args)
     return PyFloat_FromDouble(r);
 }
 
-/* braking_plan_acc(sigma, alpha, acc_s, jerk_s): the reduced limit inlined in _braking_plan */
-static PyObject *
-mod_plan_acceleration(PyObject *module, PyObject *args)
-{
-    double sigma, alpha, acc_s, jerk_s, ratio, kd, kd1, acc_plan;
-    int positive;
-    if (!PyArg_ParseTuple(args, "dddd", &sigma, &alpha, &acc_s, &jerk_s)) {
-        return NULL;
-    }
-    ratio = py_div(fabs(sigma), jerk_s);
-    if (PyErr_Occurred() || steps_for_ratio(ratio, &positive, &kd, &kd1) < 0) {
-        return NULL;
-    }
-    acc_plan = acc_s;
-    if (positive) {
-        double limit = fabs(sigma) / kd1 + (kd / 2.0) * jerk_s;
-        if (0.0 < limit && limit <= acc_s) {
-            acc_plan = py_max2(limit, fabs(alpha) - jerk_s);
-        }
-    }
-    return PyFloat_FromDouble(acc_plan);
-}
-
 /* axis_stop_velocities(v1, a1, acc, jerk): axis_stop's, as computed here */
 static PyObject *
 mod_axis_stop_velocities(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
@@ -2467,9 +2433,6 @@ static PyMethodDef module_methods[] = {
     {"reduced_acceleration_limit", mod_reduced_acceleration_limit, METH_VARARGS,
      "reduced_acceleration_limit(v_prev, a_prev, abar, jbar): as the compiled core computes "
      "pathstop.final_stop.reduced_acceleration_limit."},
-    {"plan_acceleration", mod_plan_acceleration, METH_VARARGS,
-     "plan_acceleration(sigma, alpha, acc_s, jerk_s): the reduced acceleration limit inlined "
-     "in Ali._braking_plan, as the compiled core computes it."},
     {"axis_stop_velocities", (PyCFunction)(void (*)(void))mod_axis_stop_velocities,
      METH_FASTCALL,
      "axis_stop_velocities(v1, a1, acc, jerk): pathstop.methods.axis_stop's, as the compiled "

@@ -50,9 +50,6 @@ def segment(
 def reduced_acceleration_limit(v_prev: float, a_prev: float, abar: float, jbar: float) -> float:
     """:func:`pathstop.final_stop.reduced_acceleration_limit` as the compiled core computes it."""
 
-def plan_acceleration(sigma: float, alpha: float, acc_s: float, jerk_s: float) -> float:
-    """The reduced acceleration limit inlined in ``Ali._braking_plan``, as computed here."""
-
 def axis_stop_velocities(
     v1: Sequence[float], a1: Sequence[float], acc: Sequence[float], jerk: Sequence[float]
 ) -> list[float]:

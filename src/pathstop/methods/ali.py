@@ -576,25 +576,13 @@ class Ali(BrakingMethod):
                 self._plan_left_path = True
                 return None
         plan: list[float] = []
-        append, sqrt, ceil = plan.append, math.sqrt, math.ceil
         sa, sb, sc = s0, s1, s2
         for _ in range(self.plan_max_steps):
             sigma = sa - sb
             alpha = sigma - (sb - sc)
             if sigma == 0.0 and alpha == 0.0:
                 break
-            # reduced_acceleration_limit(sigma, alpha, acc_s, jerk_s), inlined: (7)-(10)
-            ratio = abs(sigma) / jerk_s
-            kappa = ceil(-1.5 + sqrt(0.25 + 2.0 * ratio))
-            while kappa > -1 and ratio <= (kappa + 1) * kappa / 2.0:
-                kappa -= 1
-            while ratio > (kappa + 2) * (kappa + 1) / 2.0:
-                kappa += 1
-            acc_plan = acc_s
-            if kappa > 0:
-                limit = abs(sigma) / (kappa + 1) + kappa / 2.0 * jerk_s
-                if 0.0 < limit <= acc_s:
-                    acc_plan = max(limit, abs(alpha) - jerk_s)
+            acc_plan = reduced_acceleration_limit(sigma, alpha, acc_s, jerk_s)  # (7)-(10)
             sigma_next = max(sigma - acc_plan, sigma + alpha - jerk_s, 0.0)  # (13), (14)
             sn = sa + sigma_next
             if sigma_next > sigma + alpha + jerk_s:
@@ -602,7 +590,7 @@ class Ali(BrakingMethod):
             if sn > s_top:
                 self._plan_left_path = True
                 return None
-            append(sn)
+            plan.append(sn)
             sc, sb, sa = sb, sa, sn
         else:
             return None
