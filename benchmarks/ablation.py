@@ -8,9 +8,10 @@ from __future__ import annotations
 
 import argparse
 import time
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
+from contextlib import AbstractContextManager, nullcontext
 from pathlib import Path
+from unittest.mock import patch
 
 import numpy as np
 
@@ -31,57 +32,30 @@ def _linear_segment(path: pathstop.path.DesiredPath, m: int) -> pathstop.curve.S
     return (p0, [b - a for a, b in zip(p0, p1)], zero, zero, zero, zero)
 
 
-@contextmanager
-def _patched(obj: object, name: str, value: object) -> Iterator[None]:
-    old = getattr(obj, name)
-    setattr(obj, name, value)
-    try:
-        yield
-    finally:
-        setattr(obj, name, old)
-
-
-@contextmanager
-def _nothing() -> Iterator[None]:
-    yield
-
-
-VARIANTS: dict[str, Callable[[], object]] = {
-    "ali (all changes)": _nothing,
-    "straight segments instead of the C2 curve": lambda: _patched(
+VARIANTS: dict[str, Callable[[], AbstractContextManager[object]]] = {
+    "ali (all changes)": nullcontext,
+    "straight segments instead of the C2 curve": lambda: patch.object(
         pathstop.curve, "segment", _linear_segment
     ),
-    "no look-ahead plan": lambda: _patched(Ali, "plan_jerk_factors", ()),
-    "no Newton/search fallback": lambda: _patched(Ali, "newton_steps", 0),
-    "final ramp without margin or capacity window": lambda: _multi(
-        [(Ali, "final_share", 1.0), (Ali, "capacity_window", 1)]
+    "no look-ahead plan": lambda: patch.object(Ali, "plan_jerk_factors", ()),
+    "no Newton/search fallback": lambda: patch.multiple(Ali, newton_steps=0, search_points=0),
+    "final ramp without margin or capacity window": lambda: patch.multiple(
+        Ali, final_share=1.0, capacity_window=1
     ),
-    "no reserve for the unreceived path (reach_margin 1)": lambda: _patched(
+    "no reserve for the unreceived path (reach_margin 1)": lambda: patch.object(
         Ali, "reach_margin", 1.0
     ),
-    "a smaller reserve (reach_margin 2)": lambda: _patched(Ali, "reach_margin", 2.0),
-    "geometry read at 4 points, reach_margin 1.5": lambda: _multi(
-        [(Ali, "geometry_fractions", (0.25, 0.5, 0.75, 1.0)), (Ali, "reach_margin", 1.5)]
+    "a smaller reserve (reach_margin 2)": lambda: patch.object(Ali, "reach_margin", 2.0),
+    "geometry read at 4 points, reach_margin 1.5": lambda: patch.multiple(
+        Ali, geometry_fractions=(0.25, 0.5, 0.75, 1.0), reach_margin=1.5
     ),
     "credit for samples arriving during the stop (arrival_credit 0.5, reach_floor 1)": (
-        lambda: _multi([(Ali, "arrival_credit", 0.5), (Ali, "reach_floor", 1.0)])
+        lambda: patch.multiple(Ali, arrival_credit=0.5, reach_floor=1.0)
     ),
-    "no per-axis fallback (least-violating s instead)": lambda: _patched(
+    "no per-axis fallback (least-violating s instead)": lambda: patch.object(
         pathstop.methods.ali, "can_keep_limits", lambda *args: False
     ),
 }
-
-
-@contextmanager
-def _multi(patches: list[tuple[object, str, object]]) -> Iterator[None]:
-    olds = [(o, n, getattr(o, n)) for o, n, _ in patches]
-    for o, n, v in patches:
-        setattr(o, n, v)
-    try:
-        yield
-    finally:
-        for o, n, v in olds:
-            setattr(o, n, v)
 
 
 def run(n_cases: int, seed: int) -> str:
@@ -89,11 +63,7 @@ def run(n_cases: int, seed: int) -> str:
     bounds = [lower_bound_steps(c.q_desired, c.trigger, c.limits) for c in cases]
     rows = []
     for name, make in VARIANTS.items():
-        if name.startswith("no Newton"):
-            context = _multi([(Ali, "newton_steps", 0), (Ali, "search_points", 0)])
-        else:
-            context = make()  # type: ignore[assignment]
-        with context:  # type: ignore[attr-defined]
+        with make():
             violating, worst, ratios, infeasible, off_path = 0, 1.0, [], 0, 0
             lines: list[float] = []
             compiled = pathstop.methods.make_method("ali")

@@ -18,6 +18,7 @@ import pickle
 import struct
 import subprocess
 import sys
+from unittest.mock import patch
 
 import numpy as np
 import pytest
@@ -371,23 +372,11 @@ def test_a_stopper_reused_across_stops_and_resets(lockstep):
     ids=lambda changes: ",".join(changes),
 )
 def test_tunables_of_ali_apply_to_the_compiled_class(changes, lockstep):
-    with contextlib.ExitStack() as stack:
-        for name, value in changes.items():
-            stack.enter_context(_patched(Ali, name, value))
+    with patch.multiple(Ali, **changes):
         assert AliCompiled().compiled
         for case in corpus.generate(30, seed=2):
             pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
     assert lockstep.steps > 1000
-
-
-@contextlib.contextmanager
-def _patched(obj, name, value):
-    old = getattr(obj, name)
-    setattr(obj, name, value)
-    try:
-        yield
-    finally:
-        setattr(obj, name, old)
 
 
 def test_a_replaced_reference_function_runs_the_python_reference():
@@ -399,7 +388,7 @@ def test_a_replaced_reference_function_runs_the_python_reference():
     case = corpus.generate(4, seed=3)[1]
     with registered(AliCompiled):
         normal = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
-        with _patched(pathstop.curve, "segment", straight):
+        with patch.object(pathstop.curve, "segment", straight):
             assert not AliCompiled().compiled
             patched = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
             with registered(Ali):
@@ -407,7 +396,7 @@ def test_a_replaced_reference_function_runs_the_python_reference():
         assert AliCompiled().compiled
     assert patched.q.tobytes() == reference.q.tobytes()
     assert patched.q.tobytes() != normal.q.tobytes()
-    with _patched(Ali, "capacity_window", 0):  # a value the C port does not take
+    with patch.object(Ali, "capacity_window", 0):  # a value the C port does not take
         assert not AliCompiled().compiled
 
 
