@@ -330,10 +330,10 @@ class Stopper:
         last = samples[-1]
         if self._path_end is not None:
             return self._extrapolated(self._path.newest + 1)
+        if len(samples) < 2:
+            return list(last)
         if len(samples) < 3:
-            return (
-                list(last) if len(samples) < 2 else [2.0 * a - b for a, b in zip(last, samples[-2])]
-            )
+            return [2.0 * a - b for a, b in zip(last, samples[-2])]
         return [3.0 * a - 3.0 * b + c for a, b, c in zip(last, samples[-2], samples[-3])]
 
     def _check_path_end(self, sample: list[float]) -> list[float]:
