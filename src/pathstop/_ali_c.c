@@ -202,6 +202,7 @@ typedef struct {
     long long newest; /* path.newest = offset + len(samples) - 1 */
     long long revision;
     Py_ssize_t n; /* path.n_axes */
+    const double *predicted; /* not NULL: the last of the len samples, not in the list */
 } PathView;
 
 /* values of a sequence of n numbers into out */
@@ -259,6 +260,10 @@ read_sample(const PathView *p, long long m, double *out)
         set_error(PyExc_IndexError, "list index out of range");
         return -1;
     }
+    if (p->predicted != NULL && i == p->len - 1) {
+        memcpy(out, p->predicted, sizeof(double) * (size_t)p->n);
+        return 0;
+    }
     return read_vector(PyList_GET_ITEM(p->samples, (Py_ssize_t)i), p->n, out, "a sample");
 }
 
@@ -310,6 +315,7 @@ read_path(PyObject *path, PathView *p)
         return -1;
     }
     p->newest = p->offset + (long long)p->len - 1;
+    p->predicted = NULL;
     return 0;
 }
 
@@ -441,6 +447,25 @@ cache_evict(SegCache *c)
     }
 }
 
+/* SegmentCache.forget(m): drop segment m if cached */
+static void
+cache_forget(SegCache *c, long long m)
+{
+    int i, slot = cache_find(c, m);
+    if (slot < 0) {
+        return;
+    }
+    c->used[slot] = 0;
+    memset(c->table, 0, sizeof(c->table));
+    c->count = 0;
+    for (i = 0; i < CACHE_SLOTS; i++) {
+        if (c->used[i]) {
+            cache_insert_key(c, i);
+            c->count++;
+        }
+    }
+}
+
 /* curve.segment(path, m) into out (6 n doubles): the quintic Hermite segment from m to m + 1
    with the backward tangents T and curvatures C of curve.tangent and curve.curvature */
 static int
@@ -548,6 +573,8 @@ typedef struct {
     double join_share;
     double reach_floor;
     double arrival_credit;
+    double beyond_reserve;
+    int rescue_points;
     /* state (the attributes of Ali) */
     SegCache cache;
     int has_hist; /* _s_hist is not None */
@@ -592,6 +619,7 @@ old_view(const AliCore *self)
     v.newest = self->old_offset + (long long)v.len - 1;
     v.revision = 0; /* a new DesiredPath */
     v.n = self->old_n;
+    v.predicted = NULL;
     return v;
 }
 
@@ -1094,7 +1122,8 @@ shift_range(const double *slope, const double *q_at, const double *q1, const dou
 /* Ali._final_jerk: jerk in s [samples/step^3] that the final ramp of (5)-(10) plans with. The
    smallest upward capacity of the last capacity_window steps, no more than each axis' jerk
    limit through its slope over the rest of the stop, times final_share. Beyond the newest
-   sample a desired trajectory within the limits steepens by at most |q''| d + jbar d^2 / 2. */
+   sample a desired trajectory within the limits steepens by at most |q''| d + jbar d^2 / 2
+   and beyond_reserve A (d + 1) is planned with, the smaller of the two. */
 static int
 final_jerk(AliCore *self, const PathView *p, double jerk_up, double sigma1, double acc_s,
            double s1, double s_top, const Lim *lim, double *result)
@@ -1136,8 +1165,9 @@ final_jerk(AliCore *self, const PathView *p, double jerk_up, double sigma1, doub
                     return -1;
                 }
                 for (i = 0; i < n; i++) {
-                    slopes[i] = (fabs(slopes[i]) + fabs(bends[i]) * beyond) +
-                                ((0.5 * jerk_t[i]) * beyond) * beyond;
+                    double by_jerk = fabs(bends[i]) * beyond + ((0.5 * jerk_t[i]) * beyond) * beyond;
+                    double by_acc = (self->beyond_reserve * lim->acc_c[i]) * (beyond + 1.0);
+                    slopes[i] = fabs(slopes[i]) + py_min2(by_jerk, by_acc);
                 }
             }
             for (i = 0; i < n; i++) {
@@ -1649,6 +1679,68 @@ ensure_capacity(AliCore *self)
     return 0;
 }
 
+/* Ali._viable: 1 if a step after s passes the check on the path continued by the quadratic
+   through its last three samples (the segment to the predicted sample is forgotten after) */
+static int
+viable(AliCore *self, const PathView *p, double s, const double *q, double s1, const double *q1,
+       const double *v1, const Lim *lim)
+{
+    Py_ssize_t i, n = p->n;
+    long long k = p->newest;
+    double a[n], b[n], c[n], predicted[n], v[n], acc[n], s_out, q_out[n];
+    int feasible, r;
+    long iterations;
+    PathView ext;
+    if (k - 2 < p->offset) {
+        return 1;
+    }
+    if (read_sample(p, k, a) < 0 || read_sample(p, k - 1, b) < 0 || read_sample(p, k - 2, c) < 0) {
+        return -1;
+    }
+    for (i = 0; i < n; i++) {
+        predicted[i] = ((3.0 * a[i]) - (3.0 * b[i])) + c[i];
+        v[i] = q[i] - q1[i];
+        acc[i] = v[i] - v1[i];
+    }
+    ext = *p;
+    ext.len += 1;
+    ext.newest += 1;
+    ext.predicted = predicted;
+    r = settle(self, &ext, s + (s - s1), s, q, v, acc, lim, &s_out, q_out, &feasible, &iterations);
+    cache_forget(&self->cache, k);
+    return r < 0 ? -1 : feasible;
+}
+
+/* Ali._rescue: the first of rescue_points steps braking less than s that passes the check and
+   viable(); s itself if none does (*s and q are updated in place) */
+static int
+rescue(AliCore *self, const PathView *p, double *s, double *q, double s1, const double *q1,
+       const double *v1, const double *a1, const Lim *lim)
+{
+    Py_ssize_t n = p->n;
+    double s_hi = py_min2((double)p->newest, s1 + 2.0 * (*s - s1));
+    double s_try, g, q_try[n];
+    int j, r, count = self->rescue_points;
+    for (j = 1; j <= count; j++) {
+        s_try = *s + ((s_hi - *s) * (double)j) / (double)count;
+        if (violation(self, p, s_try, s1, q1, v1, a1, lim, &g, q_try) < 0) {
+            return -1;
+        }
+        if (g <= 0.0) {
+            r = viable(self, p, s_try, q_try, s1, q1, v1, lim);
+            if (r < 0) {
+                return -1;
+            }
+            if (r) {
+                *s = s_try;
+                memcpy(q, q_try, sizeof(double) * (size_t)n);
+                return 0;
+            }
+        }
+    }
+    return 0;
+}
+
 /* Ali.step after the arguments are read: choose s(k) by steps 2-5 of ali.py's docstring */
 static PyObject *
 step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, const double *a1,
@@ -1800,6 +1892,16 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
             if (follow(self, p, s1, q1, &s, q) < 0) {
                 return NULL;
             }
+        }
+    }
+    if (feasible && lim->final_stop && !has_plan(self) && s != s1 && !self->has_join) {
+        int r = viable(self, p, s, q, s1, q1, v1, lim);
+        if (r < 0) {
+            return NULL;
+        }
+        /* (5.) no next step from it, on the path continued by its extrapolation: brake less */
+        if (!r && rescue(self, p, &s, q, s1, q1, v1, a1, lim) < 0) {
+            return NULL;
         }
     }
     if (!feasible && lim->final_stop) {
@@ -2040,12 +2142,12 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         Py_INCREF(dict);
     }
     state = Py_BuildValue(
-        "(i(diiiNiLdNddd)NNNLiLNNNii)", 1, self->final_share, self->capacity_window,
+        "(i(diiiNiLdNddddi)NNNLiLNNNii)", 1, self->final_share, self->capacity_window,
         self->newton_steps, self->search_points,
         tuple_of(self->plan_jerk_factors, self->n_factors), self->plan_max_steps,
         self->replan_every, self->reach_margin, tuple_of(self->fractions, self->n_fractions),
-        self->join_share, self->reach_floor, self->arrival_credit,
-        self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
+        self->join_share, self->reach_floor, self->arrival_credit, self->beyond_reserve,
+        self->rescue_points, self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
         tuple_of(self->capacities, self->capacities ? self->n_capacities : 0),
         self->plan ? tuple_of(self->plan + self->plan_start, self->plan_len - self->plan_start)
                    : PyTuple_New(0),
@@ -2192,6 +2294,8 @@ AliCore_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     self->join_share = 0.25;
     self->reach_floor = 2.0;
     self->arrival_credit = 0.0;
+    self->beyond_reserve = 2.0;
+    self->rescue_points = 12;
     self->plan_revision = -1;
     return (PyObject *)self;
 }
@@ -2229,7 +2333,7 @@ read_float_tuple(PyObject *seq, double **out, int *count, const char *what)
 
 /* AliCore(final_share, capacity_window, newton_steps, search_points, plan_jerk_factors,
            plan_max_steps, replan_every, reach_margin, geometry_fractions, join_share,
-           reach_floor, arrival_credit) */
+           reach_floor, arrival_credit, beyond_reserve, rescue_points) */
 static int
 AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
 {
@@ -2237,22 +2341,23 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                             "search_points",  "plan_jerk_factors", "plan_max_steps",
                             "replan_every",   "reach_margin",    "geometry_fractions",
                             "join_share",     "reach_floor",     "arrival_credit",
-                            NULL};
-    double final_share, reach_margin, join_share, reach_floor, arrival_credit;
-    int capacity_window, newton_steps, search_points, plan_max_steps;
+                            "beyond_reserve", "rescue_points",   NULL};
+    double final_share, reach_margin, join_share, reach_floor, arrival_credit, beyond_reserve;
+    int capacity_window, newton_steps, search_points, plan_max_steps, rescue_points;
     long long replan_every;
     PyObject *factors, *fractions;
-    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddd", names, &final_share,
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddi", names, &final_share,
                                      &capacity_window, &newton_steps, &search_points, &factors,
                                      &plan_max_steps, &replan_every, &reach_margin, &fractions,
-                                     &join_share, &reach_floor, &arrival_credit)) {
+                                     &join_share, &reach_floor, &arrival_credit,
+                                     &beyond_reserve, &rescue_points)) {
         return -1;
     }
     if (capacity_window < 1 || newton_steps < 0 || search_points < 0 || plan_max_steps < 0 ||
-        replan_every < 1) {
+        replan_every < 1 || rescue_points < 0) {
         PyErr_SetString(PyExc_ValueError,
                         "capacity_window and replan_every must be >= 1, newton_steps, "
-                        "search_points and plan_max_steps >= 0");
+                        "search_points, plan_max_steps and rescue_points >= 0");
         return -1;
     }
     if (read_float_tuple(factors, &self->plan_jerk_factors, &self->n_factors,
@@ -2271,6 +2376,8 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
     self->join_share = join_share;
     self->reach_floor = reach_floor;
     self->arrival_credit = arrival_credit;
+    self->beyond_reserve = beyond_reserve;
+    self->rescue_points = rescue_points;
     /* buffers sized by the tunables are made at the first step */
     PyMem_Free(self->capacities);
     PyMem_Free(self->plan);

@@ -26,6 +26,8 @@ class AliCore:
         join_share: float,
         reach_floor: float,
         arrival_credit: float,
+        beyond_reserve: float,
+        rescue_points: int,
     ) -> None: ...
     def step(
         self,

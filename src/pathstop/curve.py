@@ -90,6 +90,10 @@ class SegmentCache:
                     del self._segments[old]
         return seg
 
+    def forget(self, m: int) -> None:
+        """Forget segment ``m`` (computed from a sample that was only predicted)."""
+        self._segments.pop(m, None)
+
     def clear(self) -> None:
         """Forget every segment."""
         self._segments.clear()

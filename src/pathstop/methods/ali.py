@@ -112,6 +112,13 @@ class Ali(BrakingMethod):
     arrival_credit = 0.0
     """Share of the stop's estimated steps credited, as samples, to the unreceived path (the
     ablation measures 0.5: faster stops, but more that leave the path)."""
+    beyond_reserve = 2.0
+    """Multiple of ``A (d + 1)``, the most a desired trajectory within the limits can steepen
+    its curve over ``d`` samples beyond the newest one (``A``: its acceleration limit in
+    rad/sample^2), that the final ramp plans with (the ablation measures 1: more stops that
+    leave the path)."""
+    rescue_points = 12
+    """Less braking steps tried when the chosen one leaves no feasible next step."""
     geometry_fractions: tuple[float, ...] = (0.5, 1.0)
     """Points of the rest of the stop (fractions of its length) where the geometry is read."""
     join_share = 0.25
@@ -338,6 +345,16 @@ class Ali(BrakingMethod):
             elif plan is not None:  # no checked continuation from the candidate: keep the plan
                 s, q = self._follow(path, plan, s1, q1)
         if (
+            feasible
+            and limits.final_stop
+            and self._plan is None
+            and s != s1
+            and self._join is None
+            and not self._viable(path, s, q, s1, q1, v1, limits)
+        ):
+            # (5.) no next step from it, on the path continued by its extrapolation: brake less
+            s, q = self._rescue(path, s, q, s1, q1, v1, a1, limits)
+        if (
             not feasible
             and limits.final_stop
             and can_keep_limits(a1, limits.acc_target, limits.jerk_target)
@@ -465,8 +482,12 @@ class Ali(BrakingMethod):
 
         The smallest upward capacity of the last ``capacity_window`` steps, no more than each
         axis' jerk limit through its slope over the rest of the stop, times ``final_share``.
-        Beyond the newest sample the path is unknown; a desired trajectory within the limits
-        steepens by at most ``|q''| d + jbar d^2 / 2`` over ``d`` samples, which is used there.
+        Beyond the newest sample the path is unknown. A desired trajectory within the limits
+        steepens its curve by at most ``|q''| d + jbar d^2 / 2`` over ``d`` samples while its
+        jerk limit binds, and by at most ``A (d + 1)`` at the samples and ``A (d + 1.625)``
+        between them (its second differences are at most ``A``, the acceleration limit; the
+        constants are the sums of the curve's weights on them); the smaller of the first and
+        ``beyond_reserve`` times the second is used there.
         """
         self._capacities.append(jerk_up)
         del self._capacities[: -self.capacity_window]
@@ -485,8 +506,13 @@ class Ali(BrakingMethod):
                 slopes = self._slope(path, min(s1 + fraction * reach, s_top))
                 if fraction == 1.0 and beyond > 0.0:
                     bends = self._bend(path, s_top)
+                    acc_c, reserve = limits.acc_check, self.beyond_reserve
                     slopes = [
-                        abs(g) + abs(b) * beyond + 0.5 * jerk_t[i] * beyond * beyond
+                        abs(g)
+                        + min(
+                            abs(b) * beyond + 0.5 * jerk_t[i] * beyond * beyond,
+                            reserve * acc_c[i] * (beyond + 1.0),
+                        )
                         for i, (g, b) in enumerate(zip(slopes, bends))
                     ]
                 for i, g in enumerate(slopes):
@@ -512,6 +538,59 @@ class Ali(BrakingMethod):
         if self._violation(path, s1, s1, q1, v1, a1, limits)[0] > 0.0:
             return False
         return self._braking_plan(path, s1, q1, s1, s2, q1, v1, 1.0, 1.0, limits) == [s1]
+
+    def _viable(
+        self,
+        path: DesiredPath,
+        s: float,
+        q: list[float],
+        s1: float,
+        q1: list[float],
+        v1: list[float],
+        limits: StepLimits,
+    ) -> bool:
+        """True if a step after ``s`` passes the check on the path continued by one sample.
+
+        The next sample is predicted by the quadratic through the last three (as for an
+        ignored sample); the segment to it is computed for this check only.
+        """
+        k = path.newest
+        if k - 2 < path.offset:
+            return True
+        samples = path.samples
+        a, b, c = samples[-1], samples[-2], samples[-3]
+        samples.append([3.0 * x - 3.0 * y + z for x, y, z in zip(a, b, c)])
+        try:
+            v = [x - y for x, y in zip(q, q1)]
+            acc = [x - y for x, y in zip(v, v1)]
+            return self._settle(path, s + (s - s1), s, q, v, acc, limits)[2]
+        finally:
+            samples.pop()
+            self._cache.forget(k)
+
+    def _rescue(
+        self,
+        path: DesiredPath,
+        s: float,
+        q: list[float],
+        s1: float,
+        q1: list[float],
+        v1: list[float],
+        a1: list[float],
+        limits: StepLimits,
+    ) -> tuple[float, list[float]]:
+        """A step braking less than ``s`` that passes the check and :meth:`_viable`.
+
+        The first of ``rescue_points`` between ``s`` and twice its advance; ``s`` if none does.
+        """
+        s_hi = min(float(path.newest), s1 + 2.0 * (s - s1))
+        n = self.rescue_points
+        for j in range(1, n + 1):
+            s_try = s + (s_hi - s) * j / n
+            g, q_try = self._violation(path, s_try, s1, q1, v1, a1, limits)
+            if g <= 0.0 and self._viable(path, s_try, q_try, s1, q1, v1, limits):
+                return s_try, list(q_try)
+        return s, q
 
     def _follow(
         self, path: DesiredPath, plan: list[float], s1: float, q1: list[float]

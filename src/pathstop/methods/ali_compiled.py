@@ -45,8 +45,21 @@ PURE_PYTHON = os.environ.get("PATHSTOP_PURE_PYTHON", "").strip() not in ("", "0"
 ALI_COMPILED = COMPILED_AVAILABLE and not PURE_PYTHON
 """``"ali"`` runs the compiled core (else the Python :class:`~pathstop.methods.ali.Ali`)."""
 
-_INT_TUNABLES = ("capacity_window", "newton_steps", "search_points", "plan_max_steps")
-_FLOAT_TUNABLES = ("final_share", "reach_margin", "join_share", "reach_floor", "arrival_credit")
+_INT_TUNABLES = (
+    "capacity_window",
+    "newton_steps",
+    "search_points",
+    "plan_max_steps",
+    "rescue_points",
+)
+_FLOAT_TUNABLES = (
+    "final_share",
+    "reach_margin",
+    "join_share",
+    "reach_floor",
+    "arrival_credit",
+    "beyond_reserve",
+)
 
 
 _REFERENCE_NAMES = (
@@ -141,6 +154,8 @@ if COMPILED_AVAILABLE:
         "join_share": 0.25,
         "reach_floor": 2.0,
         "arrival_credit": 0.0,
+        "beyond_reserve": 2.0,
+        "rescue_points": 0,
     }
     """Arguments of the C core of an :class:`AliCompiled` that runs the Python reference."""
 
