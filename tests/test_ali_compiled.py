@@ -368,6 +368,8 @@ def test_a_stopper_reused_across_stops_and_resets(lockstep):
         {"reach_margin": 1.0},
         {"replan_every": 1, "geometry_fractions": (0.25, 1.0), "join_share": 0.5},
         {"arrival_credit": 0.5, "reach_floor": 1.0},
+        {"beyond_reserve": 1.0, "rescue_points": 3},
+        {"beyond_reserve": float("inf"), "rescue_points": 0},
     ],
     ids=lambda changes: ",".join(changes),
 )

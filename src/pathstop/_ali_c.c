@@ -1955,11 +1955,16 @@ read_limit_list(PyObject *limits, PyObject *name, Py_ssize_t n, double *out)
 }
 
 static const char *step_names[] = {"path", "q1", "v1", "a1", "s_prev", "limits"};
+static const char *history_names[] = {"path", "q1", "q2", "q3", "s_prev", "limits"};
 
-/* AliCore.step(path, q1, v1, a1, s_prev, limits) -> StepOutcome */
+/* AliCore.step(path, q1, v1, a1, s_prev, limits) -> StepOutcome, or with history:
+   AliCore.step_from_history(path, q1, q2, q3, s_prev, limits), v1 = q1 - q2 and
+   a1 = v1 - (q2 - q3) as pathstop.stopper computes them */
 static PyObject *
-AliCore_step(AliCore *self, PyObject *const *args, Py_ssize_t nargs, PyObject *kwnames)
+step_call(AliCore *self, PyObject *const *args, Py_ssize_t nargs, PyObject *kwnames,
+          int history)
 {
+    const char **names = history ? history_names : step_names;
     PyObject *argv[6] = {NULL, NULL, NULL, NULL, NULL, NULL};
     PyObject *result = NULL, *x;
     PathView p;
@@ -1978,10 +1983,10 @@ AliCore_step(AliCore *self, PyObject *const *args, Py_ssize_t nargs, PyObject *k
         PyObject *key = PyTuple_GET_ITEM(kwnames, i);
         int j, found = 0;
         for (j = 0; j < 6; j++) {
-            if (PyUnicode_CompareWithASCIIString(key, step_names[j]) == 0) {
+            if (PyUnicode_CompareWithASCIIString(key, names[j]) == 0) {
                 if (argv[j] != NULL) {
                     PyErr_Format(PyExc_TypeError, "step() got multiple values for '%s'",
-                                 step_names[j]);
+                                 names[j]);
                     return NULL;
                 }
                 argv[j] = args[nargs + i];
@@ -1995,7 +2000,7 @@ AliCore_step(AliCore *self, PyObject *const *args, Py_ssize_t nargs, PyObject *k
     }
     for (i = 0; i < 6; i++) {
         if (argv[i] == NULL) {
-            PyErr_Format(PyExc_TypeError, "step() missing argument '%s'", step_names[i]);
+            PyErr_Format(PyExc_TypeError, "step() missing argument '%s'", names[i]);
             return NULL;
         }
     }
@@ -2007,9 +2012,17 @@ AliCore_step(AliCore *self, PyObject *const *args, Py_ssize_t nargs, PyObject *k
         double q1[n], v1[n], a1[n], acc_t[n], jerk_t[n], acc_c[n], jerk_c[n];
         PyObject *held[4] = {NULL, NULL, NULL, NULL};
         Lim lim;
-        if (read_vector(argv[1], n, q1, "q1") < 0 || read_vector(argv[2], n, v1, "v1") < 0 ||
-            read_vector(argv[3], n, a1, "a1") < 0) {
+        if (read_vector(argv[1], n, q1, "q1") < 0 ||
+            read_vector(argv[2], n, v1, history ? "q2" : "v1") < 0 ||
+            read_vector(argv[3], n, a1, history ? "q3" : "a1") < 0) {
             goto done;
+        }
+        if (history) { /* v1 = q1 - q2, a1 = v1 - (q2 - q3), in place */
+            for (i = 0; i < n; i++) {
+                double q2 = v1[i], q3 = a1[i];
+                v1[i] = q1[i] - q2;
+                a1[i] = v1[i] - (q2 - q3);
+            }
         }
         s_prev = PyFloat_AsDouble(argv[4]);
         if (s_prev == -1.0 && PyErr_Occurred()) {
@@ -2047,6 +2060,19 @@ AliCore_step(AliCore *self, PyObject *const *args, Py_ssize_t nargs, PyObject *k
 done:
     Py_DECREF(p.samples);
     return result;
+}
+
+static PyObject *
+AliCore_step(AliCore *self, PyObject *const *args, Py_ssize_t nargs, PyObject *kwnames)
+{
+    return step_call(self, args, nargs, kwnames, 0);
+}
+
+static PyObject *
+AliCore_step_from_history(AliCore *self, PyObject *const *args, Py_ssize_t nargs,
+                          PyObject *kwnames)
+{
+    return step_call(self, args, nargs, kwnames, 1);
 }
 
 /* AliCore.reset(): forget the path parameter history, the look-ahead plan and cached segments */
@@ -2413,6 +2439,10 @@ static PyMethodDef AliCore_methods[] = {
     {"step", (PyCFunction)(void (*)(void))AliCore_step, METH_FASTCALL | METH_KEYWORDS,
      "step(path, q1, v1, a1, s_prev, limits) -> StepOutcome\n\n"
      "Compute braking step k = path.newest, bit for bit as pathstop.methods.ali.Ali.step."},
+    {"step_from_history", (PyCFunction)(void (*)(void))AliCore_step_from_history,
+     METH_FASTCALL | METH_KEYWORDS,
+     "step_from_history(path, q1, q2, q3, s_prev, limits) -> StepOutcome\n\n"
+     "step() with v1 = q1 - q2 and a1 = v1 - (q2 - q3) computed here."},
     {"reset", (PyCFunction)AliCore_reset, METH_NOARGS,
      "Forget the path parameter history, the look-ahead plan and cached segments."},
     {"before_revision", (PyCFunction)AliCore_before_revision, METH_O,

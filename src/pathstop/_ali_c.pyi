@@ -39,6 +39,16 @@ class AliCore:
         limits: StepLimits,
     ) -> StepOutcome:
         """Compute braking step ``k = path.newest`` as :meth:`pathstop.methods.ali.Ali.step`."""
+    def step_from_history(
+        self,
+        path: DesiredPath,
+        q1: list[float],
+        q2: list[float],
+        q3: list[float],
+        s_prev: float,
+        limits: StepLimits,
+    ) -> StepOutcome:
+        """:meth:`step` with ``v1 = q1 - q2`` and ``a1 = v1 - (q2 - q3)`` computed in C."""
     def reset(self) -> None:
         """Forget the path parameter history, the look-ahead plan and cached segments."""
     def before_revision(self, path: DesiredPath) -> None:

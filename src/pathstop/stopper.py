@@ -24,6 +24,7 @@ DEFAULT_MARGIN = 1e-7
 
 _REAL_TYPES = (int, float, np.integer, np.floating)  # what a sample's entries may be
 _new_tuple = tuple.__new__
+_FLOAT64 = np.dtype(np.float64)
 
 
 class Stopper:
@@ -376,7 +377,9 @@ class Stopper:
         """
         sample: list[float]
         try:
-            if isinstance(q_d_k, np.ndarray):
+            if type(q_d_k) is np.ndarray and q_d_k.dtype is _FLOAT64 and q_d_k.shape == self._shape:
+                sample = q_d_k.tolist()  # the usual case: Python floats already
+            elif isinstance(q_d_k, np.ndarray):
                 if q_d_k.shape != self._shape:
                     return None
                 kind = q_d_k.dtype.kind
@@ -409,9 +412,9 @@ class Stopper:
 
     def _brake(self, k: int) -> tuple[list[float], StepInfo]:
         q1, q2, q3 = self._q1, self._q2, self._q3
-        v1 = list(map(sub, q1, q2))
-        a1 = list(map(sub, v1, map(sub, q2, q3)))  # (q1 - q2) - (q2 - q3)
         if self.final_stop and not self._method.own_final_stop:
+            v1 = list(map(sub, q1, q2))
+            a1 = list(map(sub, v1, map(sub, q2, q3)))  # (q1 - q2) - (q2 - q3)
             acc_target = reduced_acceleration_limits(v1, a1, self._abar_target, self._jbar_target)
             limits = StepLimits(
                 acc_target,
@@ -420,25 +423,23 @@ class Stopper:
                 self._jbar_check,
                 self.final_stop,
             )
+            outcome = self._method.step(self._path, q1, v1, a1, self._s, limits)
         else:
-            limits = self._static_limits
-        outcome = self._method.step(self._path, q1, v1, a1, self._s, limits)
-        q = outcome.q
-        self._s = outcome.s
-        oldest_needed = k if math.isnan(outcome.s) else math.floor(outcome.s)
-        self._path.forget_before(oldest_needed - KEEP_BEHIND)
-        if not outcome.feasible:
+            outcome = self._method.step_from_history(
+                self._path, q1, q2, q3, self._s, self._static_limits
+            )
+        q, s, active, iterations, feasible, on_path = outcome
+        self._s = s
+        self._path.forget_before((k if s != s else math.floor(s)) - KEEP_BEHIND)  # nan: k
+        if not feasible:
             status = StepStatus.INFEASIBLE
-        elif not outcome.on_path:
+        elif not on_path:
             status = StepStatus.OFF_PATH
         else:
             status = StepStatus.BRAKING
         if q == q1 and q1 == q2:
             self._state = StopperState.STOPPED
-            if outcome.feasible:
+            if feasible:
                 status = StepStatus.STOPPED
         # StepInfo(...) without its Python-level __new__ (the hot path of a braking cycle)
-        info = _new_tuple(
-            StepInfo, (k, outcome.s, status, outcome.active, outcome.iterations, outcome.feasible)
-        )
-        return q, info
+        return q, _new_tuple(StepInfo, (k, s, status, active, iterations, feasible))

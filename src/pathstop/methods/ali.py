@@ -484,7 +484,7 @@ class Ali(BrakingMethod):
         axis' jerk limit through its slope over the rest of the stop, times ``final_share``.
         Beyond the newest sample the path is unknown. A desired trajectory within the limits
         steepens its curve by at most ``|q''| d + jbar d^2 / 2`` over ``d`` samples while its
-        jerk limit binds, and by at most ``A (d + 1)`` at the samples and ``A (d + 1.625)``
+        jerk limit binds, and by at most ``A (d + 1)`` at the samples and ``A (d + 1.71)``
         between them (its second differences are at most ``A``, the acceleration limit; the
         constants are the sums of the curve's weights on them); the smaller of the first and
         ``beyond_reserve`` times the second is used there.

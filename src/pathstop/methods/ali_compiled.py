@@ -135,6 +135,7 @@ if COMPILED_AVAILABLE:
                 # instance attributes come before the C type's methods
                 self.__dict__.update(
                     step=reference.step,
+                    step_from_history=reference.step_from_history,
                     reset=reference.reset,
                     before_revision=reference.before_revision,
                 )

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
+from operator import sub
 from typing import NamedTuple
 
 from pathstop.path import DesiredPath
@@ -95,3 +96,20 @@ class BrakingMethod(ABC):
         limits
             The step's per-step limits.
         """
+
+    def step_from_history(
+        self,
+        path: DesiredPath,
+        q1: list[float],
+        q2: list[float],
+        q3: list[float],
+        s_prev: float,
+        limits: StepLimits,
+    ) -> StepOutcome:
+        """:meth:`step` from the commands ``q_c(k-1)``, ``q_c(k-2)``, ``q_c(k-3)``.
+
+        ``v1 = q1 - q2`` and ``a1 = v1 - (q2 - q3)``; the compiled ``"ali"`` computes them in C.
+        """
+        v1 = list(map(sub, q1, q2))
+        a1 = list(map(sub, v1, map(sub, q2, q3)))
+        return self.step(path, q1, v1, a1, s_prev, limits)

@@ -1,0 +1,124 @@
+"""The reserve of "ali" for the unreceived path, and its check of the next step.
+
+Beyond the newest sample the final ramp plans with a bound on how much a desired trajectory
+within the limits can steepen the curve (``Ali.beyond_reserve``); a step after which no next
+step passes the check, on the path continued by its extrapolation, is replaced by one that
+brakes less (``Ali._viable``, ``Ali._rescue``).
+"""
+
+from unittest.mock import patch
+
+import numpy as np
+import pytest
+
+import pathstop
+from pathstop import corpus
+from pathstop.curve import segment
+from pathstop.methods import METHODS
+from pathstop.methods.ali import Ali
+from pathstop.path import DesiredPath
+
+RESCUED = ("spline", 3152769989, "spline/3152769989/inside@874")
+"""A corpus stop (`make bench`, seed 0) that left the path before the check of the next step."""
+
+
+def _slope_weights(s, n_increments=20, newest=10):
+    """Weights of ``q'(s) - T(newest)`` on the second differences of the samples.
+
+    The curve is linear in the samples, so its slope at ``s`` minus the tangent at the newest
+    sample is a weighted sum of the second differences ``q(j) - 2 q(j-1) + q(j-2)``.
+    """
+    m, t = int(np.floor(s)), s - np.floor(s)
+
+    def slope_minus_tangent(increments):
+        q = np.cumsum(np.cumsum(increments))
+        path = DesiredPath(1)
+        for x in q:
+            path.append([float(x)])
+        c = [x[0] for x in segment(path, m)]
+        slope = c[1] + t * (2 * c[2] + t * (3 * c[3] + t * (4 * c[4] + t * 5 * c[5])))
+        return slope - (1.5 * q[newest] - 2.0 * q[newest - 1] + 0.5 * q[newest - 2])
+
+    base = slope_minus_tangent(np.zeros(n_increments))
+    return np.array(
+        [slope_minus_tangent(np.eye(n_increments)[j]) - base for j in range(n_increments)]
+    )
+
+
+@pytest.mark.parametrize("d", [1, 2, 3, 5])
+def test_the_slope_grows_by_at_most_a_times_d_plus_one_at_the_samples(d):
+    total = np.abs(_slope_weights(10.0 + d)).sum()
+    assert total == pytest.approx(d + 1.0, abs=1e-9)
+
+
+def test_between_the_samples_the_slope_grows_by_at_most_a_times_d_plus_1_71():
+    excess = [np.abs(_slope_weights(s)).sum() - (s - 10.0) for s in np.linspace(10, 13, 121)]
+    assert max(excess) <= 1.71
+    assert max(excess) > 1.6  # the quintic overshoots between samples: the constant is needed
+    assert Ali.beyond_reserve * 1.0 >= 1.71  # the planned bound, reserve * A (d + 1), covers it
+
+
+def _rescued_case():
+    family, seed, name = RESCUED
+    return next(c for c in corpus.spline_cases(seed) if c.name == name)
+
+
+def test_a_stop_that_had_no_next_step_is_rescued_on_the_path():
+    case = _rescued_case()
+    result = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, method="ali")
+    assert result.status is pathstop.StopStatus.STOPPED
+    report = result.check()
+    assert report.limits.ok and not report.rebound
+    # without the check of the next step the same stop ends off the path (within the limits)
+    with patch.object(Ali, "_viable", lambda *args: True):
+        without = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
+    assert without.status is pathstop.StopStatus.OFF_PATH
+    assert without.check().limits.ok
+
+
+def test_the_rescue_takes_a_step_that_brakes_less():
+    case = _rescued_case()
+    taken = []
+    original = Ali._rescue
+
+    def recording(self, path, s, q, s1, *args):
+        out = original(self, path, s, q, s1, *args)
+        taken.append((s1, s, out[0]))
+        return out
+
+    with patch.object(Ali, "_rescue", recording):
+        pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, method="ali")
+    assert taken, "the check of the next step never failed"
+    assert any(s_new > s for _, s, s_new in taken)
+    assert all(s_new >= s for _, s, s_new in taken)
+
+
+def test_the_predicted_segment_is_not_kept():
+    case = _rescued_case()
+    seen = []
+    original = Ali._viable
+
+    def checking(self, path, *args):
+        out = original(self, path, *args)
+        seen.append(path.newest in self._cache._segments)
+        return out
+
+    with patch.object(Ali, "_viable", checking), patch.dict(METHODS, {"ali": Ali}):
+        pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, method="ali")
+    assert seen and not any(seen)
+
+
+def test_the_bound_from_the_acceleration_limit_speeds_up_stops_on_lines():
+    cases = corpus.straight_lines(40, seed=3)
+
+    def steps(beyond_reserve):
+        with patch.object(Ali, "beyond_reserve", beyond_reserve):
+            return [
+                pathstop.simulate_stop(c.q_desired, c.trigger, c.limits, "ali").stop_steps
+                for c in cases
+            ]
+
+    with_bound = steps(Ali.beyond_reserve)
+    jerk_only = steps(float("inf"))  # the jerk bound alone, as before
+    assert all(a <= b for a, b in zip(with_bound, jerk_only))
+    assert sum(with_bound) < sum(jerk_only)
