@@ -52,6 +52,18 @@ VARIANTS: dict[str, Callable[[], AbstractContextManager[object]]] = {
     "credit for samples arriving during the stop (arrival_credit 0.5, reach_floor 1)": (
         lambda: patch.multiple(Ali, arrival_credit=0.5, reach_floor=1.0)
     ),
+    "unreceived path bounded by its jerk limit alone (beyond_reserve inf, as before)": (
+        lambda: patch.object(Ali, "beyond_reserve", float("inf"))
+    ),
+    "the bare acceleration bound A (d + 1) for the unreceived path (beyond_reserve 1)": (
+        lambda: patch.object(Ali, "beyond_reserve", 1.0)
+    ),
+    "twice the acceleration bound (beyond_reserve 2)": (
+        lambda: patch.object(Ali, "beyond_reserve", 2.0)
+    ),
+    "no check of the next step (and no rescue)": lambda: patch.object(
+        Ali, "_viable", lambda *args: True
+    ),
     "no per-axis fallback (least-violating s instead)": lambda: patch.object(
         pathstop.methods.ali, "can_keep_limits", lambda *args: False
     ),

@@ -2320,7 +2320,7 @@ AliCore_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     self->join_share = 0.25;
     self->reach_floor = 2.0;
     self->arrival_credit = 0.0;
-    self->beyond_reserve = 2.0;
+    self->beyond_reserve = 3.0;
     self->rescue_points = 12;
     self->plan_revision = -1;
     return (PyObject *)self;

@@ -112,11 +112,11 @@ class Ali(BrakingMethod):
     arrival_credit = 0.0
     """Share of the stop's estimated steps credited, as samples, to the unreceived path (the
     ablation measures 0.5: faster stops, but more that leave the path)."""
-    beyond_reserve = 2.0
+    beyond_reserve = 3.0
     """Multiple of ``A (d + 1)``, the most a desired trajectory within the limits can steepen
     its curve over ``d`` samples beyond the newest one (``A``: its acceleration limit in
-    rad/sample^2), that the final ramp plans with (the ablation measures 1: more stops that
-    leave the path)."""
+    rad/sample^2), that the final ramp plans with (the ablation measures 1 and 2: faster
+    stops, but more that leave the path)."""
     rescue_points = 12
     """Less braking steps tried when the chosen one leaves no feasible next step."""
     geometry_fractions: tuple[float, ...] = (0.5, 1.0)

@@ -155,7 +155,7 @@ if COMPILED_AVAILABLE:
         "join_share": 0.25,
         "reach_floor": 2.0,
         "arrival_credit": 0.0,
-        "beyond_reserve": 2.0,
+        "beyond_reserve": 3.0,
         "rescue_points": 0,
     }
     """Arguments of the C core of an :class:`AliCompiled` that runs the Python reference."""
