@@ -174,10 +174,29 @@ def targets(
 
 
 FUZZ_SWEEP = Path(__file__).resolve().parent / "results" / "fuzz-1e6.json"
+FUZZ_RECHECK = Path(__file__).resolve().parent / "results" / "fuzz-100k-session4.json"
 """Summary of the recorded long fuzz sweep (``python -m benchmarks.fuzz --json ...``)."""
 
 
-def fuzz_section(summary_path: Path = FUZZ_SWEEP) -> list[str]:
+def _recheck_lines(sweep: dict[str, Any], recheck_path: Path) -> list[str]:
+    """How a later, shorter sweep of the same seeds compares with the recorded one."""
+    if not recheck_path.is_file():
+        return []
+    recheck = json.loads(recheck_path.read_text())
+    first, last = recheck["base_seed"], recheck["base_seed"] + recheck["cases"]
+    before = {(f["seed"], f["method"]) for f in sweep["failing"] if first <= f["seed"] < last}
+    after = {(f["seed"], f["method"]) for f in recheck["failing"]}
+    return [
+        f"Re-run after the session-4 changes to `ali` (`{recheck_path.name}`): the first "
+        f"{recheck['cases']:,} of these cases (seeds {first} to {last - 1}), "
+        f"{recheck['failed_cases']:,} failed (the recorded sweep: {len(before):,} of them); "
+        f"{len(before - after):,} of the recorded failures pass now and {len(after - before):,} "
+        f"cases fail that passed (digest `{recheck['digest']}`).",
+        "",
+    ]
+
+
+def fuzz_section(summary_path: Path = FUZZ_SWEEP, recheck_path: Path = FUZZ_RECHECK) -> list[str]:
     """Markdown lines on the recorded fuzz sweep (issue 6); it is not re-run by the benchmark."""
     lines = ["", "## Fuzz sweep (issue 6)", ""]
     if not summary_path.is_file():
@@ -193,6 +212,7 @@ def fuzz_section(summary_path: Path = FUZZ_SWEEP) -> list[str]:
         f"**{sweep['cases']:,} cases, {sweep['failed_cases']:,} failed.**",
         "",
     ]
+    lines += _recheck_lines(sweep, recheck_path)
     rows = []
     for name, group in sorted(sweep["groups"].items()):
         failures = ", ".join(f"{k}: {v}" for k, v in sorted(group["failures"].items()))
