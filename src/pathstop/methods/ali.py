@@ -18,7 +18,8 @@ parameter ``s(k)`` that never decreases -- and changes how ``s(k)`` is chosen:
 3. **The final stop in the path parameter** (point 4). Eqs. (5)-(10) are applied to the scalar
    ``s`` with the smallest upward jerk capacity of the last steps, the geometry of the rest of
    the stop (each axis' jerk limit through its slope there, and beyond the newest sample a bound
-   on how fast a feasible desired trajectory can steepen) and a share ``final_share``.
+   on how fast a feasible desired trajectory can steepen: by its jerk and by its acceleration
+   limit) and a share ``final_share``.
 4. **Exact check.** The chosen ``s`` is checked on the exact backward differences of the
    positions on the curve. If it fails, Newton steps on the linearised feasible range, then a
    search, find the nearest feasible ``s``; if none exists the least bad one is taken and
@@ -27,7 +28,9 @@ parameter ``s(k)`` that never decreases -- and changes how ``s(k)`` is chosen:
    scalar final stop from the new state is simulated to standstill and each of its steps checked
    exactly. A step is only taken if such a checked plan continues from it; otherwise the next
    step of the last checked plan is taken, which was checked with this very history, so once a
-   plan exists every later step is within the limits.
+   plan exists every later step is within the limits. Before a plan exists, a step after which
+   no next step passes the check (on the path continued by its quadratic extrapolation) is
+   replaced by one that brakes less and has one.
 6. **Leaving the path rather than a limit.** If no checked plan exists and no ``s`` passes the
    check (the desired path itself is infeasible there: a correction with a kink or noise beyond
    the limits, or an ignored sample the path then departs from), the stop is finished off the
