@@ -61,6 +61,7 @@ VARIANTS: dict[str, Callable[[], AbstractContextManager[object]]] = {
     "twice the acceleration bound (beyond_reserve 2)": (
         lambda: patch.object(Ali, "beyond_reserve", 2.0)
     ),
+    "capacity window of 10 steps (as before)": lambda: patch.object(Ali, "capacity_window", 10),
     "no check of the next step (and no rescue)": lambda: patch.object(
         Ali, "_viable", lambda *args: True
     ),
