@@ -2311,7 +2311,7 @@ AliCore_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     cache_init(&self->cache);
     cache_init(&self->old_cache);
     self->final_share = 0.9;
-    self->capacity_window = 4;
+    self->capacity_window = 5;
     self->newton_steps = 4;
     self->search_points = 24;
     self->plan_max_steps = 2000;

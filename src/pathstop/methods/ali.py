@@ -96,9 +96,9 @@ class Ali(BrakingMethod):
     final_share = 0.9
     """Share of the jerk capacity that the final ramp plans with; the rest absorbs changes of
     the capacity from step to step."""
-    capacity_window = 4
+    capacity_window = 5
     """Steps over which the smallest upward jerk capacity is taken for the final ramp (10
-    until session 4: slower short stops; 2 sends more stops off the path)."""
+    until session 4: slower short stops; 4 and less send more stops off the path)."""
     newton_steps = 4
     """Newton steps on the linearised feasible range when the planned ``s`` fails the check."""
     search_points = 24
