@@ -459,3 +459,23 @@ def test_a_copied_stopper_continues_as_the_python_one_does(how):
         for split, correct in ((case.trigger + 3, False), (case.trigger + 8, True)):
             expected = _continue_after(Ali, case, split, lambda stopper: stopper, correct)
             assert _continue_after(AliCompiled, case, split, how, correct) == expected, case.name
+
+
+def test_step_from_history_is_step_with_the_velocity_and_acceleration_of_the_commands():
+    case = corpus.generate(4, seed=9)[1]
+    limits = pathstop.Stopper(case.limits, method="ali")._static_limits
+    q = [list(map(float, row)) for row in case.q_desired]
+    path = DesiredPath(len(q[0]))
+    for row in q[: case.trigger + 1]:
+        path.append(row)
+    q1, q2, q3 = q[case.trigger - 1], q[case.trigger - 2], q[case.trigger - 3]
+    v1 = [a - b for a, b in zip(q1, q2)]
+    a1 = [a - b for a, b in zip(v1, [b - c for b, c in zip(q2, q3)])]
+    s_prev = float(case.trigger - 1)
+    expected = AliCompiled().step(path, q1, v1, a1, s_prev, limits)
+    got = AliCompiled().step_from_history(path, q1, q2, q3, s_prev, limits)
+    assert outcome_difference(expected, got) == ""
+    reference = Ali().step_from_history(path, q1, q2, q3, s_prev, limits)
+    assert outcome_difference(reference, got) == ""
+    with pytest.raises(TypeError, match=r"step_from_history\(\) missing argument 'q3'"):
+        AliCompiled().step_from_history(path, q1, q2)

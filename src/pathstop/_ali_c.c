@@ -1965,6 +1965,7 @@ step_call(AliCore *self, PyObject *const *args, Py_ssize_t nargs, PyObject *kwna
           int history)
 {
     const char **names = history ? history_names : step_names;
+    const char *fn = history ? "step_from_history" : "step";
     PyObject *argv[6] = {NULL, NULL, NULL, NULL, NULL, NULL};
     PyObject *result = NULL, *x;
     PathView p;
@@ -1973,7 +1974,7 @@ step_call(AliCore *self, PyObject *const *args, Py_ssize_t nargs, PyObject *kwna
     int final_stop;
 
     if (nargs > 6) {
-        PyErr_Format(PyExc_TypeError, "step() takes 6 arguments (%zd given)", nargs);
+        PyErr_Format(PyExc_TypeError, "%s() takes 6 arguments (%zd given)", fn, nargs);
         return NULL;
     }
     for (i = 0; i < nargs; i++) {
@@ -1985,7 +1986,7 @@ step_call(AliCore *self, PyObject *const *args, Py_ssize_t nargs, PyObject *kwna
         for (j = 0; j < 6; j++) {
             if (PyUnicode_CompareWithASCIIString(key, names[j]) == 0) {
                 if (argv[j] != NULL) {
-                    PyErr_Format(PyExc_TypeError, "step() got multiple values for '%s'",
+                    PyErr_Format(PyExc_TypeError, "%s() got multiple values for '%s'", fn,
                                  names[j]);
                     return NULL;
                 }
@@ -1994,13 +1995,14 @@ step_call(AliCore *self, PyObject *const *args, Py_ssize_t nargs, PyObject *kwna
             }
         }
         if (!found) {
-            PyErr_Format(PyExc_TypeError, "step() got an unexpected keyword argument '%U'", key);
+            PyErr_Format(PyExc_TypeError, "%s() got an unexpected keyword argument '%U'", fn,
+                         key);
             return NULL;
         }
     }
     for (i = 0; i < 6; i++) {
         if (argv[i] == NULL) {
-            PyErr_Format(PyExc_TypeError, "step() missing argument '%s'", names[i]);
+            PyErr_Format(PyExc_TypeError, "%s() missing argument '%s'", fn, names[i]);
             return NULL;
         }
     }
