@@ -51,6 +51,21 @@ class DesiredPath:
         """Sample ``q_d(m)``; ``m`` must not be older than the kept window."""
         return self.samples[m - self.offset]
 
+    def predicted(self) -> list[float]:
+        """The next sample, extrapolated: the quadratic through the last three kept samples.
+
+        It continues their velocity and acceleration; a desired trajectory within the limits
+        differs from it by at most ``jbar`` (its third difference). With two samples kept the
+        line through them, with one that sample. There must be at least one.
+        """
+        samples = self.samples
+        last = samples[-1]
+        if len(samples) < 2:
+            return list(last)
+        if len(samples) < 3:
+            return [2.0 * a - b for a, b in zip(last, samples[-2])]
+        return [3.0 * a - 3.0 * b + c for a, b, c in zip(last, samples[-2], samples[-3])]
+
     def append(self, sample: list[float]) -> None:
         """Append the next sample (a list of ``n_axes`` finite floats)."""
         self.samples.append(sample)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from operator import sub
 from typing import Any
 
 import numpy as np
@@ -13,7 +12,7 @@ from pathstop.errors import InvalidInputError
 from pathstop.final_stop import reduced_acceleration_limits
 from pathstop.limits import Limits
 from pathstop.methods import METHODS, make_method
-from pathstop.methods.base import StepLimits
+from pathstop.methods.base import StepLimits, velocity_and_acceleration
 from pathstop.path import KEEP_BEHIND, DesiredPath
 from pathstop.status import StepInfo, StepStatus, StopperState
 
@@ -320,22 +319,16 @@ class Stopper:
     # internals
 
     def _predicted_sample(self) -> list[float]:
-        """The next sample, extrapolated with the last three (for a sample that is ignored).
+        """The next sample, extrapolated (for a sample that is ignored).
 
-        The quadratic through the last three samples continues their velocity and acceleration;
-        a desired trajectory within the limits then differs from it by at most ``jbar`` (its third
-        difference), so the curve through the samples bends no more than such a trajectory does.
-        A linear extrapolation would flip the curvature at the ignored sample.
+        Past the path's end along its last segment, else :meth:`DesiredPath.predicted`: the
+        quadratic through the last three samples, so the curve through the samples bends no
+        more than a desired trajectory within the limits does. A linear extrapolation would flip
+        the curvature at the ignored sample.
         """
-        samples = self._path.samples
-        last = samples[-1]
         if self._path_end is not None:
             return self._extrapolated(self._path.newest + 1)
-        if len(samples) < 2:
-            return list(last)
-        if len(samples) < 3:
-            return [2.0 * a - b for a, b in zip(last, samples[-2])]
-        return [3.0 * a - 3.0 * b + c for a, b, c in zip(last, samples[-2], samples[-3])]
+        return self._path.predicted()
 
     def _check_path_end(self, sample: list[float]) -> list[float]:
         """While braking, a sample equal to the previous one ends the path (or it has ended).
@@ -413,8 +406,7 @@ class Stopper:
     def _brake(self, k: int) -> tuple[list[float], StepInfo]:
         q1, q2, q3 = self._q1, self._q2, self._q3
         if self.final_stop and not self._method.own_final_stop:
-            v1 = list(map(sub, q1, q2))
-            a1 = list(map(sub, v1, map(sub, q2, q3)))  # (q1 - q2) - (q2 - q3)
+            v1, a1 = velocity_and_acceleration(q1, q2, q3)
             acc_target = reduced_acceleration_limits(v1, a1, self._abar_target, self._jbar_target)
             limits = StepLimits(
                 acc_target,

@@ -555,15 +555,15 @@ class Ali(BrakingMethod):
     ) -> bool:
         """True if a step after ``s`` passes the check on the path continued by one sample.
 
-        The next sample is predicted by the quadratic through the last three (as for an
-        ignored sample); the segment to it is computed for this check only.
+        The next sample is predicted by the quadratic through the last three
+        (:meth:`DesiredPath.predicted`, as for an ignored sample); the segment to it is computed
+        for this check only.
         """
         k = path.newest
         if k - 2 < path.offset:
             return True
         samples = path.samples
-        a, b, c = samples[-1], samples[-2], samples[-3]
-        samples.append([3.0 * x - 3.0 * y + z for x, y, z in zip(a, b, c)])
+        samples.append(path.predicted())
         try:
             v = [x - y for x, y in zip(q, q1)]
             acc = [x - y for x, y in zip(v, v1)]

@@ -11,7 +11,7 @@ from typing import NamedTuple
 from pathstop.path import DesiredPath
 from pathstop.status import ActiveConstraint
 
-__all__ = ["BrakingMethod", "StepLimits", "StepOutcome", "violates"]
+__all__ = ["BrakingMethod", "StepLimits", "StepOutcome", "velocity_and_acceleration", "violates"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -43,6 +43,14 @@ class StepOutcome(NamedTuple):
     feasible: bool
     on_path: bool = True
     """False while the command joins a corrected path it could not reach at once."""
+
+
+def velocity_and_acceleration(
+    q1: list[float], q2: list[float], q3: list[float]
+) -> tuple[list[float], list[float]]:
+    """``v1 = q1 - q2`` and ``a1 = v1 - (q2 - q3)`` from the commands ``q_c(k-1..k-3)``."""
+    v1 = list(map(sub, q1, q2))
+    return v1, list(map(sub, v1, map(sub, q2, q3)))
 
 
 def violates(
@@ -108,8 +116,8 @@ class BrakingMethod(ABC):
     ) -> StepOutcome:
         """:meth:`step` from the commands ``q_c(k-1)``, ``q_c(k-2)``, ``q_c(k-3)``.
 
-        ``v1 = q1 - q2`` and ``a1 = v1 - (q2 - q3)``; the compiled ``"ali"`` computes them in C.
+        :func:`velocity_and_acceleration` gives ``v1`` and ``a1``; the compiled ``"ali"``
+        computes them in C.
         """
-        v1 = list(map(sub, q1, q2))
-        a1 = list(map(sub, v1, map(sub, q2, q3)))
+        v1, a1 = velocity_and_acceleration(q1, q2, q3)
         return self.step(path, q1, v1, a1, s_prev, limits)
