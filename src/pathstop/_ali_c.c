@@ -420,6 +420,21 @@ compare_keys(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
+/* the hash table and count anew from the used slots (after slots were dropped) */
+static void
+cache_rebuild(SegCache *c)
+{
+    int i;
+    memset(c->table, 0, sizeof(c->table));
+    c->count = 0;
+    for (i = 0; i < CACHE_SLOTS; i++) {
+        if (c->used[i]) {
+            cache_insert_key(c, i);
+            c->count++;
+        }
+    }
+}
+
 /* ``for old in sorted(segments)[:32]: del segments[old]`` */
 static void
 cache_evict(SegCache *c)
@@ -434,35 +449,22 @@ cache_evict(SegCache *c)
     }
     qsort(sorted, (size_t)count, sizeof(long long), compare_keys);
     cut = sorted[CACHE_DROP - 1]; /* keys are distinct: drop every key <= the 32nd smallest */
-    memset(c->table, 0, sizeof(c->table));
-    c->count = 0;
     for (i = 0; i < CACHE_SLOTS; i++) {
         if (c->used[i] && c->keys[i] <= cut) {
             c->used[i] = 0;
         }
-        if (c->used[i]) {
-            cache_insert_key(c, i);
-            c->count++;
-        }
     }
+    cache_rebuild(c);
 }
 
 /* SegmentCache.forget(m): drop segment m if cached */
 static void
 cache_forget(SegCache *c, long long m)
 {
-    int i, slot = cache_find(c, m);
-    if (slot < 0) {
-        return;
-    }
-    c->used[slot] = 0;
-    memset(c->table, 0, sizeof(c->table));
-    c->count = 0;
-    for (i = 0; i < CACHE_SLOTS; i++) {
-        if (c->used[i]) {
-            cache_insert_key(c, i);
-            c->count++;
-        }
+    int slot = cache_find(c, m);
+    if (slot >= 0) {
+        c->used[slot] = 0;
+        cache_rebuild(c);
     }
 }
 
@@ -828,8 +830,8 @@ path_slope(AliCore *self, const PathView *p, double s, double *out)
 
 /* -- the final stop of Section II-B (pathstop.final_stop) ----------------------------------- */
 
-/* Eq. (7) settled on (6), as final_stop._steps_for_ratio: sets *positive to kappa > 0, *kd and *kd1 to float(kappa) and
-   float(kappa + 1). Returns -1 with an exception. */
+/* Eq. (7) settled on (6), as final_stop._steps_for_ratio: sets *positive to kappa > 0, *kd
+   and *kd1 to float(kappa) and float(kappa + 1). Returns -1 with an exception. */
 static int
 steps_for_ratio(double ratio, int *positive, double *kd, double *kd1)
 {
@@ -1165,7 +1167,8 @@ final_jerk(AliCore *self, const PathView *p, double jerk_up, double sigma1, doub
                     return -1;
                 }
                 for (i = 0; i < n; i++) {
-                    double by_jerk = fabs(bends[i]) * beyond + ((0.5 * jerk_t[i]) * beyond) * beyond;
+                    double by_jerk =
+                        fabs(bends[i]) * beyond + ((0.5 * jerk_t[i]) * beyond) * beyond;
                     double by_acc = (self->beyond_reserve * lim->acc_c[i]) * (beyond + 1.0);
                     slopes[i] = fabs(slopes[i]) + py_min2(by_jerk, by_acc);
                 }
