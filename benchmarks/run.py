@@ -174,8 +174,9 @@ def targets(
 
 
 FUZZ_SWEEP = Path(__file__).resolve().parent / "results" / "fuzz-1e6.json"
-FUZZ_RECHECK = Path(__file__).resolve().parent / "results" / "fuzz-100k-session4.json"
 """Summary of the recorded long fuzz sweep (``python -m benchmarks.fuzz --json ...``)."""
+FUZZ_RECHECK = Path(__file__).resolve().parent / "results" / "fuzz-100k-session4.json"
+"""Summary of a later re-run of the first cases of that sweep, compared with it."""
 
 
 def _recheck_lines(sweep: dict[str, Any], recheck_path: Path) -> list[str]:

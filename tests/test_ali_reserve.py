@@ -13,7 +13,7 @@ import pytest
 
 import pathstop
 from pathstop import corpus
-from pathstop.curve import segment
+from pathstop.curve import segment, tangent
 from pathstop.methods import METHODS
 from pathstop.methods.ali import Ali
 from pathstop.path import DesiredPath
@@ -37,7 +37,7 @@ def _slope_weights(s, n_increments=20, newest=10):
             path.append([float(x)])
         c = [x[0] for x in segment(path, m)]
         slope = c[1] + t * (2 * c[2] + t * (3 * c[3] + t * (4 * c[4] + t * 5 * c[5])))
-        return slope - (1.5 * q[newest] - 2.0 * q[newest - 1] + 0.5 * q[newest - 2])
+        return slope - tangent(path, newest)[0]
 
     base = slope_minus_tangent(np.zeros(n_increments))
     return np.array(
