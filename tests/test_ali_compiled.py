@@ -370,6 +370,8 @@ def test_a_stopper_reused_across_stops_and_resets(lockstep):
         {"arrival_credit": 0.5, "reach_floor": 1.0},
         {"beyond_reserve": 1.0, "rescue_points": 3},
         {"beyond_reserve": float("inf"), "rescue_points": 0},
+        {"straight_tolerance": 1e-9},
+        {"straight_tolerance": 1e-3, "final_share": 0.8},
     ],
     ids=lambda changes: ",".join(changes),
 )

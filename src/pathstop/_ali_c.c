@@ -577,6 +577,7 @@ typedef struct {
     double arrival_credit;
     double beyond_reserve;
     int rescue_points;
+    double straight_tolerance;
     /* state (the attributes of Ali) */
     SegCache cache;
     int has_hist; /* _s_hist is not None */
@@ -601,6 +602,7 @@ typedef struct {
     SegCache old_cache;
     int join_off_path;
     int axis_stop;
+    int joint_ramp; /* the path was straight at the trigger: final ramp per axis */
     /* ActiveConstraint objects by axis and kind, made once */
     PyObject **active;
     Py_ssize_t n_active;
@@ -1125,10 +1127,11 @@ shift_range(const double *slope, const double *q_at, const double *q1, const dou
    smallest upward capacity of the last capacity_window steps, no more than each axis' jerk
    limit through its slope over the rest of the stop, times final_share. Beyond the newest
    sample a desired trajectory within the limits steepens by at most |q''| d + jbar d^2 / 2
-   and beyond_reserve A (d + 1) is planned with, the smaller of the two. */
+   and reserve A (d + 1) is planned with, the smaller of the two (reserve: beyond_reserve, or 0
+   on a path straight at the trigger). */
 static int
 final_jerk(AliCore *self, const PathView *p, double jerk_up, double sigma1, double acc_s,
-           double s1, double s_top, const Lim *lim, double *result)
+           double s1, double s_top, double reserve, const Lim *lim, double *result)
 {
     Py_ssize_t i, n = p->n;
     int f;
@@ -1169,7 +1172,7 @@ final_jerk(AliCore *self, const PathView *p, double jerk_up, double sigma1, doub
                 for (i = 0; i < n; i++) {
                     double by_jerk =
                         fabs(bends[i]) * beyond + ((0.5 * jerk_t[i]) * beyond) * beyond;
-                    double by_acc = (self->beyond_reserve * lim->acc_c[i]) * (beyond + 1.0);
+                    double by_acc = (reserve * lim->acc_c[i]) * (beyond + 1.0);
                     slopes[i] = fabs(slopes[i]) + py_min2(by_jerk, by_acc);
                 }
             }
@@ -1745,6 +1748,87 @@ rescue(AliCore *self, const PathView *p, double *s, double *q, double s1, const 
 }
 
 /* Ali.step after the arguments are read: choose s(k) by steps 2-5 of ali.py's docstring */
+/* Ali._straight: the received curve from a few samples behind s1 lies on one line (1), or not
+   (0); -1 with an exception set */
+static int
+straight(AliCore *self, const PathView *p, double s1)
+{
+    Py_ssize_t i, n = p->n;
+    long long k = p->newest, first, m;
+    double base[n], row[n], unit[n], norm = 0.0, tolerance;
+    if (py_floor(s1, &first) < 0) {
+        return -1;
+    }
+    first -= 3;
+    if (first < p->offset) {
+        first = p->offset;
+    }
+    if (read_sample(p, first, base) < 0 || read_sample(p, k, row) < 0) {
+        return -1;
+    }
+    for (i = 0; i < n; i++) {
+        row[i] = row[i] - base[i];
+        norm += row[i] * row[i];
+    }
+    norm = py_sqrt(norm);
+    if (norm == 0.0) {
+        return PyErr_Occurred() ? -1 : 0;
+    }
+    for (i = 0; i < n; i++) {
+        unit[i] = py_div(row[i], norm);
+    }
+    tolerance = py_div(self->straight_tolerance * norm, (double)(k - first));
+    /* the samples between, then the slope and the bend at the newest sample */
+    for (m = first + 1; m <= k + 1; m++) {
+        double along = 0.0, across = 0.0;
+        if (m < k) {
+            if (read_sample(p, m, row) < 0) {
+                return -1;
+            }
+            for (i = 0; i < n; i++) {
+                row[i] = row[i] - base[i];
+            }
+        }
+        else if ((m == k ? path_slope(self, p, (double)k, row)
+                         : curve_bend(&self->cache, p, (double)k, row)) < 0) {
+            return -1;
+        }
+        for (i = 0; i < n; i++) {
+            along += row[i] * unit[i];
+        }
+        for (i = 0; i < n; i++) {
+            double x = row[i] - along * unit[i];
+            across += x * x;
+        }
+        if (py_sqrt(across) > tolerance) {
+            return PyErr_Occurred() ? -1 : 0;
+        }
+    }
+    return PyErr_Occurred() ? -1 : 1;
+}
+
+/* Ali._joint_ramp_shift: the smallest shift of s from q_at that brakes no axis moving along the
+   path harder than its own final stop, eqs. (7)-(10) with final_share of its jerk limit */
+static double
+joint_ramp_shift(const AliCore *self, const double *slope, const double *q_at, const double *q1,
+                 const double *v1, const double *a1, const Lim *lim, Py_ssize_t n)
+{
+    Py_ssize_t i;
+    double lowest = -INFINITY;
+    for (i = 0; i < n; i++) {
+        double g = slope[i], v = v1[i], reduced, x, bound;
+        if (g == 0.0 || v == 0.0 || (g > 0.0) != (v > 0.0)) {
+            continue;
+        }
+        reduced = reduced_acceleration_limit(v, a1[i], lim->acc_t[i],
+                                             self->final_share * lim->jerk_t[i]);
+        x = q_at[i] - q1[i];
+        bound = g > 0.0 ? py_div((v - reduced) - x, g) : py_div((v + reduced) - x, g);
+        lowest = py_max2(lowest, bound);
+    }
+    return lowest;
+}
+
 static PyObject *
 step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, const double *a1,
           double s_prev, const Lim *lim)
@@ -1754,7 +1838,7 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
     double s1, s2, s3, sigma1, alpha1, s_top;
     double q[n], s;
     double nat, s_lin, sigma_lin, q_lin[n], slope[n];
-    double acc_s, jerk_down, jerk_up, jerk_final, acc_plan, sigma_acc, sigma_jerk, sigma;
+    double acc_s, jerk_down, jerk_up, jerk_final, sigma_acc, sigma_jerk, sigma;
     Range shift;
     Py_ssize_t active_axis;
     int active_jerk, feasible, on_path, plan_valid;
@@ -1777,6 +1861,13 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
     alpha1 = sigma1 - (s2 - s3);
     s_top = (double)k;
     self->steps += 1;
+    if (self->steps == 1) {
+        int r = straight(self, p, s1);
+        if (r < 0) {
+            return NULL;
+        }
+        self->joint_ramp = r;
+    }
     if (!self->has_revision) {
         self->has_revision = 1;
         self->revision = p->revision;
@@ -1821,16 +1912,27 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
     }
 
     /* (3.) the final stop of Section II-B on the scalar s */
-    if (final_jerk(self, p, jerk_up, sigma1, acc_s, s1, s_top, lim, &jerk_final) < 0) {
+    /* (on a path straight at the trigger, with no reserve for the unreceived path: its timing
+       cannot matter to the joint-space ramp below) */
+    if (final_jerk(self, p, jerk_up, sigma1, acc_s, s1, s_top,
+                   self->joint_ramp ? 0.0 : self->beyond_reserve, lim, &jerk_final) < 0) {
         return NULL;
     }
-    acc_plan = acc_s;
+    sigma_acc = sigma1 - acc_s;
     if (lim->final_stop && acc_s > 0.0) {
         /* no upward capacity: plan with almost none, i.e. brake no harder than now */
+        double s_ramp;
         jerk_final = py_max2(jerk_final, 1e-12 * acc_s);
-        acc_plan = reduced_acceleration_limit(sigma1, alpha1, acc_s, jerk_final);
+        s_ramp = sigma1 - reduced_acceleration_limit(sigma1, alpha1, acc_s, jerk_final);
+        if (self->joint_ramp) {
+            /* and no axis braking harder than its own final stop, (7)-(10) in joint space */
+            double joint = sigma_lin + joint_ramp_shift(self, slope, q_lin, q1, v1, a1, lim, n);
+            sigma_acc = py_max2(joint, s_ramp);
+        }
+        else {
+            sigma_acc = s_ramp;
+        }
     }
-    sigma_acc = sigma1 - acc_plan;
     sigma_jerk = nat - jerk_down;
     if (sigma_jerk >= sigma_acc) {
         sigma = sigma_jerk;
@@ -2096,6 +2198,7 @@ AliCore_reset(AliCore *self, PyObject *Py_UNUSED(ignored))
     Py_CLEAR(self->old_samples);
     self->join_off_path = 0;
     self->axis_stop = 0;
+    self->joint_ramp = 0;
     Py_RETURN_NONE;
 }
 
@@ -2173,12 +2276,13 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         Py_INCREF(dict);
     }
     state = Py_BuildValue(
-        "(i(diiiNiLdNddddi)NNNLiLNNNii)", 1, self->final_share, self->capacity_window,
+        "(i(diiiNiLdNddddid)NNNLiLNNNiii)", 1, self->final_share, self->capacity_window,
         self->newton_steps, self->search_points,
         tuple_of(self->plan_jerk_factors, self->n_factors), self->plan_max_steps,
         self->replan_every, self->reach_margin, tuple_of(self->fractions, self->n_fractions),
         self->join_share, self->reach_floor, self->arrival_credit, self->beyond_reserve,
-        self->rescue_points, self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
+        self->rescue_points, self->straight_tolerance,
+        self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
         tuple_of(self->capacities, self->capacities ? self->n_capacities : 0),
         self->plan ? tuple_of(self->plan + self->plan_start, self->plan_len - self->plan_start)
                    : PyTuple_New(0),
@@ -2187,7 +2291,7 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         self->has_join ? Py_BuildValue("(dd)", self->join0, self->join1) : Py_NewRef(Py_None),
         self->has_old ? Py_BuildValue("(OLn)", self->old_samples, self->old_offset, self->old_n)
                       : Py_NewRef(Py_None),
-        self->join_off_path, self->axis_stop);
+        self->join_off_path, self->axis_stop, self->joint_ramp);
     if (state == NULL) {
         Py_DECREF(dict);
         return NULL;
@@ -2215,14 +2319,14 @@ static PyObject *
 AliCore_setstate(AliCore *self, PyObject *arg)
 {
     PyObject *dict, *state, *tunables, *hist, *caps, *plan, *revision, *join, *old;
-    int version, plan_left_path, join_off_path, axis_stop;
+    int version, plan_left_path, join_off_path, axis_stop, joint_ramp;
     long long plan_revision, steps;
     Py_ssize_t count;
     PyObject *init_args, *r;
     if (!PyArg_ParseTuple(arg, "OO!", &dict, &PyTuple_Type, &state) ||
-        !PyArg_ParseTuple(state, "iO!OOOLpLOOOpp", &version, &PyTuple_Type, &tunables, &hist,
+        !PyArg_ParseTuple(state, "iO!OOOLpLOOOppp", &version, &PyTuple_Type, &tunables, &hist,
                           &caps, &plan, &plan_revision, &plan_left_path, &steps, &revision,
-                          &join, &old, &join_off_path, &axis_stop)) {
+                          &join, &old, &join_off_path, &axis_stop, &joint_ramp)) {
         return NULL;
     }
     if (version != 1) {
@@ -2300,6 +2404,7 @@ AliCore_setstate(AliCore *self, PyObject *arg)
     }
     self->join_off_path = join_off_path;
     self->axis_stop = axis_stop;
+    self->joint_ramp = joint_ramp;
     Py_RETURN_NONE;
 }
 
@@ -2327,6 +2432,7 @@ AliCore_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     self->arrival_credit = 0.0;
     self->beyond_reserve = 3.0;
     self->rescue_points = 12;
+    self->straight_tolerance = -1.0;
     self->plan_revision = -1;
     return (PyObject *)self;
 }
@@ -2364,7 +2470,7 @@ read_float_tuple(PyObject *seq, double **out, int *count, const char *what)
 
 /* AliCore(final_share, capacity_window, newton_steps, search_points, plan_jerk_factors,
            plan_max_steps, replan_every, reach_margin, geometry_fractions, join_share,
-           reach_floor, arrival_credit, beyond_reserve, rescue_points) */
+           reach_floor, arrival_credit, beyond_reserve, rescue_points, straight_tolerance) */
 static int
 AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
 {
@@ -2372,16 +2478,18 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                             "search_points",  "plan_jerk_factors", "plan_max_steps",
                             "replan_every",   "reach_margin",    "geometry_fractions",
                             "join_share",     "reach_floor",     "arrival_credit",
-                            "beyond_reserve", "rescue_points",   NULL};
+                            "beyond_reserve", "rescue_points",   "straight_tolerance",
+                            NULL};
     double final_share, reach_margin, join_share, reach_floor, arrival_credit, beyond_reserve;
+    double straight_tolerance;
     int capacity_window, newton_steps, search_points, plan_max_steps, rescue_points;
     long long replan_every;
     PyObject *factors, *fractions;
-    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddi", names, &final_share,
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddid", names, &final_share,
                                      &capacity_window, &newton_steps, &search_points, &factors,
                                      &plan_max_steps, &replan_every, &reach_margin, &fractions,
                                      &join_share, &reach_floor, &arrival_credit,
-                                     &beyond_reserve, &rescue_points)) {
+                                     &beyond_reserve, &rescue_points, &straight_tolerance)) {
         return -1;
     }
     if (capacity_window < 1 || newton_steps < 0 || search_points < 0 || plan_max_steps < 0 ||
@@ -2409,6 +2517,7 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
     self->arrival_credit = arrival_credit;
     self->beyond_reserve = beyond_reserve;
     self->rescue_points = rescue_points;
+    self->straight_tolerance = straight_tolerance;
     /* buffers sized by the tunables are made at the first step */
     PyMem_Free(self->capacities);
     PyMem_Free(self->plan);

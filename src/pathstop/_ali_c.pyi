@@ -28,6 +28,7 @@ class AliCore:
         arrival_credit: float,
         beyond_reserve: float,
         rescue_points: int,
+        straight_tolerance: float,
     ) -> None: ...
     def step(
         self,

@@ -51,6 +51,7 @@ the command is always on the curve, and the curve passes through every sample.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 from pathstop.curve import SegmentCache
@@ -123,6 +124,12 @@ class Ali(BrakingMethod):
     stops, but more that leave the path)."""
     rescue_points = 12
     """Less braking steps tried when the chosen one leaves no feasible next step."""
+    straight_tolerance = -1.0
+    """Largest distance of the received curve from a line at the trigger, relative to its chord
+    per sample, for which the final ramp is planned per axis in joint space (negative, the
+    default: never). ``1e-9`` stops at the per-axis bound on straight lines and shortens stops
+    overall, but sends more stops that run from a line into a blend off the path
+    (``docs/robust-ali.md``), so it is not the default yet."""
     geometry_fractions: tuple[float, ...] = (0.5, 1.0)
     """Points of the rest of the stop (fractions of its length) where the geometry is read."""
     join_share = 0.25
@@ -141,6 +148,7 @@ class Ali(BrakingMethod):
         self._old: tuple[DesiredPath, SegmentCache] | None = None  # the path before it
         self._join_off_path = False
         self._axis_stop = False  # left the path: every axis brakes on its own
+        self._joint_ramp = False  # the path was straight at the trigger: final ramp per axis
 
     def reset(self) -> None:
         """Forget the path parameter history, the look-ahead plan and cached segments."""
@@ -155,6 +163,7 @@ class Ali(BrakingMethod):
         self._old = None
         self._join_off_path = False
         self._axis_stop = False
+        self._joint_ramp = False
 
     # -- the curve -------------------------------------------------------------------------
 
@@ -279,6 +288,8 @@ class Ali(BrakingMethod):
         alpha1 = sigma1 - (s2 - s3)
         s_top = float(k)
         self._steps += 1
+        if self._steps == 1:
+            self._joint_ramp = self._straight(path, s1)
         if self._revision is None:
             self._revision = path.revision
         elif path.revision != self._revision:
@@ -297,7 +308,8 @@ class Ali(BrakingMethod):
         s_lin = min(max(s1 + nat, s1), s_top)
         sigma_lin = s_lin - s1
         q_lin = self._point(path, s_lin)
-        shift = self._shift_range(self._slope(path, s_lin), q_lin, q1, v1, a1, limits)
+        slope = self._slope(path, s_lin)
+        shift = self._shift_range(slope, q_lin, q1, v1, a1, limits)
         if math.isfinite(shift.acc_lo):
             acc_s = max(sigma1 - (sigma_lin + shift.acc_lo), 0.0)  # deceleration, (13) in s
         else:
@@ -309,13 +321,21 @@ class Ali(BrakingMethod):
             jerk_down = jerk_up = 1.0
 
         # (3.) the final stop of Section II-B on the scalar s
-        jerk_final = self._final_jerk(path, jerk_up, sigma1, acc_s, s1, s_top, limits)
-        acc_plan = acc_s
+        # (on a path straight at the trigger, with no reserve for the unreceived path: its timing
+        # cannot matter to the joint-space ramp below)
+        reserve = 0.0 if self._joint_ramp else self.beyond_reserve
+        jerk_final = self._final_jerk(path, jerk_up, sigma1, acc_s, s1, s_top, reserve, limits)
+        sigma_acc = sigma1 - acc_s
         if limits.final_stop and acc_s > 0.0:
             # no upward capacity: plan with almost none, i.e. brake no harder than now
             jerk_final = max(jerk_final, 1e-12 * acc_s)
-            acc_plan = reduced_acceleration_limit(sigma1, alpha1, acc_s, jerk_final)
-        sigma_acc = sigma1 - acc_plan
+            s_ramp = sigma1 - reduced_acceleration_limit(sigma1, alpha1, acc_s, jerk_final)
+            if self._joint_ramp:
+                # and no axis braking harder than its own final stop, (7)-(10) in joint space
+                joint = sigma_lin + self._joint_ramp_shift(slope, q_lin, q1, v1, a1, limits)
+                sigma_acc = max(joint, s_ramp)
+            else:
+                sigma_acc = s_ramp
         sigma_jerk = nat - jerk_down
         if sigma_jerk >= sigma_acc:
             sigma, active = sigma_jerk, ActiveConstraint(shift.jerk_axis, _JERK)
@@ -480,6 +500,7 @@ class Ali(BrakingMethod):
         acc_s: float,
         s1: float,
         s_top: float,
+        reserve: float,
         limits: StepLimits,
     ) -> float:
         """Jerk in ``s`` [samples/step^3] that the final ramp of (5)-(10) plans with.
@@ -491,7 +512,7 @@ class Ali(BrakingMethod):
         jerk limit binds, and by at most ``A (d + 1)`` at the samples and ``A (d + 1.71)``
         between them (its second differences are at most ``A``, the acceleration limit; the
         constants are the sums of the curve's weights on them); the smaller of the first and
-        ``beyond_reserve`` times the second is used there.
+        ``reserve`` times the second is used there (``beyond_reserve``, or 0 on a straight path).
         """
         self._capacities.append(jerk_up)
         del self._capacities[: -self.capacity_window]
@@ -510,7 +531,7 @@ class Ali(BrakingMethod):
                 slopes = self._slope(path, min(s1 + fraction * reach, s_top))
                 if fraction == 1.0 and beyond > 0.0:
                     bends = self._bend(path, s_top)
-                    acc_c, reserve = limits.acc_check, self.beyond_reserve
+                    acc_c = limits.acc_check
                     slopes = [
                         abs(g)
                         + min(
@@ -523,6 +544,64 @@ class Ali(BrakingMethod):
                     if g != 0.0:
                         jerk = min(jerk, jerk_t[i] / abs(g))
         return jerk * self.final_share
+
+    def _straight(self, path: DesiredPath, s1: float) -> bool:
+        """True if the received curve from a few samples behind ``s1`` lies on one line.
+
+        Every sample from ``floor(s1) - 3`` to the newest, and the slope and the bend of the
+        curve at the newest sample, are no farther from the line through the first and the
+        newest of those samples than ``straight_tolerance`` times its chord per sample.
+        """
+        k = path.newest
+        first = max(math.floor(s1) - 3, path.offset)
+        base = path.sample(first)
+        chord = [b - a for a, b in zip(base, path.sample(k))]
+        norm = math.sqrt(sum(x * x for x in chord))
+        if norm == 0.0:
+            return False
+        unit = [x / norm for x in chord]
+        tolerance = self.straight_tolerance * norm / (k - first)
+
+        def rows() -> Iterator[list[float]]:
+            for m in range(first + 1, k):
+                yield [b - a for a, b in zip(base, path.sample(m))]
+            yield self._slope(path, float(k))
+            yield self._bend(path, float(k))
+
+        for row in rows():
+            along = sum(x * u for x, u in zip(row, unit))
+            across = [x - along * u for x, u in zip(row, unit)]
+            if math.sqrt(sum(x * x for x in across)) > tolerance:
+                return False
+        return True
+
+    def _joint_ramp_shift(
+        self,
+        slope: list[float],
+        q_at: list[float],
+        q1: list[float],
+        v1: list[float],
+        a1: list[float],
+        limits: StepLimits,
+    ) -> float:
+        """Smallest shift of ``s`` from ``q_at`` that brakes no axis harder than its final stop.
+
+        Each axis moving along the path (its velocity and its slope of one sign) may
+        decelerate by at most the reduced limit of eqs. (7)-(10) for its own velocity,
+        acceleration and ``final_share`` of its jerk limit; linearised, as in
+        :meth:`_shift_range`, that bounds the shift of ``s`` from below (``-inf``: no axis).
+        """
+        lowest = -math.inf
+        acc_t, jerk_t = limits.acc_target, limits.jerk_target
+        for i, g in enumerate(slope):
+            v = v1[i]
+            if g == 0.0 or v == 0.0 or (g > 0.0) != (v > 0.0):
+                continue
+            reduced = reduced_acceleration_limit(v, a1[i], acc_t[i], self.final_share * jerk_t[i])
+            x = q_at[i] - q1[i]
+            bound = (v - reduced - x) / g if g > 0.0 else (v + reduced - x) / g
+            lowest = max(lowest, bound)
+        return lowest
 
     def _stops_here(
         self,

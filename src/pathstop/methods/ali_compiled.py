@@ -59,6 +59,7 @@ _FLOAT_TUNABLES = (
     "reach_floor",
     "arrival_credit",
     "beyond_reserve",
+    "straight_tolerance",
 )
 
 
@@ -157,6 +158,7 @@ if COMPILED_AVAILABLE:
         "arrival_credit": 0.0,
         "beyond_reserve": 3.0,
         "rescue_points": 0,
+        "straight_tolerance": -1.0,
     }
     """Arguments of the C core of an :class:`AliCompiled` that runs the Python reference."""
 

@@ -1,0 +1,62 @@
+"""The joint-space final ramp of ``ali`` on a path straight at the trigger (opt-in tunable)."""
+
+from __future__ import annotations
+
+from unittest.mock import patch
+
+import numpy as np
+
+import pathstop
+from pathstop import corpus
+from pathstop.methods.ali import Ali
+from pathstop.path import DesiredPath
+
+
+def _path(rows: np.ndarray) -> DesiredPath:
+    path = DesiredPath(rows.shape[1])
+    path.samples = [list(map(float, row)) for row in rows]
+    return path
+
+
+def _straight(rows: np.ndarray, tolerance: float = 1e-9) -> bool:
+    method = Ali()
+    method.straight_tolerance = tolerance
+    return method._straight(_path(rows), float(len(rows) - 2))
+
+
+def test_a_line_with_any_speed_profile_is_straight_and_a_bend_is_not():
+    t = np.arange(12.0)
+    direction = np.array([0.3, -0.5, 0.81])
+    line = 0.2 + np.outer(0.01 * t + 0.002 * t**2, direction)  # speeding up along one line
+    assert _straight(line)
+    bent = line.copy()
+    bent[-1, 0] += 1e-5  # the newest sample leaves the line by 1e-5 rad
+    assert not _straight(bent)
+    arc = np.column_stack([np.cos(0.05 * t), np.sin(0.05 * t), 0.0 * t])
+    assert not _straight(arc)
+    assert not _straight(np.ones((12, 3)))  # no motion: no line
+    assert not _straight(line, tolerance=-1.0)  # the default: never
+
+
+def test_the_default_plans_no_stop_in_joint_space():
+    assert Ali.straight_tolerance < 0.0
+
+
+def test_on_lines_the_joint_space_ramp_is_at_the_bound_and_never_over_a_limit():
+    cases = corpus.straight_lines(60, seed=4)
+
+    def run(method, tolerance):
+        with patch.object(Ali, "straight_tolerance", tolerance):
+            return [pathstop.simulate_stop(c.q_desired, c.trigger, c.limits, method) for c in cases]
+
+    joint, default, paper = run("ali", 1e-9), run("ali", -1.0), run("ali-paper", -1.0)
+    bounds = [pathstop.lower_bound_steps(c.q_desired, c.trigger, c.limits) for c in cases]
+    for result in joint:
+        assert result.check().limits.ok
+        assert result.status is pathstop.StopStatus.STOPPED
+    ratio = [r.stop_steps / b for r, b in zip(joint, bounds) if b > 0]
+    paper_ratio = [r.stop_steps / b for r, b in zip(paper, bounds) if b > 0]
+    assert np.median(ratio) <= np.median(paper_ratio)  # no slower than ali-paper on lines
+    default_ratio = [r.stop_steps / b for r, b in zip(default, bounds) if b > 0]
+    assert np.median(ratio) == 1.0  # at the per-axis bound
+    assert np.mean(ratio) < np.mean(default_ratio) - 0.03
