@@ -1861,7 +1861,7 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
     alpha1 = sigma1 - (s2 - s3);
     s_top = (double)k;
     self->steps += 1;
-    if (self->steps == 1) {
+    if (self->steps == 1 && self->straight_tolerance >= 0.0) {
         int r = straight(self, p, s1);
         if (r < 0) {
             return NULL;

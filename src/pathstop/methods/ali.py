@@ -288,7 +288,7 @@ class Ali(BrakingMethod):
         alpha1 = sigma1 - (s2 - s3)
         s_top = float(k)
         self._steps += 1
-        if self._steps == 1:
+        if self._steps == 1 and self.straight_tolerance >= 0.0:
             self._joint_ramp = self._straight(path, s1)
         if self._revision is None:
             self._revision = path.revision
