@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 
 import pathstop
@@ -33,8 +33,8 @@ def straight_cases(draw):
     return q, trigger, pathstop.Limits.from_per_step(abar, jbar, cycle_time=0.004)
 
 
-def binding_axis_bound(q, trigger, limits):
-    """LP bound under limits slightly inside the true ones.
+def axis_bounds(q, trigger, limits):
+    """LP bound of each axis under limits slightly inside the true ones.
 
     The stopper aims 2e-7 inside every limit (the paper's epsilon) and HiGHS accepts constraint
     violations of about 1e-9 in the scaled problem, so the bound is computed 1e-6 inside:
@@ -42,13 +42,66 @@ def binding_axis_bound(q, trigger, limits):
     """
     history = q[trigger - 3 : trigger]
     inside = 1.0 - 1e-6
-    return max(
+    return [
         lp_stop_steps(history[:, i], limits.abar[i] * inside, limits.jbar[i] * inside)
         for i in range(q.shape[1])
+    ]
+
+
+def rounding_drift(q, trigger, limits, stop_steps):
+    """How far apart rounding alone may put two stops that are equal in exact arithmetic.
+
+    A method sees a binding axis ``b`` only to one rounding, ``eps |q_b|``: in cycles of the
+    line that is ``eps |q_b| / h_b`` for a step of ``h_b`` per cycle, and the braking recurrence
+    sums a jerk three times, so over ``n`` steps the error grows to about ``n^3 / 6`` of it; an
+    axis with the step ``h_i`` is then off by that times ``h_i``. Where the binding axis moves
+    little per cycle against its coordinate this exceeds 1e-12 |q|: on the line pinned below
+    (``@example``), one-ulp noise on the samples moves either method by 2e-10 and the two
+    differ by 3.6e-11, while this gives 6.9e-10.
+    """
+    bounds = np.array(axis_bounds(q, trigger, limits))
+    steps = np.abs(q[trigger] - q[trigger - 1])
+    # the axes that may bind at some step: those within a step of the longest own stop
+    binding = (bounds >= bounds.max() - 1) & (steps > 0.0)
+    if not binding.any():
+        return 0.0
+    per_cycle = np.finfo(float).eps * np.abs(q[:, binding]).max(axis=0) / steps[binding]
+    return stop_steps**3 / 6 * float(per_cycle.max()) * float(steps.max())
+
+
+def binding_axis_bound(q, trigger, limits):
+    return max(axis_bounds(q, trigger, limits))
+
+
+def pinned_line():
+    """The line of a falsifying example, bit for bit (found by a fresh-clone run, 2026-12-14).
+
+    Its binding axis (5) moves 4e-4 per cycle at the coordinate 1.0, so DPI and the paper's ALI
+    differ by 3.6e-11 from rounding alone, more than 1e-12 |q| (see ``rounding_drift``).
+    """
+    h = float.fromhex
+    direction = np.array([0.0, h("0x1.7a857d8e5a82fp-1"), 0.0, 1.0, 0.0, h("0x1.78f3b6dd0a953p-7")])
+    speed = h("0x1.1cd931be15dfap-5")
+    k = np.arange(403, dtype=float)
+    q = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 1.0]) + np.outer(speed * k, direction)
+    acc = [
+        "0x1.415512d53225fp+5", "0x1.912316399e545p+5", "0x1.4000000000001p-1",
+        "0x1.b2a4e986ac207p+5", "0x1.c41fea35460cap+3", "0x1.4000000000001p-1",
+    ]  # fmt: skip
+    jerk = [
+        "0x1.27579ab8a871ep+9", "0x1.70b130a9a9fe6p+9", "0x1.261e1e1e1e1e2p+3",
+        "0x1.8f7d388531072p+9", "0x1.9f8e4652d8daap+7", "0x1.261e1e1e1e1e2p+3",
+    ]  # fmt: skip
+    limits = pathstop.Limits(
+        max_acceleration=np.array([h(x) for x in acc]),
+        max_jerk=np.array([h(x) for x in jerk]),
+        cycle_time=0.004,
     )
+    return q, 3, limits
 
 
 @given(straight_cases())
+@example(pinned_line())
 def test_straight_lines_stop_on_the_line_within_limits_nearly_time_optimally(case):
     q, trigger, limits = case
     results = {m: pathstop.simulate_stop(q, trigger, limits, method=m) for m in METHODS}
@@ -66,10 +119,13 @@ def test_straight_lines_stop_on_the_line_within_limits_nearly_time_optimally(cas
         assert results[method].stop_steps <= 1.02 * bound, (method, results[method].stop_steps)
     # the robust ALI does not assume that the unknown path ahead stays straight, so it may be
     # slower here; its stop time is a benchmark figure (see test_ali.py for a fixed sample)
-    # DPI and the paper's ALI give the same stop on a straight line
+    # DPI and the paper's ALI give the same stop on a straight line, up to rounding
     ref = results["dpi"]
     assert results["ali-paper"].stop_index == ref.stop_index
-    np.testing.assert_allclose(results["ali-paper"].q, ref.q, rtol=0, atol=1e-12 * scale)
+    drift = rounding_drift(q, trigger, limits, ref.stop_steps)
+    np.testing.assert_allclose(
+        results["ali-paper"].q, ref.q, rtol=0, atol=max(1e-12 * scale, drift)
+    )
 
 
 @st.composite
