@@ -65,8 +65,11 @@ VARIANTS: dict[str, Callable[[], AbstractContextManager[object]]] = {
     "no check of the next step (and no rescue)": lambda: patch.object(
         Ali, "_viable", lambda *args: True
     ),
-    "final ramp also per axis in joint space on straight paths (straight_tolerance 1e-9)": (
-        lambda: patch.object(Ali, "straight_tolerance", 1e-9)
+    "no final ramp per axis in joint space on straight paths (straight_tolerance -1)": (
+        lambda: patch.object(Ali, "straight_tolerance", -1.0)
+    ),
+    "joint-space ramp linearised once (joint_newton_steps 0)": (
+        lambda: patch.object(Ali, "joint_newton_steps", 0)
     ),
     "no per-axis fallback (least-violating s instead)": lambda: patch.object(
         pathstop.methods.ali, "can_keep_limits", lambda *args: False

@@ -234,7 +234,7 @@ def test_300_corpus_stops_step_for_step(lockstep):
         assert alone.q.tobytes() == with_both.q.tobytes(), case.name
         assert alone.s.tobytes() == with_both.s.tobytes(), case.name
         assert alone.steps == with_both.steps and alone.status is with_both.status, case.name
-    assert lockstep.steps > 12_000
+    assert lockstep.steps > 11_000  # 11,951 steps (lines stop sooner since session 6)
 
 
 @pytest.mark.parametrize(
@@ -252,7 +252,7 @@ FUZZ_BASE_SEED = 20_000
 
 
 @pytest.mark.parametrize(
-    ("profile", "n_cases", "least_steps"), [("short", 1000, 25_000), ("full", 100, 5_000)]
+    ("profile", "n_cases", "least_steps"), [("short", 1000, 25_000), ("full", 100, 4_500)]
 )
 def test_fuzz_cases_with_faults_and_corrections_step_for_step(
     profile, n_cases, least_steps, lockstep
@@ -370,8 +370,10 @@ def test_a_stopper_reused_across_stops_and_resets(lockstep):
         {"arrival_credit": 0.5, "reach_floor": 1.0},
         {"beyond_reserve": 1.0, "rescue_points": 3},
         {"beyond_reserve": float("inf"), "rescue_points": 0},
-        {"straight_tolerance": 1e-9},
+        {"straight_tolerance": -1.0},
         {"straight_tolerance": 1e-3, "final_share": 0.8},
+        {"joint_newton_steps": 0},
+        {"joint_newton_steps": 3, "straight_tolerance": 1e-6},
     ],
     ids=lambda changes: ",".join(changes),
 )

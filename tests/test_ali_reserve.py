@@ -112,7 +112,12 @@ def test_the_bound_from_the_acceleration_limit_speeds_up_stops_on_lines():
     cases = corpus.straight_lines(40, seed=3)
 
     def steps(beyond_reserve):
-        with patch.object(Ali, "beyond_reserve", beyond_reserve):
+        # the ramp in s, which plans with the reserve (the joint-space ramp that lines get by
+        # default plans without one: tests/test_ali_straight.py)
+        with (
+            patch.object(Ali, "beyond_reserve", beyond_reserve),
+            patch.object(Ali, "straight_tolerance", -1.0),
+        ):
             return [
                 pathstop.simulate_stop(c.q_desired, c.trigger, c.limits, "ali").stop_steps
                 for c in cases

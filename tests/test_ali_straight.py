@@ -1,10 +1,12 @@
-"""The joint-space final ramp of ``ali`` on a path straight at the trigger (opt-in tunable)."""
+"""The joint-space final ramp of ``ali`` on a path straight at the trigger."""
 
 from __future__ import annotations
 
 from unittest.mock import patch
 
 import numpy as np
+from benchmarks.fuzz.cases import draw_case
+from benchmarks.fuzz.invariants import run_case
 
 import pathstop
 from pathstop import corpus
@@ -35,11 +37,27 @@ def test_a_line_with_any_speed_profile_is_straight_and_a_bend_is_not():
     arc = np.column_stack([np.cos(0.05 * t), np.sin(0.05 * t), 0.0 * t])
     assert not _straight(arc)
     assert not _straight(np.ones((12, 3)))  # no motion: no line
-    assert not _straight(line, tolerance=-1.0)  # the default: never
+    assert not _straight(line, tolerance=-1.0)  # negative: never
 
 
-def test_the_default_plans_no_stop_in_joint_space():
-    assert Ali.straight_tolerance < 0.0
+def test_the_default_plans_stops_on_lines_in_joint_space():
+    assert Ali.straight_tolerance == 1e-9
+    assert Ali.joint_newton_steps == 1
+
+
+def test_linearising_the_joint_ramp_again_keeps_stops_at_the_end_of_a_line_on_the_path():
+    # programs straight at the trigger whose desired timing slows to rest within a few samples
+    # (a line and two corner programs of the CI fuzz sweep): the linearisation at the zero-jerk
+    # continuation alone brakes the slowest axis into a dead end, which it leaves per axis (off
+    # the path, with a rebound)
+    for seed in (702, 1150, 1355):
+        params = draw_case(seed, "short")
+        with patch.object(Ali, "joint_newton_steps", 0):
+            once = run_case(params)
+        assert once.status == "off_path" and once.rebound, seed
+        again = run_case(params)
+        assert again.status == "stopped" and not again.failures, (seed, again.failures)
+        assert again.limits_ok and again.stop_steps <= once.stop_steps
 
 
 def test_on_lines_the_joint_space_ramp_is_at_the_bound_and_never_over_a_limit():

@@ -578,6 +578,7 @@ typedef struct {
     double beyond_reserve;
     int rescue_points;
     double straight_tolerance;
+    int joint_newton_steps;
     /* state (the attributes of Ali) */
     SegCache cache;
     int has_hist; /* _s_hist is not None */
@@ -1927,6 +1928,16 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
         if (self->joint_ramp) {
             /* and no axis braking harder than its own final stop, (7)-(10) in joint space */
             double joint = sigma_lin + joint_ramp_shift(self, slope, q_lin, q1, v1, a1, lim, n);
+            int m;
+            for (m = 0; m < self->joint_newton_steps; m++) {
+                /* the linearisation at s_lin is far off where the curve's slope changes over the
+                   step: linearise again where it put s */
+                double at = py_min2(py_max2(s1 + joint, s1), s_top), q_at[n], g_at[n];
+                if (path_slope(self, p, at, g_at) < 0 || point(self, p, at, q_at) < 0) {
+                    return NULL;
+                }
+                joint = (at - s1) + joint_ramp_shift(self, g_at, q_at, q1, v1, a1, lim, n);
+            }
             sigma_acc = py_max2(joint, s_ramp);
         }
         else {
@@ -2276,12 +2287,12 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         Py_INCREF(dict);
     }
     state = Py_BuildValue(
-        "(i(diiiNiLdNddddid)NNNLiLNNNiii)", 1, self->final_share, self->capacity_window,
+        "(i(diiiNiLdNddddidi)NNNLiLNNNiii)", 1, self->final_share, self->capacity_window,
         self->newton_steps, self->search_points,
         tuple_of(self->plan_jerk_factors, self->n_factors), self->plan_max_steps,
         self->replan_every, self->reach_margin, tuple_of(self->fractions, self->n_fractions),
         self->join_share, self->reach_floor, self->arrival_credit, self->beyond_reserve,
-        self->rescue_points, self->straight_tolerance,
+        self->rescue_points, self->straight_tolerance, self->joint_newton_steps,
         self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
         tuple_of(self->capacities, self->capacities ? self->n_capacities : 0),
         self->plan ? tuple_of(self->plan + self->plan_start, self->plan_len - self->plan_start)
@@ -2432,7 +2443,8 @@ AliCore_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     self->arrival_credit = 0.0;
     self->beyond_reserve = 3.0;
     self->rescue_points = 12;
-    self->straight_tolerance = -1.0;
+    self->straight_tolerance = 1e-9;
+    self->joint_newton_steps = 1;
     self->plan_revision = -1;
     return (PyObject *)self;
 }
@@ -2470,7 +2482,8 @@ read_float_tuple(PyObject *seq, double **out, int *count, const char *what)
 
 /* AliCore(final_share, capacity_window, newton_steps, search_points, plan_jerk_factors,
            plan_max_steps, replan_every, reach_margin, geometry_fractions, join_share,
-           reach_floor, arrival_credit, beyond_reserve, rescue_points, straight_tolerance) */
+           reach_floor, arrival_credit, beyond_reserve, rescue_points, straight_tolerance,
+           joint_newton_steps) */
 static int
 AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
 {
@@ -2479,24 +2492,27 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                             "replan_every",   "reach_margin",    "geometry_fractions",
                             "join_share",     "reach_floor",     "arrival_credit",
                             "beyond_reserve", "rescue_points",   "straight_tolerance",
-                            NULL};
+                            "joint_newton_steps", NULL};
     double final_share, reach_margin, join_share, reach_floor, arrival_credit, beyond_reserve;
     double straight_tolerance;
     int capacity_window, newton_steps, search_points, plan_max_steps, rescue_points;
+    int joint_newton_steps;
     long long replan_every;
     PyObject *factors, *fractions;
-    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddid", names, &final_share,
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddidi", names, &final_share,
                                      &capacity_window, &newton_steps, &search_points, &factors,
                                      &plan_max_steps, &replan_every, &reach_margin, &fractions,
                                      &join_share, &reach_floor, &arrival_credit,
-                                     &beyond_reserve, &rescue_points, &straight_tolerance)) {
+                                     &beyond_reserve, &rescue_points, &straight_tolerance,
+                                     &joint_newton_steps)) {
         return -1;
     }
     if (capacity_window < 1 || newton_steps < 0 || search_points < 0 || plan_max_steps < 0 ||
-        replan_every < 1 || rescue_points < 0) {
+        replan_every < 1 || rescue_points < 0 || joint_newton_steps < 0) {
         PyErr_SetString(PyExc_ValueError,
                         "capacity_window and replan_every must be >= 1, newton_steps, "
-                        "search_points, plan_max_steps and rescue_points >= 0");
+                        "search_points, plan_max_steps, rescue_points and joint_newton_steps "
+                        ">= 0");
         return -1;
     }
     if (read_float_tuple(factors, &self->plan_jerk_factors, &self->n_factors,
@@ -2518,6 +2534,7 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
     self->beyond_reserve = beyond_reserve;
     self->rescue_points = rescue_points;
     self->straight_tolerance = straight_tolerance;
+    self->joint_newton_steps = joint_newton_steps;
     /* buffers sized by the tunables are made at the first step */
     PyMem_Free(self->capacities);
     PyMem_Free(self->plan);

@@ -29,6 +29,7 @@ class AliCore:
         beyond_reserve: float,
         rescue_points: int,
         straight_tolerance: float,
+        joint_newton_steps: int,
     ) -> None: ...
     def step(
         self,

@@ -124,12 +124,14 @@ class Ali(BrakingMethod):
     stops, but more that leave the path)."""
     rescue_points = 12
     """Less braking steps tried when the chosen one leaves no feasible next step."""
-    straight_tolerance = -1.0
+    straight_tolerance = 1e-9
     """Largest distance of the received curve from a line at the trigger, relative to its chord
-    per sample, for which the final ramp is planned per axis in joint space (negative, the
-    default: never). ``1e-9`` stops at the per-axis bound on straight lines and shortens stops
-    overall, but sends more stops that run from a line into a blend off the path
-    (``docs/robust-ali.md``), so it is not the default yet."""
+    per sample, for which the final ramp is planned per axis in joint space (negative: never;
+    then lines stop 2 % slower, see ``docs/robust-ali.md``)."""
+    joint_newton_steps = 1
+    """Linearisations of the joint-space ramp again where it put ``s`` (0: the linearisation at
+    the zero-jerk continuation alone, which brakes too hard where the desired timing slows
+    within the step and sends stops at the end of a line off the path)."""
     geometry_fractions: tuple[float, ...] = (0.5, 1.0)
     """Points of the rest of the stop (fractions of its length) where the geometry is read."""
     join_share = 0.25
@@ -333,6 +335,13 @@ class Ali(BrakingMethod):
             if self._joint_ramp:
                 # and no axis braking harder than its own final stop, (7)-(10) in joint space
                 joint = sigma_lin + self._joint_ramp_shift(slope, q_lin, q1, v1, a1, limits)
+                for _ in range(self.joint_newton_steps):
+                    # the linearisation at s_lin is far off where the curve's slope changes
+                    # over the step: linearise again where it put s
+                    at = min(max(s1 + joint, s1), s_top)
+                    joint = (at - s1) + self._joint_ramp_shift(
+                        self._slope(path, at), self._point(path, at), q1, v1, a1, limits
+                    )
                 sigma_acc = max(joint, s_ramp)
             else:
                 sigma_acc = s_ramp

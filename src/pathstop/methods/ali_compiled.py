@@ -51,6 +51,7 @@ _INT_TUNABLES = (
     "search_points",
     "plan_max_steps",
     "rescue_points",
+    "joint_newton_steps",
 )
 _FLOAT_TUNABLES = (
     "final_share",
@@ -159,6 +160,7 @@ if COMPILED_AVAILABLE:
         "beyond_reserve": 3.0,
         "rescue_points": 0,
         "straight_tolerance": -1.0,
+        "joint_newton_steps": 0,
     }
     """Arguments of the C core of an :class:`AliCompiled` that runs the Python reference."""
 
