@@ -2436,7 +2436,7 @@ AliCore_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     self->newton_steps = 4;
     self->search_points = 24;
     self->plan_max_steps = 2000;
-    self->replan_every = 2;
+    self->replan_every = 1;
     self->reach_margin = 2.5;
     self->join_share = 0.25;
     self->reach_floor = 2.0;

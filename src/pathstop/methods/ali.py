@@ -108,8 +108,9 @@ class Ali(BrakingMethod):
     """Jerks tried for a look-ahead plan, as multiples of the final ramp's jerk."""
     plan_max_steps = 2000
     """Longest look-ahead plan simulated."""
-    replan_every = 2
-    """While a checked plan exists, a better one is sought every this many steps."""
+    replan_every = 1
+    """While a checked plan exists, a better one is sought every this many steps (2 until
+    session 6: corpus p95 1.44 instead of 1.40, at about the same compute per step)."""
     reach_margin = 2.5
     """The rest of the stop is taken as this many times its estimated length."""
     reach_floor = 2.0
