@@ -375,6 +375,8 @@ def test_a_stopper_reused_across_stops_and_resets(lockstep):
         {"straight_tolerance": 1e-3, "final_share": 0.8},
         {"joint_newton_steps": 0},
         {"joint_newton_steps": 3, "straight_tolerance": 1e-6},
+        {"rest_margin": 0.0},
+        {"rest_margin": 4.0, "joint_newton_steps": 2},
     ],
     ids=lambda changes: ",".join(changes),
 )

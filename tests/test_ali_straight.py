@@ -11,6 +11,7 @@ from benchmarks.fuzz.invariants import run_case
 import pathstop
 from pathstop import corpus
 from pathstop.methods.ali import Ali
+from pathstop.methods.base import StepLimits
 from pathstop.path import DesiredPath
 
 
@@ -43,6 +44,7 @@ def test_a_line_with_any_speed_profile_is_straight_and_a_bend_is_not():
 def test_the_default_plans_stops_on_lines_in_joint_space():
     assert Ali.straight_tolerance == 1e-9
     assert Ali.joint_newton_steps == 1
+    assert Ali.rest_margin == 1.0
 
 
 def test_linearising_the_joint_ramp_again_keeps_stops_at_the_end_of_a_line_on_the_path():
@@ -50,12 +52,15 @@ def test_linearising_the_joint_ramp_again_keeps_stops_at_the_end_of_a_line_on_th
     # (a line and two corner programs of the CI fuzz sweep): the linearisation at the zero-jerk
     # continuation alone brakes the slowest axis into a dead end, which it leaves per axis (off
     # the path, with a rebound)
+    # (the desired comes to rest there, so by default these keep the ramp in s: rest_margin 0
+    # lets the joint-space ramp run them, as before rest_margin existed)
     for seed in (702, 1150, 1355):
         params = draw_case(seed, "short")
-        with patch.object(Ali, "joint_newton_steps", 0):
-            once = run_case(params)
+        with patch.object(Ali, "rest_margin", 0.0):
+            with patch.object(Ali, "joint_newton_steps", 0):
+                once = run_case(params)
+            again = run_case(params)
         assert once.status == "off_path" and once.rebound, seed
-        again = run_case(params)
         assert again.status == "stopped" and not again.failures, (seed, again.failures)
         assert again.limits_ok and again.stop_steps <= once.stop_steps
 
@@ -78,3 +83,38 @@ def test_on_lines_the_joint_space_ramp_is_at_the_bound_and_never_over_a_limit():
     default_ratio = [r.stop_steps / b for r, b in zip(default, bounds) if b > 0]
     assert np.median(ratio) == 1.0  # at the per-axis bound
     assert np.mean(ratio) < np.mean(default_ratio) - 0.03
+
+
+def _comes_to_rest(rows: np.ndarray, v1: list[float], acc: float, jerk: float) -> bool:
+    n = rows.shape[1]
+    limits = StepLimits([acc] * n, [jerk] * n, [acc] * n, [jerk] * n, True)
+    return Ali()._comes_to_rest(_path(rows), v1, limits)
+
+
+def test_a_line_whose_desired_comes_to_rest_within_the_stop_keeps_the_ramp_in_s():
+    t = np.arange(12.0)
+    direction = np.array([0.6, -0.8])
+    cruise = np.outer(0.01 * t, direction)  # 0.01 rad/sample along the line
+    v1 = list(0.01 * direction)
+    # a per-axis stop from 0.008 rad/step at A = 1e-3, J = 2e-4 takes about 13 steps (6.5 samples)
+    assert not _comes_to_rest(cruise, v1, 1e-3, 2e-4)
+    # the same line slowing down by 2e-3 rad/sample per sample: at rest 5 samples ahead
+    slowing = np.outer(0.03 * t - 1e-3 * t**2, direction)
+    slowing_v1 = list(slowing[-2] - slowing[-3])
+    assert _comes_to_rest(slowing, slowing_v1, 1e-3, 2e-4)
+    assert not _comes_to_rest(slowing, slowing_v1, 1e-1, 1e-1)  # a stop of 2 steps: no
+    # the curve has turned back by the newest sample while the command still moves forward
+    assert _comes_to_rest(cruise[::-1].copy(), v1, 1e-3, 2e-4)
+
+
+def test_one_axis_programs_turning_back_after_the_trigger_stop_on_the_path():
+    # 100,000-case full fuzz sweep: with the joint-space ramp a one-axis line ending within two
+    # samples ran onto the curve's overshoot of its end (PATH_END), and a one-axis reversal and
+    # a corner program ran into dead ends (off the path)
+    for seed, needs_margin in ((20291378, True), (20285409, False), (20329888, False)):
+        params = draw_case(seed, "full")
+        outcome = run_case(params)
+        assert outcome.status == "stopped" and not outcome.failures, (seed, outcome.failures)
+        with patch.object(Ali, "rest_margin", 0.0):
+            without = run_case(params)
+        assert bool(without.failures) == needs_margin, (seed, without.failures)

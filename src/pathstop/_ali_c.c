@@ -579,6 +579,7 @@ typedef struct {
     int rescue_points;
     double straight_tolerance;
     int joint_newton_steps;
+    double rest_margin;
     /* state (the attributes of Ali) */
     SegCache cache;
     int has_hist; /* _s_hist is not None */
@@ -1808,6 +1809,49 @@ straight(AliCore *self, const PathView *p, double s1)
     return PyErr_Occurred() ? -1 : 1;
 }
 
+/* Ali._comes_to_rest: the desired trajectory, slowing along its line as at the newest sample,
+   comes to rest within rest_margin times the samples a per-axis stop would pass (or the curve's
+   slope there no longer points along the command's velocity); -1 on an error */
+static int
+comes_to_rest(AliCore *self, const PathView *p, const double *v1, const Lim *lim)
+{
+    Py_ssize_t n = p->n, i;
+    double k = (double)p->newest, slope[n], bend[n];
+    double dot = 0.0, along = 0.0, speed2 = 0.0, to_rest, steps = 0.0;
+    if (path_slope(self, p, k, slope) < 0 || curve_bend(&self->cache, p, k, bend) < 0) {
+        return -1;
+    }
+    for (i = 0; i < n; i++) {
+        dot += slope[i] * v1[i];
+    }
+    if (!(dot > 0.0)) {
+        return 1; /* the curve has turned back by the newest sample */
+    }
+    for (i = 0; i < n; i++) {
+        along += slope[i] * bend[i];
+    }
+    if (!(along < 0.0)) {
+        return 0;
+    }
+    for (i = 0; i < n; i++) {
+        speed2 += slope[i] * slope[i];
+    }
+    to_rest = py_div(speed2, -along);
+    for (i = 0; i < n; i++) {
+        double v = fabs(v1[i]), acc = lim->acc_t[i], jerk = lim->jerk_t[i];
+        if (v * jerk >= acc * acc) {
+            steps = py_max2(steps, py_div(v, acc) + py_div(acc, jerk));
+        }
+        else {
+            steps = py_max2(steps, 2.0 * py_sqrt(py_div(v, jerk)));
+        }
+    }
+    if (PyErr_Occurred()) {
+        return -1;
+    }
+    return to_rest < self->rest_margin * 0.5 * steps;
+}
+
 /* Ali._joint_ramp_shift: the smallest shift of s from q_at that brakes no axis moving along the
    path harder than its own final stop, eqs. (7)-(10) with final_share of its jerk limit */
 static double
@@ -1866,6 +1910,13 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
         int r = straight(self, p, s1);
         if (r < 0) {
             return NULL;
+        }
+        if (r) {
+            int rest = comes_to_rest(self, p, v1, lim);
+            if (rest < 0) {
+                return NULL;
+            }
+            r = !rest;
         }
         self->joint_ramp = r;
     }
@@ -2287,12 +2338,13 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         Py_INCREF(dict);
     }
     state = Py_BuildValue(
-        "(i(diiiNiLdNddddidi)NNNLiLNNNiii)", 1, self->final_share, self->capacity_window,
+        "(i(diiiNiLdNddddidid)NNNLiLNNNiii)", 1, self->final_share, self->capacity_window,
         self->newton_steps, self->search_points,
         tuple_of(self->plan_jerk_factors, self->n_factors), self->plan_max_steps,
         self->replan_every, self->reach_margin, tuple_of(self->fractions, self->n_fractions),
         self->join_share, self->reach_floor, self->arrival_credit, self->beyond_reserve,
         self->rescue_points, self->straight_tolerance, self->joint_newton_steps,
+        self->rest_margin,
         self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
         tuple_of(self->capacities, self->capacities ? self->n_capacities : 0),
         self->plan ? tuple_of(self->plan + self->plan_start, self->plan_len - self->plan_start)
@@ -2445,6 +2497,7 @@ AliCore_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     self->rescue_points = 12;
     self->straight_tolerance = 1e-9;
     self->joint_newton_steps = 1;
+    self->rest_margin = 1.0;
     self->plan_revision = -1;
     return (PyObject *)self;
 }
@@ -2483,7 +2536,7 @@ read_float_tuple(PyObject *seq, double **out, int *count, const char *what)
 /* AliCore(final_share, capacity_window, newton_steps, search_points, plan_jerk_factors,
            plan_max_steps, replan_every, reach_margin, geometry_fractions, join_share,
            reach_floor, arrival_credit, beyond_reserve, rescue_points, straight_tolerance,
-           joint_newton_steps) */
+           joint_newton_steps, rest_margin) */
 static int
 AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
 {
@@ -2492,19 +2545,19 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                             "replan_every",   "reach_margin",    "geometry_fractions",
                             "join_share",     "reach_floor",     "arrival_credit",
                             "beyond_reserve", "rescue_points",   "straight_tolerance",
-                            "joint_newton_steps", NULL};
+                            "joint_newton_steps", "rest_margin", NULL};
     double final_share, reach_margin, join_share, reach_floor, arrival_credit, beyond_reserve;
-    double straight_tolerance;
+    double straight_tolerance, rest_margin;
     int capacity_window, newton_steps, search_points, plan_max_steps, rescue_points;
     int joint_newton_steps;
     long long replan_every;
     PyObject *factors, *fractions;
-    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddidi", names, &final_share,
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddidid", names, &final_share,
                                      &capacity_window, &newton_steps, &search_points, &factors,
                                      &plan_max_steps, &replan_every, &reach_margin, &fractions,
                                      &join_share, &reach_floor, &arrival_credit,
                                      &beyond_reserve, &rescue_points, &straight_tolerance,
-                                     &joint_newton_steps)) {
+                                     &joint_newton_steps, &rest_margin)) {
         return -1;
     }
     if (capacity_window < 1 || newton_steps < 0 || search_points < 0 || plan_max_steps < 0 ||
@@ -2535,6 +2588,7 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
     self->rescue_points = rescue_points;
     self->straight_tolerance = straight_tolerance;
     self->joint_newton_steps = joint_newton_steps;
+    self->rest_margin = rest_margin;
     /* buffers sized by the tunables are made at the first step */
     PyMem_Free(self->capacities);
     PyMem_Free(self->plan);

@@ -30,6 +30,7 @@ class AliCore:
         rescue_points: int,
         straight_tolerance: float,
         joint_newton_steps: int,
+        rest_margin: float,
     ) -> None: ...
     def step(
         self,

@@ -133,6 +133,9 @@ class Ali(BrakingMethod):
     """Linearisations of the joint-space ramp again where it put ``s`` (0: the linearisation at
     the zero-jerk continuation alone, which brakes too hard where the desired timing slows
     within the step and sends stops at the end of a line off the path)."""
+    rest_margin = 1.0
+    """A straight path whose desired trajectory comes to rest within this many times the samples
+    a per-axis stop passes keeps the ramp in ``s`` (it may turn back there)."""
     geometry_fractions: tuple[float, ...] = (0.5, 1.0)
     """Points of the rest of the stop (fractions of its length) where the geometry is read."""
     join_share = 0.25
@@ -292,7 +295,9 @@ class Ali(BrakingMethod):
         s_top = float(k)
         self._steps += 1
         if self._steps == 1 and self.straight_tolerance >= 0.0:
-            self._joint_ramp = self._straight(path, s1)
+            self._joint_ramp = self._straight(path, s1) and not self._comes_to_rest(
+                path, v1, limits
+            )
         if self._revision is None:
             self._revision = path.revision
         elif path.revision != self._revision:
@@ -584,6 +589,34 @@ class Ali(BrakingMethod):
             if math.sqrt(sum(x * x for x in across)) > tolerance:
                 return False
         return True
+
+    def _comes_to_rest(self, path: DesiredPath, v1: list[float], limits: StepLimits) -> bool:
+        """True if the desired trajectory may turn back within the samples a stop passes.
+
+        That is: slowing along its line as at the newest sample, it comes to rest within
+        ``rest_margin`` times the samples that a per-axis stop would pass, or the curve's slope
+        there no longer points along the command's velocity. Samples to rest: ``|g|^2 / -(g.b)``
+        for the curve's slope ``g`` and bend ``b`` at the newest sample; a per-axis stop from
+        ``v`` passes about half its steps in samples, with ``v / A + A / J`` steps where the
+        acceleration limit is reached, else ``2 sqrt(v / J)``.
+        """
+        k = float(path.newest)
+        slope, bend = self._slope(path, k), self._bend(path, k)
+        if not sum(g * v for g, v in zip(slope, v1)) > 0.0:
+            return True  # the curve has turned back by the newest sample
+        along = sum(g * b for g, b in zip(slope, bend))
+        if not along < 0.0:
+            return False
+        to_rest = sum(g * g for g in slope) / -along
+        acc_t, jerk_t = limits.acc_target, limits.jerk_target
+        steps = 0.0
+        for v, acc, jerk in zip(v1, acc_t, jerk_t):
+            v = abs(v)
+            if v * jerk >= acc * acc:
+                steps = max(steps, v / acc + acc / jerk)
+            else:
+                steps = max(steps, 2.0 * math.sqrt(v / jerk))
+        return to_rest < self.rest_margin * 0.5 * steps
 
     def _joint_ramp_shift(
         self,

@@ -61,6 +61,7 @@ _FLOAT_TUNABLES = (
     "arrival_credit",
     "beyond_reserve",
     "straight_tolerance",
+    "rest_margin",
 )
 
 
@@ -161,6 +162,7 @@ if COMPILED_AVAILABLE:
         "rescue_points": 0,
         "straight_tolerance": -1.0,
         "joint_newton_steps": 0,
+        "rest_margin": 1.0,
     }
     """Arguments of the C core of an :class:`AliCompiled` that runs the Python reference."""
 
