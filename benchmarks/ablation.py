@@ -71,6 +71,12 @@ VARIANTS: dict[str, Callable[[], AbstractContextManager[object]]] = {
     "joint-space ramp linearised once (joint_newton_steps 0)": (
         lambda: patch.object(Ali, "joint_newton_steps", 0)
     ),
+    "joint-space ramp also where the desired may turn back (rest_margin 0)": (
+        lambda: patch.object(Ali, "rest_margin", 0.0)
+    ),
+    "a better checked plan sought every second step (replan_every 2, as before)": (
+        lambda: patch.object(Ali, "replan_every", 2)
+    ),
     "no per-axis fallback (least-violating s instead)": lambda: patch.object(
         pathstop.methods.ali, "can_keep_limits", lambda *args: False
     ),
