@@ -19,7 +19,10 @@ parameter ``s(k)`` that never decreases -- and changes how ``s(k)`` is chosen:
    ``s`` with the smallest upward jerk capacity of the last steps, the geometry of the rest of
    the stop (each axis' jerk limit through its slope there, and beyond the newest sample a bound
    on how fast a feasible desired trajectory can steepen: by its jerk and by its acceleration
-   limit) and a share ``final_share``.
+   limit) and a share ``final_share``. Where the received curve is a straight line at the
+   trigger (and the desired does not come to rest within the stop, where it might turn back),
+   no axis also brakes harder than its own final stop, eqs. (7)-(10) per axis in joint space,
+   and the unreceived path gets no reserve: on a line the desired timing cannot matter.
 4. **Exact check.** The chosen ``s`` is checked on the exact backward differences of the
    positions on the curve. If it fails, Newton steps on the linearised feasible range, then a
    search, find the nearest feasible ``s``; if none exists the least bad one is taken and
