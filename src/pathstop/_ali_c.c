@@ -1131,13 +1131,15 @@ shift_range(const double *slope, const double *q_at, const double *q1, const dou
    sample a desired trajectory within the limits steepens by at most |q''| d + jbar d^2 / 2
    and reserve A (d + 1) is planned with, the smaller of the two (reserve: beyond_reserve, or 0
    on a path straight at the trigger). */
+static int straight(AliCore *self, const PathView *p, double s1);
+
 static int
 final_jerk(AliCore *self, const PathView *p, double jerk_up, double sigma1, double acc_s,
            double s1, double s_top, double reserve, const Lim *lim, double *result)
 {
     Py_ssize_t i, n = p->n;
-    int f;
-    double jerk;
+    int f, straight_now = 0;
+    double jerk, capacity;
     if (self->n_capacities < self->capacity_window) {
         self->capacities[self->n_capacities++] = jerk_up;
     }
@@ -1146,10 +1148,19 @@ final_jerk(AliCore *self, const PathView *p, double jerk_up, double sigma1, doub
                 sizeof(double) * (size_t)(self->capacity_window - 1));
         self->capacities[self->capacity_window - 1] = jerk_up;
     }
-    jerk = self->capacities[0]; /* min(self._capacities) */
+    capacity = self->capacities[0]; /* min(self._capacities) */
     for (f = 1; f < self->n_capacities; f++) {
-        jerk = py_min2(jerk, self->capacities[f]);
+        capacity = py_min2(capacity, self->capacities[f]);
     }
+    /* on a path still straight ahead, each axis' own final stop (the joint-space ramp) covers
+       what the capacities guard against: the geometry alone bounds the ramp in s */
+    if (self->joint_ramp) {
+        straight_now = straight(self, p, s1);
+        if (straight_now < 0) {
+            return -1;
+        }
+    }
+    jerk = straight_now ? INFINITY : capacity;
     if (jerk > 0.0 && acc_s > 0.0) {
         const double *jerk_t = lim->jerk_t;
         /* more than the rest of the stop needs (reach_margin times the length of a stop whose
@@ -1184,6 +1195,9 @@ final_jerk(AliCore *self, const PathView *p, double jerk_up, double sigma1, doub
                 }
             }
         }
+    }
+    if (jerk == INFINITY) {
+        jerk = capacity; /* no slope anywhere: nothing but the capacities to go by */
     }
     *result = jerk * self->final_share;
     return 0;

@@ -534,7 +534,11 @@ class Ali(BrakingMethod):
         """
         self._capacities.append(jerk_up)
         del self._capacities[: -self.capacity_window]
-        jerk = min(self._capacities)
+        capacity = min(self._capacities)
+        # on a path still straight ahead, each axis' own final stop (the joint-space ramp)
+        # covers what the capacities guard against: the geometry alone bounds the ramp in s
+        straight = self._joint_ramp and self._straight(path, s1)
+        jerk = math.inf if straight else capacity
         if jerk > 0.0 and acc_s > 0.0:
             jerk_t = limits.jerk_target
             # more than the rest of the stop needs (reach_margin times the length of a stop whose
@@ -561,6 +565,8 @@ class Ali(BrakingMethod):
                 for i, g in enumerate(slopes):
                     if g != 0.0:
                         jerk = min(jerk, jerk_t[i] / abs(g))
+        if jerk == math.inf:
+            jerk = capacity  # no slope anywhere: nothing but the capacities to go by
         return jerk * self.final_share
 
     def _straight(self, path: DesiredPath, s1: float) -> bool:
