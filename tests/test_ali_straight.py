@@ -82,6 +82,9 @@ def test_on_lines_the_joint_space_ramp_is_at_the_bound_and_never_over_a_limit():
     assert np.median(ratio) <= np.median(paper_ratio)  # no slower than ali-paper on lines
     default_ratio = [r.stop_steps / b for r, b in zip(default, bounds) if b > 0]
     assert np.median(ratio) == 1.0  # at the per-axis bound
+    # every kind of line trigger, slowing down and three steps after the start too (measured
+    # 1.013 / 1.091: the stops a step or two slower than ali-paper's are the long ones)
+    assert np.percentile(ratio, 95) <= 1.05 and max(ratio) <= 1.1
     assert np.mean(ratio) < np.mean(default_ratio) - 0.03
 
 
