@@ -1131,14 +1131,13 @@ shift_range(const double *slope, const double *q_at, const double *q1, const dou
    sample a desired trajectory within the limits steepens by at most |q''| d + jbar d^2 / 2
    and reserve A (d + 1) is planned with, the smaller of the two (reserve: beyond_reserve, or 0
    on a path straight at the trigger). */
-static int straight(AliCore *self, const PathView *p, double s1);
-
 static int
 final_jerk(AliCore *self, const PathView *p, double jerk_up, double sigma1, double acc_s,
-           double s1, double s_top, double reserve, const Lim *lim, double *result)
+           double s1, double s_top, double reserve, int straight_ahead, const Lim *lim,
+           double *result)
 {
     Py_ssize_t i, n = p->n;
-    int f, straight_now = 0;
+    int f;
     double jerk, capacity;
     if (self->n_capacities < self->capacity_window) {
         self->capacities[self->n_capacities++] = jerk_up;
@@ -1152,15 +1151,10 @@ final_jerk(AliCore *self, const PathView *p, double jerk_up, double sigma1, doub
     for (f = 1; f < self->n_capacities; f++) {
         capacity = py_min2(capacity, self->capacities[f]);
     }
-    /* on a path still straight ahead, each axis' own final stop (the joint-space ramp) covers
-       what the capacities guard against: the geometry alone bounds the ramp in s */
-    if (self->joint_ramp) {
-        straight_now = straight(self, p, s1);
-        if (straight_now < 0) {
-            return -1;
-        }
-    }
-    jerk = straight_now ? INFINITY : capacity;
+    /* on a path still straight ahead with the joint-space ramp (straight_ahead), each axis' own
+       final stop covers what the capacities guard against: the geometry alone bounds the ramp
+       in s */
+    jerk = straight_ahead ? INFINITY : capacity;
     if (jerk > 0.0 && acc_s > 0.0) {
         const double *jerk_t = lim->jerk_t;
         /* more than the rest of the stop needs (reach_margin times the length of a stop whose
@@ -1901,6 +1895,7 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
     Range shift;
     Py_ssize_t active_axis;
     int active_jerk, feasible, on_path, plan_valid;
+    int straight_ahead = 0; /* the received path from s1 on is one line (tested when needed) */
     long iterations;
 
     if (self->axis_stop) {
@@ -1925,6 +1920,7 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
         if (r < 0) {
             return NULL;
         }
+        straight_ahead = r;
         if (r) {
             int rest = comes_to_rest(self, p, v1, lim);
             if (rest < 0) {
@@ -1980,8 +1976,15 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
     /* (3.) the final stop of Section II-B on the scalar s */
     /* (on a path straight at the trigger, with no reserve for the unreceived path: its timing
        cannot matter to the joint-space ramp below) */
+    if (self->joint_ramp && self->steps > 1) {
+        straight_ahead = straight(self, p, s1); /* still straight ahead? */
+        if (straight_ahead < 0) {
+            return NULL;
+        }
+    }
     if (final_jerk(self, p, jerk_up, sigma1, acc_s, s1, s_top,
-                   self->joint_ramp ? 0.0 : self->beyond_reserve, lim, &jerk_final) < 0) {
+                   self->joint_ramp ? 0.0 : self->beyond_reserve,
+                   self->joint_ramp && straight_ahead, lim, &jerk_final) < 0) {
         return NULL;
     }
     sigma_acc = sigma1 - acc_s;

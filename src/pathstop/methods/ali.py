@@ -297,10 +297,10 @@ class Ali(BrakingMethod):
         alpha1 = sigma1 - (s2 - s3)
         s_top = float(k)
         self._steps += 1
+        straight = False  # the received path from s1 on is one line (tested when needed)
         if self._steps == 1 and self.straight_tolerance >= 0.0:
-            self._joint_ramp = self._straight(path, s1) and not self._comes_to_rest(
-                path, v1, limits
-            )
+            straight = self._straight(path, s1)
+            self._joint_ramp = straight and not self._comes_to_rest(path, v1, limits)
         if self._revision is None:
             self._revision = path.revision
         elif path.revision != self._revision:
@@ -335,7 +335,11 @@ class Ali(BrakingMethod):
         # (on a path straight at the trigger, with no reserve for the unreceived path: its timing
         # cannot matter to the joint-space ramp below)
         reserve = 0.0 if self._joint_ramp else self.beyond_reserve
-        jerk_final = self._final_jerk(path, jerk_up, sigma1, acc_s, s1, s_top, reserve, limits)
+        if self._joint_ramp and self._steps > 1:
+            straight = self._straight(path, s1)  # still straight ahead?
+        jerk_final = self._final_jerk(
+            path, jerk_up, sigma1, acc_s, s1, s_top, reserve, self._joint_ramp and straight, limits
+        )
         sigma_acc = sigma1 - acc_s
         if limits.final_stop and acc_s > 0.0:
             # no upward capacity: plan with almost none, i.e. brake no harder than now
@@ -519,12 +523,14 @@ class Ali(BrakingMethod):
         s1: float,
         s_top: float,
         reserve: float,
+        straight: bool,
         limits: StepLimits,
     ) -> float:
         """Jerk in ``s`` [samples/step^3] that the final ramp of (5)-(10) plans with.
 
-        The smallest upward capacity of the last ``capacity_window`` steps, no more than each
-        axis' jerk limit through its slope over the rest of the stop, times ``final_share``.
+        The smallest upward capacity of the last ``capacity_window`` steps (not used while the
+        joint-space ramp runs on a path still ``straight`` ahead), no more than each axis' jerk
+        limit through its slope over the rest of the stop, times ``final_share``.
         Beyond the newest sample the path is unknown. A desired trajectory within the limits
         steepens its curve by at most ``|q''| d + jbar d^2 / 2`` over ``d`` samples while its
         jerk limit binds, and by at most ``A (d + 1)`` at the samples and ``A (d + 1.71)``
@@ -535,9 +541,9 @@ class Ali(BrakingMethod):
         self._capacities.append(jerk_up)
         del self._capacities[: -self.capacity_window]
         capacity = min(self._capacities)
-        # on a path still straight ahead, each axis' own final stop (the joint-space ramp)
-        # covers what the capacities guard against: the geometry alone bounds the ramp in s
-        straight = self._joint_ramp and self._straight(path, s1)
+        # on a path still straight ahead with the joint-space ramp (``straight``), each axis'
+        # own final stop covers what the capacities guard against: the geometry alone bounds
+        # the ramp in s
         jerk = math.inf if straight else capacity
         if jerk > 0.0 and acc_s > 0.0:
             jerk_t = limits.jerk_target
