@@ -1280,7 +1280,7 @@ braking_plan(AliCore *self, const PathView *p, double s0, const double *q0, doub
     Py_ssize_t i, j, n = p->n, len = 0;
     double s_top = (double)p->newest;
     double sigma = s0 - s1, decel = py_max2((s1 - s2) - (s0 - s1), 0.0);
-    double sa, sb, sc;
+    double sa, sb, sc, jerk_most;
     int step, broke = 0;
     self->plan_left_path = 0;
     self->plan_new_len = 0;
@@ -1321,6 +1321,9 @@ braking_plan(AliCore *self, const PathView *p, double s0, const double *q0, doub
     sa = s0;
     sb = s1;
     sc = s2;
+    /* a step may take up to the whole jerk of which the ramp plans final_share; the exact
+       check below decides */
+    jerk_most = jerk_s / self->final_share;
     for (step = 0; step < self->plan_max_steps; step++) {
         double alpha, acc_plan, sigma_next, sn;
         sigma = sa - sb;
@@ -1335,7 +1338,7 @@ braking_plan(AliCore *self, const PathView *p, double s0, const double *q0, doub
         }
         sigma_next = py_max3(sigma - acc_plan, (sigma + alpha) - jerk_s, 0.0); /* (13), (14) */
         sn = sa + sigma_next;
-        if (sigma_next > (sigma + alpha) + jerk_s) {
+        if (sigma_next > (sigma + alpha) + jerk_most) {
             return 0;
         }
         if (sn > s_top) {

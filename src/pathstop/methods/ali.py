@@ -797,6 +797,9 @@ class Ali(BrakingMethod):
                 return None
         plan: list[float] = []
         sa, sb, sc = s0, s1, s2
+        # a step may take up to the whole jerk of which the ramp plans final_share (the stop of
+        # (7)-(10) can end a step later than its jerk allows); the exact check below decides
+        jerk_most = jerk_s / self.final_share
         for _ in range(self.plan_max_steps):
             sigma = sa - sb
             alpha = sigma - (sb - sc)
@@ -805,7 +808,7 @@ class Ali(BrakingMethod):
             acc_plan = reduced_acceleration_limit(sigma, alpha, acc_s, jerk_s)  # (7)-(10)
             sigma_next = max(sigma - acc_plan, sigma + alpha - jerk_s, 0.0)  # (13), (14)
             sn = sa + sigma_next
-            if sigma_next > sigma + alpha + jerk_s:
+            if sigma_next > sigma + alpha + jerk_most:
                 return None
             if sn > s_top:
                 self._plan_left_path = True
