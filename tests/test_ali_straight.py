@@ -83,9 +83,13 @@ def test_on_lines_the_joint_space_ramp_is_at_the_bound_and_never_over_a_limit():
     default_ratio = [r.stop_steps / b for r, b in zip(default, bounds) if b > 0]
     assert np.median(ratio) == 1.0  # at the per-axis bound
     # every kind of line trigger, slowing down and three steps after the start too (measured
-    # 1.013 / 1.091: the stops a step or two slower than ali-paper's are the long ones)
+    # 1.015 / 1.040: the stops a step slower than ali-paper's are speeding-up ones)
     assert np.percentile(ratio, 95) <= 1.05 and max(ratio) <= 1.1
     assert np.mean(ratio) < np.mean(default_ratio) - 0.03
+    # a step slower than ali-paper in 5 of 60 (20 of 60 while a look-ahead plan whose last step
+    # needed the whole jerk was rejected, before session 7)
+    slower = sum(a.stop_steps > p.stop_steps for a, p in zip(joint, paper))
+    assert slower <= 8, slower
 
 
 def _comes_to_rest(rows: np.ndarray, v1: list[float], acc: float, jerk: float) -> bool:
