@@ -4,7 +4,9 @@ import numpy as np
 import pytest
 
 import pathstop
+from pathstop.final_stop import reduced_acceleration_limit
 from pathstop.methods.ali import Ali
+from pathstop.methods.base import StepLimits
 from pathstop.path import DesiredPath
 from trajectories import blended_corner, corner_limits
 
@@ -81,3 +83,36 @@ def test_stop_time_on_straight_lines_against_the_per_axis_bound():
         ratios.append(result.stop_steps / bound)
     assert min(ratios) >= 1.0
     assert max(ratios) <= 2.0
+
+
+def test_a_plan_whose_stop_ends_a_rounding_over_its_jerk_is_kept():
+    # The stop of (7)-(10) ends, in exact arithmetic, with a step of exactly its jerk; in floats
+    # about half the states exceed it by ~1e-13 (here 5e-13). A plan must not be dropped for
+    # that (until session 7 it was): its exact check on the positions decides.
+    acc_s, jerk_s, sigma, alpha = 0.05, 0.01, 0.25, -0.02
+    s0 = 10.0
+    s1, s2 = s0 - sigma, s0 - sigma - (sigma - alpha)
+    sa, sb, sc, needed = s0, s1, s2, 0.0
+    while (sa - sb, (sa - sb) - (sb - sc)) != (0.0, 0.0):
+        step, accel = sa - sb, (sa - sb) - (sb - sc)
+        nxt = max(
+            step - reduced_acceleration_limit(step, accel, acc_s, jerk_s),
+            step + accel - jerk_s,
+            0.0,
+        )
+        needed = max(needed, nxt - (step + accel))
+        sc, sb, sa = sb, sa, sa + nxt
+    assert jerk_s < needed <= jerk_s / Ali.final_share  # the premise: a hair over its jerk
+
+    h = 1e-3  # rad per sample, one axis on a line
+    path = DesiredPath(1)
+    path.samples = [[h * m] for m in range(40)]
+    method = Ali()
+    q0, q1, q2 = (method._point(path, s) for s in (s0, s1, s2))
+    v1 = [q1[0] - q2[0]]
+    limits = StepLimits([acc_s * h], [jerk_s * h], [1.5 * acc_s * h], [1.5 * jerk_s * h], True)
+    plan = method._braking_plan(path, s0, q0, s1, s2, q1, v1, acc_s, jerk_s, limits)
+    assert plan is not None and plan[-1] == plan[-2]  # to standstill, and held
+    q = np.array([q2[0], q1[0], q0[0]] + [method._point(path, s)[0] for s in plan])
+    a = np.diff(q, 2)
+    assert np.all(np.abs(a) <= 1.5 * acc_s * h) and np.all(np.abs(np.diff(a)) <= 1.5 * jerk_s * h)
