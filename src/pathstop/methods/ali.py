@@ -777,6 +777,9 @@ class Ali(BrakingMethod):
 
         The stop is the one-axis final stop of Section II-B in ``s`` with constant limits
         ``acc_s`` and ``jerk_s``, from the state ``s(k) = s0``, ``s(k-1) = s1``, ``s(k-2) = s2``.
+        Its last step takes exactly ``jerk_s`` in exact arithmetic and, in floats, often a
+        rounding more; a step may take up to ``jerk_s / final_share`` before the plan is given up
+        (the exact check of every step decides).
         Returns the ``s`` of the steps after this one up to standstill, or ``None`` if a step
         leaves the received path or exceeds a check limit. The checks use the arithmetic of a
         later step exactly, so following the plan passes them.
