@@ -1,9 +1,12 @@
 """The robust ALI on the blended corner of FINDINGS.md, where the paper's ALI fails."""
 
+from unittest.mock import patch
+
 import numpy as np
 import pytest
 
 import pathstop
+from pathstop import corpus
 from pathstop.final_stop import reduced_acceleration_limit
 from pathstop.methods.ali import Ali
 from pathstop.methods.base import StepLimits
@@ -116,3 +119,25 @@ def test_a_plan_whose_stop_ends_a_rounding_over_its_jerk_is_kept():
     q = np.array([q2[0], q1[0], q0[0]] + [method._point(path, s)[0] for s in plan])
     a = np.diff(q, 2)
     assert np.all(np.abs(a) <= 1.5 * acc_s * h) and np.all(np.abs(np.diff(a)) <= 1.5 * jerk_s * h)
+
+
+def test_harder_look_ahead_plans_shorten_the_slow_curved_stops():
+    # plan_jerk_factors tries plans 10 and 3 times the final ramp's jerk first while no plan
+    # exists (session 7); measured on these 800 curved stops: p90 1.267 -> 1.250, p95 1.383 ->
+    # 1.375 of the per-axis bound, all still on the path
+    cases = [c for c in corpus.generate(1000, seed=0) if c.family != "line"]
+    bounds = [pathstop.lower_bound_steps(c.q_desired, c.trigger, c.limits) for c in cases]
+
+    def tail() -> tuple[float, float]:
+        ratios = []
+        for case, bound in zip(cases, bounds):
+            result = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
+            assert result.status is pathstop.StopStatus.STOPPED, case.name
+            if bound > 0:
+                ratios.append(result.stop_steps / bound)
+        return float(np.percentile(ratios, 90)), float(np.percentile(ratios, 95))
+
+    harder = tail()
+    with patch.multiple(Ali, plan_jerk_factors=(1.0 / 0.9, 1.0, 0.6), plan_factors_skipped=0):
+        before = tail()
+    assert harder[0] < before[0] and harder[1] < before[1], (harder, before)

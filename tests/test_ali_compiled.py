@@ -377,6 +377,8 @@ def test_a_stopper_reused_across_stops_and_resets(lockstep):
         {"joint_newton_steps": 3, "straight_tolerance": 1e-6},
         {"rest_margin": 0.0},
         {"rest_margin": 4.0, "joint_newton_steps": 2},
+        {"plan_factors_skipped": 0},
+        {"plan_factors_skipped": 9, "plan_jerk_factors": (2.0, 1.0)},
     ],
     ids=lambda changes: ",".join(changes),
 )

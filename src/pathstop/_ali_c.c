@@ -567,6 +567,7 @@ typedef struct {
     int search_points;
     double *plan_jerk_factors;
     int n_factors;
+    int plan_factors_skipped; /* factors not tried while a checked plan exists */
     int plan_max_steps;
     long long replan_every;
     double reach_margin;
@@ -2060,7 +2061,10 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
     }
     else if (feasible && lim->final_stop && jerk_final > 0.0 && acc_s > 0.0) {
         int f, found = 0;
-        for (f = 0; f < self->n_factors; f++) { /* the most aggressive first */
+        f = plan_valid ? (self->plan_factors_skipped < self->n_factors ? self->plan_factors_skipped
+                                                                        : self->n_factors)
+                       : 0;
+        for (; f < self->n_factors; f++) { /* the most aggressive first */
             iterations += 1;
             found = braking_plan(self, p, s, q, s1, s2, q1, v1, acc_s,
                                  self->plan_jerk_factors[f] * jerk_final, lim);
@@ -2358,13 +2362,13 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         Py_INCREF(dict);
     }
     state = Py_BuildValue(
-        "(i(diiiNiLdNddddidid)NNNLiLNNNiii)", 1, self->final_share, self->capacity_window,
+        "(i(diiiNiLdNddddididi)NNNLiLNNNiii)", 1, self->final_share, self->capacity_window,
         self->newton_steps, self->search_points,
         tuple_of(self->plan_jerk_factors, self->n_factors), self->plan_max_steps,
         self->replan_every, self->reach_margin, tuple_of(self->fractions, self->n_fractions),
         self->join_share, self->reach_floor, self->arrival_credit, self->beyond_reserve,
         self->rescue_points, self->straight_tolerance, self->joint_newton_steps,
-        self->rest_margin,
+        self->rest_margin, self->plan_factors_skipped,
         self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
         tuple_of(self->capacities, self->capacities ? self->n_capacities : 0),
         self->plan ? tuple_of(self->plan + self->plan_start, self->plan_len - self->plan_start)
@@ -2556,7 +2560,7 @@ read_float_tuple(PyObject *seq, double **out, int *count, const char *what)
 /* AliCore(final_share, capacity_window, newton_steps, search_points, plan_jerk_factors,
            plan_max_steps, replan_every, reach_margin, geometry_fractions, join_share,
            reach_floor, arrival_credit, beyond_reserve, rescue_points, straight_tolerance,
-           joint_newton_steps, rest_margin) */
+           joint_newton_steps, rest_margin, plan_factors_skipped) */
 static int
 AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
 {
@@ -2565,27 +2569,29 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                             "replan_every",   "reach_margin",    "geometry_fractions",
                             "join_share",     "reach_floor",     "arrival_credit",
                             "beyond_reserve", "rescue_points",   "straight_tolerance",
-                            "joint_newton_steps", "rest_margin", NULL};
+                            "joint_newton_steps", "rest_margin", "plan_factors_skipped", NULL};
     double final_share, reach_margin, join_share, reach_floor, arrival_credit, beyond_reserve;
     double straight_tolerance, rest_margin;
     int capacity_window, newton_steps, search_points, plan_max_steps, rescue_points;
-    int joint_newton_steps;
+    int joint_newton_steps, plan_factors_skipped;
     long long replan_every;
     PyObject *factors, *fractions;
-    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddidid", names, &final_share,
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddididi", names, &final_share,
                                      &capacity_window, &newton_steps, &search_points, &factors,
                                      &plan_max_steps, &replan_every, &reach_margin, &fractions,
                                      &join_share, &reach_floor, &arrival_credit,
                                      &beyond_reserve, &rescue_points, &straight_tolerance,
-                                     &joint_newton_steps, &rest_margin)) {
+                                     &joint_newton_steps, &rest_margin,
+                                     &plan_factors_skipped)) {
         return -1;
     }
     if (capacity_window < 1 || newton_steps < 0 || search_points < 0 || plan_max_steps < 0 ||
-        replan_every < 1 || rescue_points < 0 || joint_newton_steps < 0) {
+        replan_every < 1 || rescue_points < 0 || joint_newton_steps < 0 ||
+        plan_factors_skipped < 0) {
         PyErr_SetString(PyExc_ValueError,
                         "capacity_window and replan_every must be >= 1, newton_steps, "
-                        "search_points, plan_max_steps, rescue_points and joint_newton_steps "
-                        ">= 0");
+                        "search_points, plan_max_steps, rescue_points, joint_newton_steps and "
+                        "plan_factors_skipped >= 0");
         return -1;
     }
     if (read_float_tuple(factors, &self->plan_jerk_factors, &self->n_factors,
@@ -2609,6 +2615,7 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
     self->straight_tolerance = straight_tolerance;
     self->joint_newton_steps = joint_newton_steps;
     self->rest_margin = rest_margin;
+    self->plan_factors_skipped = plan_factors_skipped;
     /* buffers sized by the tunables are made at the first step */
     PyMem_Free(self->capacities);
     PyMem_Free(self->plan);

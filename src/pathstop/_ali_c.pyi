@@ -31,6 +31,7 @@ class AliCore:
         straight_tolerance: float,
         joint_newton_steps: int,
         rest_margin: float,
+        plan_factors_skipped: int,
     ) -> None: ...
     def step(
         self,

@@ -107,8 +107,14 @@ class Ali(BrakingMethod):
     """Newton steps on the linearised feasible range when the planned ``s`` fails the check."""
     search_points = 24
     """Points per side of the search that follows the Newton steps."""
-    plan_jerk_factors = (1.0 / 0.9, 1.0, 0.6)
-    """Jerks tried for a look-ahead plan, as multiples of the final ramp's jerk."""
+    plan_jerk_factors: tuple[float, ...] = (10.0, 3.0, 1.0 / 0.9, 1.0, 0.6)
+    """Jerks tried for a look-ahead plan, as multiples of the final ramp's jerk, the hardest
+    first (every plan is checked exactly; until session 7 ``(1 / 0.9, 1, 0.6)``: corpus curved
+    p95 1.389 instead of 1.364)."""
+    plan_factors_skipped = 2
+    """While a checked plan exists, the first this many ``plan_jerk_factors`` are not tried:
+    then they rarely give a plan and each costs a plan's exact check (tried always, the same
+    gain costs a per-step p99 over 20 µs)."""
     plan_max_steps = 2000
     """Longest look-ahead plan simulated."""
     replan_every = 1
@@ -379,7 +385,10 @@ class Ali(BrakingMethod):
             feasible = True
         elif feasible and limits.final_stop and jerk_final > 0.0 and acc_s > 0.0:
             new_plan = None
-            for factor in self.plan_jerk_factors:  # the most aggressive first
+            factors = self.plan_jerk_factors
+            if plan is not None:
+                factors = factors[self.plan_factors_skipped :]
+            for factor in factors:  # the most aggressive first
                 iterations += 1
                 new_plan = self._braking_plan(
                     path, s, q, s1, s2, q1, v1, acc_s, factor * jerk_final, limits

@@ -52,6 +52,7 @@ _INT_TUNABLES = (
     "plan_max_steps",
     "rescue_points",
     "joint_newton_steps",
+    "plan_factors_skipped",
 )
 _FLOAT_TUNABLES = (
     "final_share",
@@ -163,6 +164,7 @@ if COMPILED_AVAILABLE:
         "straight_tolerance": -1.0,
         "joint_newton_steps": 0,
         "rest_margin": 1.0,
+        "plan_factors_skipped": 0,
     }
     """Arguments of the C core of an :class:`AliCompiled` that runs the Python reference."""
 
