@@ -1322,8 +1322,9 @@ braking_plan(AliCore *self, const PathView *p, double s0, const double *q0, doub
     sa = s0;
     sb = s1;
     sc = s2;
-    /* a step may take up to the whole jerk of which the ramp plans final_share; the exact
-       check below decides */
+    /* a step may take up to the whole jerk of which the ramp plans final_share (the stop of
+       (7)-(10) ends with a step of exactly its jerk, in floats often a rounding more); the
+       exact check below decides */
     jerk_most = jerk_s / self->final_share;
     for (step = 0; step < self->plan_max_steps; step++) {
         double alpha, acc_plan, sigma_next, sn;
@@ -2522,6 +2523,7 @@ AliCore_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     self->straight_tolerance = 1e-9;
     self->joint_newton_steps = 1;
     self->rest_margin = 1.0;
+    self->plan_factors_skipped = 2;
     self->plan_revision = -1;
     return (PyObject *)self;
 }

@@ -810,7 +810,8 @@ class Ali(BrakingMethod):
         plan: list[float] = []
         sa, sb, sc = s0, s1, s2
         # a step may take up to the whole jerk of which the ramp plans final_share (the stop of
-        # (7)-(10) can end a step later than its jerk allows); the exact check below decides
+        # (7)-(10) ends with a step of exactly its jerk, in floats often a rounding more); the
+        # exact check below decides
         jerk_most = jerk_s / self.final_share
         for _ in range(self.plan_max_steps):
             sigma = sa - sb
