@@ -445,47 +445,38 @@ def measure_case(case: Case, threshold: float | None) -> CaseResult:
     ali_s = np.concatenate([np.arange(t, dtype=float), result.s[t : result.stop_index + 1]])
     check = _require(case, ali_s, ali, "ali's stop rebuilt from its s")  # best = ali is valid
     solve = threshold is None or (lb > 0 and ali / lb > threshold)
-    if not solve:
-        return CaseResult(
-            name=case.name,
-            family=case.family,
-            trigger=t,
-            lb=lb,
-            ali=ali,
-            best=ali,
-            best_causal=ali,
-            solved=False,
-            ahead=check.ahead,
-            worst_ratio=check.worst_ratio,
-            rebound=check.rebound,
-            seconds=time.perf_counter() - start,
-        )
-    curve = Curve(case.q_desired)
-    found = shortest_stop(case, lb, ali, ali_s, curve=curve)
-    check = _require(case, found.s, found.steps, "the shortest stop found")
-    best_causal, tried_causal = found.steps, {}
-    if check.ahead:  # no online method could do it: solve again with s(m) <= m
-        causal = shortest_stop(case, lb, ali, ali_s, causal=True, curve=curve)
-        causal_check = _require(case, causal.s, causal.steps, "the shortest causal stop found")
-        if causal_check.ahead:
-            raise CheckFailure(f"{case.name}: the causal stop runs ahead of the desired timing")
-        best_causal, tried_causal = causal.steps, causal.tried
+    best = best_causal = ali
+    tried: dict[int, tuple[bool, float, int]] = {}
+    tried_causal: dict[int, tuple[bool, float, int]] = {}
+    best_s: list[float] = []
+    if solve:
+        curve = Curve(case.q_desired)
+        found = shortest_stop(case, lb, ali, ali_s, curve=curve)
+        check = _require(case, found.s, found.steps, "the shortest stop found")
+        best = best_causal = found.steps
+        tried, best_s = found.tried, [float(v) for v in found.s[t:]]
+        if check.ahead:  # no online method could do it: solve again with s(m) <= m
+            causal = shortest_stop(case, lb, ali, ali_s, causal=True, curve=curve)
+            causal_check = _require(case, causal.s, causal.steps, "the shortest causal stop found")
+            if causal_check.ahead:
+                raise CheckFailure(f"{case.name}: the causal stop runs ahead of the desired timing")
+            best_causal, tried_causal = causal.steps, causal.tried
     return CaseResult(
         name=case.name,
         family=case.family,
         trigger=t,
         lb=lb,
         ali=ali,
-        best=found.steps,
+        best=best,
         best_causal=best_causal,
-        solved=True,
+        solved=solve,
         ahead=check.ahead,
         worst_ratio=check.worst_ratio,
         rebound=check.rebound,
         seconds=time.perf_counter() - start,
-        tried=found.tried,
+        tried=tried,
         tried_causal=tried_causal,
-        s=[float(v) for v in found.s[t:]],
+        s=best_s,
     )
 
 
