@@ -92,6 +92,26 @@ def test_on_lines_the_joint_space_ramp_is_at_the_bound_and_never_over_a_limit():
     assert slower <= 8, slower
 
 
+def test_the_exact_line_stop_stops_every_line_as_fast_as_ali_paper():
+    # opt-in (Ali.line_share): each axis' own final stop, solved exactly on the curve, with no
+    # ramp in s and no look-ahead plan while it ends on a received line; 0 of these 60 lines a
+    # step slower than ali-paper, against 5 of 60 without it
+    cases = corpus.straight_lines(60, seed=4)
+    paper = [pathstop.simulate_stop(c.q_desired, c.trigger, c.limits, "ali-paper") for c in cases]
+    for share, most_slower in ((0.0, 8), (0.9999, 0)):
+        with patch.object(Ali, "line_share", share):
+            results = [
+                pathstop.simulate_stop(c.q_desired, c.trigger, c.limits, "ali") for c in cases
+            ]
+        for result in results:
+            assert result.check().limits.ok
+            assert result.status is pathstop.StopStatus.STOPPED
+        slower = sum(a.stop_steps > p.stop_steps for a, p in zip(results, paper))
+        assert slower <= most_slower, (share, slower)
+        if share == 0.0:
+            assert slower > 0  # the test can tell the two apart (5 of 60)
+
+
 def _comes_to_rest(rows: np.ndarray, v1: list[float], acc: float, jerk: float) -> bool:
     n = rows.shape[1]
     limits = StepLimits([acc] * n, [jerk] * n, [acc] * n, [jerk] * n, True)

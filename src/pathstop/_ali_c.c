@@ -45,6 +45,7 @@ static PyObject *kind_acc;               /* ConstraintKind.ACCELERATION */
 static PyObject *kind_jerk;              /* ConstraintKind.JERK */
 static PyObject *py_steps_for_ratio;     /* pathstop.final_stop._steps_for_ratio */
 static PyObject *py_reduced_limit;       /* pathstop.final_stop.reduced_acceleration_limit */
+static PyObject *py_reduced_limits;      /* pathstop.final_stop.reduced_acceleration_limits */
 static PyObject *py_ramp_down_loss;      /* pathstop.methods.axis_stop._ramp_down_loss */
 static int outcome_fast_alloc;           /* StepOutcome can be allocated like a tuple */
 
@@ -581,6 +582,9 @@ typedef struct {
     double straight_tolerance;
     int joint_newton_steps;
     double rest_margin;
+    double line_share;
+    int line_newton_steps;
+    double line_alignment;
     /* state (the attributes of Ali) */
     SegCache cache;
     int has_hist; /* _s_hist is not None */
@@ -919,6 +923,70 @@ reduced_acceleration_limit(double v_prev, double a_prev, double abar, double jba
         return abar;
     }
     return py_max2(limit, fabs(a_prev) - jbar); /* (10) */
+}
+
+static PyObject *tuple_of(const double *x, Py_ssize_t n);
+
+/* final_stop.reduced_acceleration_limits(v_prev, a_prev, abar, jbar): eqs. (8)-(10), every
+   axis with the kappa of (8); 0, or -1 with an exception set */
+static int
+reduced_acceleration_limits(const double *v_prev, const double *a_prev, const double *abar,
+                            const double *jbar, Py_ssize_t n, double *out)
+{
+    Py_ssize_t i;
+    int positive;
+    double kd, kd1, half, ratio = -INFINITY;
+    PyObject *r;
+    for (i = 0; i < n; i++) {
+        ratio = py_max2(ratio, py_div(fabs(v_prev[i]), jbar[i]));
+    }
+    if (PyErr_Occurred()) {
+        return -1;
+    }
+    if (!(ratio >= 0.0 && ratio < 1e18)) {
+        /* the Python function itself (the same arithmetic) for its exact ints and errors */
+        PyObject *args[4];
+        const double *rows[4] = {v_prev, a_prev, abar, jbar};
+        int j;
+        for (j = 0; j < 4; j++) {
+            args[j] = tuple_of(rows[j], n);
+            if (args[j] == NULL) {
+                while (j-- > 0) {
+                    Py_DECREF(args[j]);
+                }
+                return -1;
+            }
+        }
+        r = PyObject_CallFunctionObjArgs(py_reduced_limits, args[0], args[1], args[2], args[3],
+                                         NULL);
+        for (j = 0; j < 4; j++) {
+            Py_DECREF(args[j]);
+        }
+        if (r == NULL) {
+            return -1;
+        }
+        i = read_vector(r, n, out, "reduced_acceleration_limits");
+        Py_DECREF(r);
+        return i < 0 ? -1 : 0;
+    }
+    if (steps_for_ratio(ratio, &positive, &kd, &kd1) < 0) { /* (8) */
+        return -1;
+    }
+    if (!positive) {
+        memcpy(out, abar, sizeof(double) * (size_t)n);
+        return 0;
+    }
+    half = kd / 2.0;
+    for (i = 0; i < n; i++) {
+        double limit = fabs(v_prev[i]) / kd1 + half * jbar[i]; /* (9) */
+        if (limit <= 0.0 || limit > abar[i]) {
+            out[i] = abar[i];
+        }
+        else {
+            out[i] = py_max2(limit, fabs(a_prev[i]) - jbar[i]); /* (10) */
+        }
+    }
+    return 0;
 }
 
 /* -- the per-axis stop (pathstop.methods.axis_stop) ----------------------------------------- */
@@ -1763,13 +1831,13 @@ rescue(AliCore *self, const PathView *p, double *s, double *q, double s1, const 
 }
 
 /* Ali.step after the arguments are read: choose s(k) by steps 2-5 of ali.py's docstring */
-/* Ali._straight: the received curve from a few samples behind s1 lies on one line (1), or not
-   (0); -1 with an exception set */
+/* Ali._straight: the received curve from a few samples behind s1 to sample `last` lies on one
+   line (1), or not (0); -1 with an exception set */
 static int
-straight(AliCore *self, const PathView *p, double s1)
+straight(AliCore *self, const PathView *p, double s1, long long last)
 {
     Py_ssize_t i, n = p->n;
-    long long k = p->newest, first, m;
+    long long k = last, first, m;
     double base[n], row[n], unit[n], norm = 0.0, tolerance;
     if (py_floor(s1, &first) < 0) {
         return -1;
@@ -1793,7 +1861,7 @@ straight(AliCore *self, const PathView *p, double s1)
         unit[i] = py_div(row[i], norm);
     }
     tolerance = py_div(self->straight_tolerance * norm, (double)(k - first));
-    /* the samples between, then the slope and the bend at the newest sample */
+    /* the samples between, then the slope and the bend at the last sample */
     for (m = first + 1; m <= k + 1; m++) {
         double along = 0.0, across = 0.0;
         if (m < k) {
@@ -1866,25 +1934,145 @@ comes_to_rest(AliCore *self, const PathView *p, const double *v1, const Lim *lim
 }
 
 /* Ali._joint_ramp_shift: the smallest shift of s from q_at that brakes no axis moving along the
-   path harder than its own final stop, eqs. (7)-(10) with final_share of its jerk limit */
+   path harder than its reduced limit */
 static double
-joint_ramp_shift(const AliCore *self, const double *slope, const double *q_at, const double *q1,
-                 const double *v1, const double *a1, const Lim *lim, Py_ssize_t n)
+joint_ramp_shift(const double *slope, const double *q_at, const double *q1, const double *v1,
+                 const double *reduced, Py_ssize_t n)
 {
     Py_ssize_t i;
     double lowest = -INFINITY;
     for (i = 0; i < n; i++) {
-        double g = slope[i], v = v1[i], reduced, x, bound;
+        double g = slope[i], v = v1[i], r, x, bound;
         if (g == 0.0 || v == 0.0 || (g > 0.0) != (v > 0.0)) {
             continue;
         }
-        reduced = reduced_acceleration_limit(v, a1[i], lim->acc_t[i],
-                                             self->final_share * lim->jerk_t[i]);
         x = q_at[i] - q1[i];
-        bound = g > 0.0 ? py_div((v - reduced) - x, g) : py_div((v + reduced) - x, g);
+        r = reduced[i];
+        bound = g > 0.0 ? py_div((v - r) - x, g) : py_div((v + r) - x, g);
         lowest = py_max2(lowest, bound);
     }
     return lowest;
+}
+
+/* Ali._joint_floor: the smallest advance of s that brakes no axis harder than `reduced`,
+   linearised at s1 + sigma_lin and then newton_steps times where it put s; 0 or -1 */
+static int
+joint_floor(AliCore *self, const PathView *p, double sigma_lin, const double *slope,
+            const double *q_lin, double s1, double s_top, const double *q1, const double *v1,
+            const double *reduced, int newton_steps, double *out)
+{
+    Py_ssize_t n = p->n;
+    double floor = sigma_lin + joint_ramp_shift(slope, q_lin, q1, v1, reduced, n);
+    int m;
+    for (m = 0; m < newton_steps; m++) {
+        double at = py_min2(py_max2(s1 + floor, s1), s_top), q_at[n], g_at[n];
+        if (path_slope(self, p, at, g_at) < 0 || point(self, p, at, q_at) < 0) {
+            return -1;
+        }
+        floor = (at - s1) + joint_ramp_shift(g_at, q_at, q1, v1, reduced, n);
+    }
+    *out = floor;
+    return 0;
+}
+
+/* Ali._line_stop_fits: each axis' own final stop (eqs. (7)-(10), line_share of its jerk limit)
+   ends before a received sample m, the curve is straight to sample m + 1 and the command's
+   velocity and acceleration point along it: 1, else 0; -1 with an exception set */
+static int
+line_stop_fits(AliCore *self, const PathView *p, double s1, const double *q1, const double *v1,
+               const double *a1, const Lim *lim)
+{
+    Py_ssize_t n = p->n, i;
+    long long k = p->newest, m, last;
+    double travel[n], sample[n], unit[n], norm = 0.0;
+    int r, pass;
+    for (i = 0; i < n; i++) {
+        double v = v1[i], sign, jerk, speed, acc, distance = 0.0;
+        int step, rested = 0;
+        travel[i] = 0.0;
+        if (v == 0.0) {
+            continue;
+        }
+        sign = v > 0.0 ? 1.0 : -1.0;
+        jerk = self->line_share * lim->jerk_t[i];
+        speed = fabs(v);
+        acc = sign * a1[i];
+        for (step = 0; step < self->plan_max_steps; step++) {
+            double decel = reduced_acceleration_limit(speed, acc, lim->acc_t[i], jerk); /* (7)-(10) */
+            double speed_next = py_max2(speed + py_max2(-decel, acc - jerk), 0.0); /* (13), (14) */
+            acc = speed_next - speed;
+            speed = speed_next;
+            distance += speed;
+            if (speed == 0.0) {
+                rested = 1;
+                break;
+            }
+        }
+        if (PyErr_Occurred()) {
+            return -1;
+        }
+        if (!rested) {
+            return 0;
+        }
+        travel[i] = sign * distance * (1.0 + 1e-9);
+    }
+    /* the first received sample beyond every axis' rest */
+    if (py_floor(s1, &m) < 0) {
+        return -1;
+    }
+    for (m = m + 1;; m++) {
+        if (m > k) {
+            return 0;
+        }
+        if (read_sample(p, m, sample) < 0) {
+            return -1;
+        }
+        pass = 1;
+        for (i = 0; i < n; i++) {
+            double d = travel[i];
+            if (d != 0.0 && !((sample[i] - q1[i]) * d >= d * d)) {
+                pass = 0;
+                break;
+            }
+        }
+        if (pass) {
+            break;
+        }
+    }
+    last = m + 1 < k ? m + 1 : k;
+    r = straight(self, p, s1, last);
+    if (r <= 0) {
+        return r;
+    }
+    if (read_sample(p, last, sample) < 0) {
+        return -1;
+    }
+    for (i = 0; i < n; i++) {
+        sample[i] = sample[i] - q1[i];
+        norm += sample[i] * sample[i];
+    }
+    norm = py_sqrt(norm);
+    if (norm == 0.0) {
+        return PyErr_Occurred() ? -1 : 0;
+    }
+    for (i = 0; i < n; i++) {
+        unit[i] = py_div(sample[i], norm);
+    }
+    for (r = 0; r < 2; r++) {
+        const double *row = r == 0 ? v1 : a1;
+        double along = 0.0, across = 0.0;
+        for (i = 0; i < n; i++) {
+            along += row[i] * unit[i];
+        }
+        for (i = 0; i < n; i++) {
+            double x = row[i] - along * unit[i];
+            across += x * x;
+        }
+        if (py_sqrt(across) > self->line_alignment * fabs(along) + 1e-15) {
+            return PyErr_Occurred() ? -1 : 0;
+        }
+    }
+    return PyErr_Occurred() ? -1 : 1;
 }
 
 static PyObject *
@@ -1901,6 +2089,7 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
     Py_ssize_t active_axis;
     int active_jerk, feasible, on_path, plan_valid;
     int straight_ahead = 0; /* the received path from s1 on is one line (tested when needed) */
+    int line = 0;           /* the exact line stop of (3.) runs this step */
     long iterations;
 
     if (self->axis_stop) {
@@ -1921,7 +2110,7 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
     s_top = (double)k;
     self->steps += 1;
     if (self->steps == 1 && self->straight_tolerance >= 0.0) {
-        int r = straight(self, p, s1);
+        int r = straight(self, p, s1, p->newest);
         if (r < 0) {
             return NULL;
         }
@@ -1982,7 +2171,7 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
     /* (on a path straight at the trigger, with no reserve for the unreceived path: its timing
        cannot matter to the joint-space ramp below) */
     if (self->joint_ramp && self->steps > 1) {
-        straight_ahead = straight(self, p, s1); /* still straight ahead? */
+        straight_ahead = straight(self, p, s1, p->newest); /* still straight ahead? */
         if (straight_ahead < 0) {
             return NULL;
         }
@@ -1998,18 +2187,36 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
         double s_ramp;
         jerk_final = py_max2(jerk_final, 1e-12 * acc_s);
         s_ramp = sigma1 - reduced_acceleration_limit(sigma1, alpha1, acc_s, jerk_final);
-        if (self->joint_ramp) {
+        if (self->joint_ramp && self->line_share > 0.0) {
+            line = line_stop_fits(self, p, s1, q1, v1, a1, lim);
+            if (line < 0) {
+                return NULL;
+            }
+        }
+        if (line) {
+            /* (3.) the exact line stop: each axis' own final stop, (7)-(10) with kappa of (8) */
+            double reduced[n], jerk[n];
+            Py_ssize_t i;
+            for (i = 0; i < n; i++) {
+                jerk[i] = self->line_share * lim->jerk_t[i];
+            }
+            if (reduced_acceleration_limits(v1, a1, lim->acc_t, jerk, n, reduced) < 0 ||
+                joint_floor(self, p, sigma_lin, slope, q_lin, s1, s_top, q1, v1, reduced,
+                            self->line_newton_steps, &sigma_acc) < 0) {
+                return NULL;
+            }
+        }
+        else if (self->joint_ramp) {
             /* and no axis braking harder than its own final stop, (7)-(10) in joint space */
-            double joint = sigma_lin + joint_ramp_shift(self, slope, q_lin, q1, v1, a1, lim, n);
-            int m;
-            for (m = 0; m < self->joint_newton_steps; m++) {
-                /* the linearisation at s_lin is far off where the curve's slope changes over the
-                   step: linearise again where it put s */
-                double at = py_min2(py_max2(s1 + joint, s1), s_top), q_at[n], g_at[n];
-                if (path_slope(self, p, at, g_at) < 0 || point(self, p, at, q_at) < 0) {
-                    return NULL;
-                }
-                joint = (at - s1) + joint_ramp_shift(self, g_at, q_at, q1, v1, a1, lim, n);
+            double reduced[n], joint;
+            Py_ssize_t i;
+            for (i = 0; i < n; i++) {
+                reduced[i] = reduced_acceleration_limit(v1[i], a1[i], lim->acc_t[i],
+                                                        self->final_share * lim->jerk_t[i]);
+            }
+            if (joint_floor(self, p, sigma_lin, slope, q_lin, s1, s_top, q1, v1, reduced,
+                            self->joint_newton_steps, &joint) < 0) {
+                return NULL;
             }
             sigma_acc = py_max2(joint, s_ramp);
         }
@@ -2029,6 +2236,21 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
         active_jerk = 0;
     }
     sigma = py_min2(py_max2(sigma, sigma_lin + range_lo(&shift)), sigma_lin + range_hi(&shift));
+    if (line) {
+        /* the line stop runs at the jerk limit: the range linearised at s_lin would cut it
+           short, so linearise it again where s is */
+        int m;
+        for (m = 0; m < self->line_newton_steps; m++) {
+            double at = py_min2(py_max2(s1 + sigma, s1), s_top), q_at[n], g_at[n];
+            Range shift_at;
+            if (path_slope(self, p, at, g_at) < 0 || point(self, p, at, q_at) < 0) {
+                return NULL;
+            }
+            shift_at = shift_range(g_at, q_at, q1, v1, a1, lim, n);
+            sigma = py_min2(py_max2(sigma_acc, (at - s1) + range_lo(&shift_at)),
+                            (at - s1) + range_hi(&shift_at));
+        }
+    }
     /* s never decreases and stays on known samples */
     sigma = py_min2(py_max2(sigma, 0.0), s_top - s1);
     if (PyErr_Occurred()) {
@@ -2054,7 +2276,12 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
 
     /* (5.) look-ahead: take a step only if a checked plan to standstill continues from it */
     plan_valid = self->plan_revision == p->revision && has_plan(self);
-    if (plan_valid && !(feasible && s < self->plan[self->plan_start])) {
+    if (line && feasible) {
+        /* the line stop is checked each step and ends on received samples; a plan in s would
+           brake it less hard than each axis may */
+        drop_plan(self);
+    }
+    else if (plan_valid && !(feasible && s < self->plan[self->plan_start])) {
         if (follow(self, p, s1, q1, &s, q) < 0) {
             return NULL;
         }
@@ -2363,13 +2590,14 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         Py_INCREF(dict);
     }
     state = Py_BuildValue(
-        "(i(diiiNiLdNddddididi)NNNLiLNNNiii)", 1, self->final_share, self->capacity_window,
+        "(i(diiiNiLdNddddidididid)NNNLiLNNNiii)", 1, self->final_share, self->capacity_window,
         self->newton_steps, self->search_points,
         tuple_of(self->plan_jerk_factors, self->n_factors), self->plan_max_steps,
         self->replan_every, self->reach_margin, tuple_of(self->fractions, self->n_fractions),
         self->join_share, self->reach_floor, self->arrival_credit, self->beyond_reserve,
         self->rescue_points, self->straight_tolerance, self->joint_newton_steps,
-        self->rest_margin, self->plan_factors_skipped,
+        self->rest_margin, self->plan_factors_skipped, self->line_share,
+        self->line_newton_steps, self->line_alignment,
         self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
         tuple_of(self->capacities, self->capacities ? self->n_capacities : 0),
         self->plan ? tuple_of(self->plan + self->plan_start, self->plan_len - self->plan_start)
@@ -2524,6 +2752,9 @@ AliCore_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     self->joint_newton_steps = 1;
     self->rest_margin = 1.0;
     self->plan_factors_skipped = 2;
+    self->line_share = 0.0;
+    self->line_newton_steps = 4;
+    self->line_alignment = 1e-6;
     self->plan_revision = -1;
     return (PyObject *)self;
 }
@@ -2562,7 +2793,8 @@ read_float_tuple(PyObject *seq, double **out, int *count, const char *what)
 /* AliCore(final_share, capacity_window, newton_steps, search_points, plan_jerk_factors,
            plan_max_steps, replan_every, reach_margin, geometry_fractions, join_share,
            reach_floor, arrival_credit, beyond_reserve, rescue_points, straight_tolerance,
-           joint_newton_steps, rest_margin, plan_factors_skipped) */
+           joint_newton_steps, rest_margin, plan_factors_skipped, line_share,
+           line_newton_steps, line_alignment) */
 static int
 AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
 {
@@ -2571,29 +2803,31 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                             "replan_every",   "reach_margin",    "geometry_fractions",
                             "join_share",     "reach_floor",     "arrival_credit",
                             "beyond_reserve", "rescue_points",   "straight_tolerance",
-                            "joint_newton_steps", "rest_margin", "plan_factors_skipped", NULL};
+                            "joint_newton_steps", "rest_margin", "plan_factors_skipped",
+                            "line_share", "line_newton_steps", "line_alignment", NULL};
     double final_share, reach_margin, join_share, reach_floor, arrival_credit, beyond_reserve;
-    double straight_tolerance, rest_margin;
+    double straight_tolerance, rest_margin, line_share, line_alignment;
     int capacity_window, newton_steps, search_points, plan_max_steps, rescue_points;
-    int joint_newton_steps, plan_factors_skipped;
+    int joint_newton_steps, plan_factors_skipped, line_newton_steps;
     long long replan_every;
     PyObject *factors, *fractions;
-    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddididi", names, &final_share,
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddidididid", names, &final_share,
                                      &capacity_window, &newton_steps, &search_points, &factors,
                                      &plan_max_steps, &replan_every, &reach_margin, &fractions,
                                      &join_share, &reach_floor, &arrival_credit,
                                      &beyond_reserve, &rescue_points, &straight_tolerance,
                                      &joint_newton_steps, &rest_margin,
-                                     &plan_factors_skipped)) {
+                                     &plan_factors_skipped, &line_share, &line_newton_steps,
+                                     &line_alignment)) {
         return -1;
     }
     if (capacity_window < 1 || newton_steps < 0 || search_points < 0 || plan_max_steps < 0 ||
         replan_every < 1 || rescue_points < 0 || joint_newton_steps < 0 ||
-        plan_factors_skipped < 0) {
+        plan_factors_skipped < 0 || line_newton_steps < 0) {
         PyErr_SetString(PyExc_ValueError,
                         "capacity_window and replan_every must be >= 1, newton_steps, "
-                        "search_points, plan_max_steps, rescue_points, joint_newton_steps and "
-                        "plan_factors_skipped >= 0");
+                        "search_points, plan_max_steps, rescue_points, joint_newton_steps, "
+                        "plan_factors_skipped and line_newton_steps >= 0");
         return -1;
     }
     if (read_float_tuple(factors, &self->plan_jerk_factors, &self->n_factors,
@@ -2618,6 +2852,9 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
     self->joint_newton_steps = joint_newton_steps;
     self->rest_margin = rest_margin;
     self->plan_factors_skipped = plan_factors_skipped;
+    self->line_share = line_share;
+    self->line_newton_steps = line_newton_steps;
+    self->line_alignment = line_alignment;
     /* buffers sized by the tunables are made at the first step */
     PyMem_Free(self->capacities);
     PyMem_Free(self->plan);
@@ -2845,9 +3082,10 @@ PyInit__ali_c(void)
     Py_DECREF(kind);
     py_steps_for_ratio = import_attr("pathstop.final_stop", "_steps_for_ratio");
     py_reduced_limit = import_attr("pathstop.final_stop", "reduced_acceleration_limit");
+    py_reduced_limits = import_attr("pathstop.final_stop", "reduced_acceleration_limits");
     py_ramp_down_loss = import_attr("pathstop.methods.axis_stop", "_ramp_down_loss");
     if (kind_acc == NULL || kind_jerk == NULL || py_steps_for_ratio == NULL ||
-        py_reduced_limit == NULL || py_ramp_down_loss == NULL) {
+        py_reduced_limit == NULL || py_reduced_limits == NULL || py_ramp_down_loss == NULL) {
         return NULL;
     }
     /* StepOutcome is a NamedTuple: a tuple subclass without instance dict; it is allocated as

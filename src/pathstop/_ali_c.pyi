@@ -32,6 +32,9 @@ class AliCore:
         joint_newton_steps: int,
         rest_margin: float,
         plan_factors_skipped: int,
+        line_share: float,
+        line_newton_steps: int,
+        line_alignment: float,
     ) -> None: ...
     def step(
         self,

@@ -58,7 +58,7 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 
 from pathstop.curve import SegmentCache
-from pathstop.final_stop import reduced_acceleration_limit
+from pathstop.final_stop import reduced_acceleration_limit, reduced_acceleration_limits
 from pathstop.methods.axis_stop import axis_stop_velocities, can_keep_limits
 from pathstop.methods.base import BrakingMethod, StepLimits, StepOutcome
 from pathstop.path import DesiredPath
@@ -149,6 +149,17 @@ class Ali(BrakingMethod):
     """Points of the rest of the stop (fractions of its length) where the geometry is read."""
     join_share = 0.25
     """Share of each axis' limits that a join onto a corrected path may use by itself."""
+    line_share = 0.0
+    """Share of each axis' jerk limit that the exact line stop plans with; 0 (the default): no
+    exact line stop. Opt-in since session 8: at 0.9999 the corpus' line stops are a step slower
+    than ``ali-paper`` in 5 of 1,000 instead of 98, with the same stops off the path on corpus
+    seeds 0-4, but 19 of the 10,000 KR 16-2 stop-map stops leave the path instead of 7 (at 1, the
+    step that holds the stop needs about 1e-7 more than the limit)."""
+    line_newton_steps = 4
+    """Newton steps of the exact line stop, for its ``s`` and for the feasible range there."""
+    line_alignment = 1e-6
+    """Largest component of the command's velocity and acceleration across the line, relative to
+    the one along it, for which the exact line stop is taken."""
 
     def __init__(self) -> None:
         self._cache = SegmentCache()
@@ -347,20 +358,36 @@ class Ali(BrakingMethod):
             path, jerk_up, sigma1, acc_s, s1, s_top, reserve, self._joint_ramp and straight, limits
         )
         sigma_acc = sigma1 - acc_s
+        line = False  # the exact line stop of (3.) runs this step
         if limits.final_stop and acc_s > 0.0:
             # no upward capacity: plan with almost none, i.e. brake no harder than now
             jerk_final = max(jerk_final, 1e-12 * acc_s)
             s_ramp = sigma1 - reduced_acceleration_limit(sigma1, alpha1, acc_s, jerk_final)
-            if self._joint_ramp:
+            line = (
+                self._joint_ramp
+                and self.line_share > 0.0
+                and self._line_stop_fits(path, s1, q1, v1, a1, limits)
+            )
+            if line:
+                # (3.) the exact line stop: each axis' own final stop, (7)-(10) with kappa of (8)
+                reduced = reduced_acceleration_limits(
+                    v1, a1, limits.acc_target, [self.line_share * j for j in limits.jerk_target]
+                )
+                sigma_acc = self._joint_floor(
+                    path, sigma_lin, slope, q_lin, s1, s_top, q1, v1, reduced,
+                    self.line_newton_steps,
+                )  # fmt: skip
+            elif self._joint_ramp:
                 # and no axis braking harder than its own final stop, (7)-(10) in joint space
-                joint = sigma_lin + self._joint_ramp_shift(slope, q_lin, q1, v1, a1, limits)
-                for _ in range(self.joint_newton_steps):
-                    # the linearisation at s_lin is far off where the curve's slope changes
-                    # over the step: linearise again where it put s
-                    at = min(max(s1 + joint, s1), s_top)
-                    joint = (at - s1) + self._joint_ramp_shift(
-                        self._slope(path, at), self._point(path, at), q1, v1, a1, limits
-                    )
+                jerk_t = limits.jerk_target
+                reduced = [
+                    reduced_acceleration_limit(v, a, acc, self.final_share * jerk)
+                    for v, a, acc, jerk in zip(v1, a1, limits.acc_target, jerk_t)
+                ]
+                joint = self._joint_floor(
+                    path, sigma_lin, slope, q_lin, s1, s_top, q1, v1, reduced,
+                    self.joint_newton_steps,
+                )  # fmt: skip
                 sigma_acc = max(joint, s_ramp)
             else:
                 sigma_acc = s_ramp
@@ -370,6 +397,15 @@ class Ali(BrakingMethod):
         else:
             sigma, active = sigma_acc, ActiveConstraint(shift.acc_axis, _ACC)
         sigma = min(max(sigma, sigma_lin + shift.lo), sigma_lin + shift.hi)
+        if line:
+            # the line stop runs at the jerk limit: the range linearised at s_lin would cut it
+            # short, so linearise it again where s is
+            for _ in range(self.line_newton_steps):
+                at = min(max(s1 + sigma, s1), s_top)
+                shift_at = self._shift_range(
+                    self._slope(path, at), self._point(path, at), q1, v1, a1, limits
+                )
+                sigma = min(max(sigma_acc, (at - s1) + shift_at.lo), (at - s1) + shift_at.hi)
         sigma = min(max(sigma, 0.0), s_top - s1)  # s never decreases and stays on known samples
 
         # (4.) exact check, and the nearest feasible s if it fails
@@ -380,7 +416,11 @@ class Ali(BrakingMethod):
 
         # (5.) look-ahead: take a step only if a checked plan to standstill continues from it
         plan = self._plan if self._plan_revision == path.revision else None
-        if plan is not None and not (feasible and s < plan[0]):
+        if line and feasible:
+            # the line stop is checked each step and ends on received samples; a plan in s
+            # would brake it less hard than each axis may
+            self._plan = None
+        elif plan is not None and not (feasible and s < plan[0]):
             s, q = self._follow(path, plan, s1, q1)
             feasible = True
         elif feasible and limits.final_stop and jerk_final > 0.0 and acc_s > 0.0:
@@ -584,14 +624,14 @@ class Ali(BrakingMethod):
             jerk = capacity  # no slope anywhere: nothing but the capacities to go by
         return jerk * self.final_share
 
-    def _straight(self, path: DesiredPath, s1: float) -> bool:
+    def _straight(self, path: DesiredPath, s1: float, last: int | None = None) -> bool:
         """True if the received curve from a few samples behind ``s1`` lies on one line.
 
-        Every sample from ``floor(s1) - 3`` to the newest, and the slope and the bend of the
-        curve at the newest sample, are no farther from the line through the first and the
-        newest of those samples than ``straight_tolerance`` times its chord per sample.
+        Every sample from ``floor(s1) - 3`` to sample ``last`` (the newest by default), and the
+        slope and the bend of the curve there, are no farther from the line through the first
+        and the last of those samples than ``straight_tolerance`` times its chord per sample.
         """
-        k = path.newest
+        k = path.newest if last is None else last
         first = max(math.floor(s1) - 3, path.offset)
         base = path.sample(first)
         chord = [b - a for a, b in zip(base, path.sample(k))]
@@ -642,31 +682,111 @@ class Ali(BrakingMethod):
                 steps = max(steps, 2.0 * math.sqrt(v / jerk))
         return to_rest < self.rest_margin * 0.5 * steps
 
-    def _joint_ramp_shift(
+    def _joint_floor(
         self,
+        path: DesiredPath,
+        sigma_lin: float,
+        slope: list[float],
+        q_lin: list[float],
+        s1: float,
+        s_top: float,
+        q1: list[float],
+        v1: list[float],
+        reduced: list[float],
+        newton_steps: int,
+    ) -> float:
+        """Smallest advance of ``s`` that brakes no axis harder than its ``reduced`` limit.
+
+        Linearised at ``s_lin = s1 + sigma_lin`` (slope ``slope``, point ``q_lin``), then again
+        ``newton_steps`` times where the last linearisation put ``s``: far off where the curve's
+        slope changes over the step.
+        """
+        floor = sigma_lin + self._joint_ramp_shift(slope, q_lin, q1, v1, reduced)
+        for _ in range(newton_steps):
+            at = min(max(s1 + floor, s1), s_top)
+            floor = (at - s1) + self._joint_ramp_shift(
+                self._slope(path, at), self._point(path, at), q1, v1, reduced
+            )
+        return floor
+
+    def _line_stop_fits(
+        self, path: DesiredPath, s1: float, q1: list[float], v1: list[float], a1: list[float],
+        limits: StepLimits,
+    ) -> bool:  # fmt: skip
+        """True if the exact line stop may run: each axis' own final stop ends on a received line.
+
+        Every axis, stopping on its own by eqs. (7)-(10) with ``line_share`` of its jerk limit
+        from its velocity and acceleration, comes to rest before a received sample ``m``; the
+        curve is straight (:meth:`_straight`) from ``floor(s1) - 3`` to sample ``m + 1``; and
+        the command's velocity and acceleration point along that line (within
+        ``line_alignment``).
+        """
+        acc_t, jerk_t = limits.acc_target, limits.jerk_target
+        travel = [0.0] * len(v1)  # each axis' distance to rest, with the sign of its velocity
+        for i, v in enumerate(v1):
+            if v == 0.0:
+                continue
+            sign = 1.0 if v > 0.0 else -1.0
+            jerk = self.line_share * jerk_t[i]
+            speed, acc, distance = abs(v), sign * a1[i], 0.0
+            for _ in range(self.plan_max_steps):
+                decel = reduced_acceleration_limit(speed, acc, acc_t[i], jerk)  # (7)-(10)
+                speed_next = max(speed + max(-decel, acc - jerk), 0.0)  # (13), (14)
+                acc, speed = speed_next - speed, speed_next
+                distance += speed
+                if speed == 0.0:
+                    break
+            else:
+                return False
+            travel[i] = sign * distance * (1.0 + 1e-9)
+        # the first received sample beyond every axis' rest
+        k = path.newest
+        m = math.floor(s1) + 1
+        while True:
+            if m > k:
+                return False
+            sample = path.samples[m - path.offset]
+            if all((x - y) * d >= d * d for x, y, d in zip(sample, q1, travel) if d != 0.0):
+                break
+            m += 1
+        last = min(m + 1, k)
+        if not self._straight(path, s1, last):
+            return False
+        chord = [b - a for a, b in zip(q1, path.samples[last - path.offset])]
+        norm = math.sqrt(sum(x * x for x in chord))
+        if norm == 0.0:
+            return False
+        unit = [x / norm for x in chord]
+        for row in (v1, a1):
+            along = sum(x * u for x, u in zip(row, unit))
+            across = math.sqrt(sum((x - along * u) ** 2 for x, u in zip(row, unit)))
+            if across > self.line_alignment * abs(along) + 1e-15:
+                return False
+        return True
+
+    @staticmethod
+    def _joint_ramp_shift(
         slope: list[float],
         q_at: list[float],
         q1: list[float],
         v1: list[float],
-        a1: list[float],
-        limits: StepLimits,
+        reduced: list[float],
     ) -> float:
-        """Smallest shift of ``s`` from ``q_at`` that brakes no axis harder than its final stop.
+        """Smallest shift of ``s`` from ``q_at`` that brakes no axis harder than ``reduced``.
 
         Each axis moving along the path (its velocity and its slope of one sign) may
-        decelerate by at most the reduced limit of eqs. (7)-(10) for its own velocity,
-        acceleration and ``final_share`` of its jerk limit; linearised, as in
-        :meth:`_shift_range`, that bounds the shift of ``s`` from below (``-inf``: no axis).
+        decelerate by at most its reduced limit of eqs. (7)-(10) (see the callers for the
+        jerk it is computed with); linearised, as in :meth:`_shift_range`, that bounds the shift
+        of ``s`` from below (``-inf``: no axis).
         """
         lowest = -math.inf
-        acc_t, jerk_t = limits.acc_target, limits.jerk_target
         for i, g in enumerate(slope):
             v = v1[i]
             if g == 0.0 or v == 0.0 or (g > 0.0) != (v > 0.0):
                 continue
-            reduced = reduced_acceleration_limit(v, a1[i], acc_t[i], self.final_share * jerk_t[i])
             x = q_at[i] - q1[i]
-            bound = (v - reduced - x) / g if g > 0.0 else (v + reduced - x) / g
+            r = reduced[i]
+            bound = (v - r - x) / g if g > 0.0 else (v + r - x) / g
             lowest = max(lowest, bound)
         return lowest
 

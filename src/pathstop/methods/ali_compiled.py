@@ -53,6 +53,7 @@ _INT_TUNABLES = (
     "rescue_points",
     "joint_newton_steps",
     "plan_factors_skipped",
+    "line_newton_steps",
 )
 _FLOAT_TUNABLES = (
     "final_share",
@@ -63,6 +64,8 @@ _FLOAT_TUNABLES = (
     "beyond_reserve",
     "straight_tolerance",
     "rest_margin",
+    "line_share",
+    "line_alignment",
 )
 
 
@@ -165,6 +168,9 @@ if COMPILED_AVAILABLE:
         "joint_newton_steps": 0,
         "rest_margin": 1.0,
         "plan_factors_skipped": 0,
+        "line_share": 0.0,
+        "line_newton_steps": 0,
+        "line_alignment": 1e-6,
     }
     """Arguments of the C core of an :class:`AliCompiled` that runs the Python reference."""
 
