@@ -379,7 +379,7 @@ def test_a_stopper_reused_across_stops_and_resets(lockstep):
         {"rest_margin": 4.0, "joint_newton_steps": 2},
         {"plan_factors_skipped": 0},
         {"plan_factors_skipped": 9, "plan_jerk_factors": (2.0, 1.0)},
-        {"line_share": 0.9999},
+        {"line_share": 0.0},
         {"line_share": 1.0, "line_newton_steps": 0, "line_alignment": 1e-3},
     ],
     ids=lambda changes: ",".join(changes),
@@ -393,7 +393,7 @@ def test_tunables_of_ali_apply_to_the_compiled_class(changes, lockstep):
 
 
 @pytest.mark.parametrize(
-    "changes", [{"line_share": 0.9999}, {"line_share": 0.9, "line_newton_steps": 1}]
+    "changes", [{"line_alignment": 1e-6}, {"line_share": 0.9, "line_newton_steps": 1}]
 )
 def test_the_exact_line_stop_step_for_step(changes, lockstep):
     with patch.multiple(Ali, **changes):

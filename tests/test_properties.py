@@ -208,13 +208,13 @@ def test_one_axis_acceleration_limited_stop_takes_v_over_abar_steps(method, m):
 
 @pytest.mark.parametrize("n", [1, 2, 3, 5, 10])
 def test_robust_ali_on_the_closed_form_stop_is_within_limits_and_not_faster(n):
-    # ali reserves braking capacity for path it has not received yet, so it is slower here
-    # than the closed form (measured: 7, 9, 14, 28 steps against 3, 5, 9, 19); it must still
-    # stop within the limits and can never beat the closed form
+    # a one-axis path is a line: the joint-space ramp and, once the rest of the stop is received,
+    # the exact line stop take the closed form's steps (7, 9, 14, 28 against 3, 5, 9, 19 before
+    # the joint-space ramp of session 6); it must stop within the limits and never beat it
     jbar = 1e-3
     limits = pathstop.Limits.from_per_step([1.0], [jbar])
     q = (np.arange(300) * n * n * jbar * (1 - 1e-6)).reshape(-1, 1)
     result = pathstop.simulate_stop(q, 50, limits, method="ali")
     assert result.status is pathstop.StopStatus.STOPPED
     assert result.check().ok
-    assert result.stop_steps >= 2 * n - 1
+    assert result.stop_steps == 2 * n - 1

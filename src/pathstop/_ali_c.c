@@ -1984,8 +1984,25 @@ line_stop_fits(AliCore *self, const PathView *p, double s1, const double *q1, co
 {
     Py_ssize_t n = p->n, i;
     long long k = p->newest, m, last;
-    double travel[n], sample[n], unit[n], norm = 0.0;
-    int r, pass;
+    double travel[n], sample[n], unit[n], norm = 0.0, ratio = -INFINITY, kd, kd1;
+    int r, pass, positive;
+    /* on the profile of (7)-(10): no axis' deceleration more than its jerk over (9), where (10)
+       would hold it back */
+    for (i = 0; i < n; i++) {
+        ratio = py_max2(ratio, py_div(fabs(v1[i]), self->line_share * lim->jerk_t[i]));
+    }
+    if (PyErr_Occurred() || steps_for_ratio(ratio, &positive, &kd, &kd1) < 0) { /* (7), (8) */
+        return -1;
+    }
+    if (positive) {
+        for (i = 0; i < n; i++) {
+            double jerk = self->line_share * lim->jerk_t[i];
+            double limit = fabs(v1[i]) / kd1 + kd / 2.0 * jerk; /* (9) */
+            if (0.0 < limit && limit <= lim->acc_t[i] && fabs(a1[i]) - jerk > limit + 1e-6 * jerk) {
+                return 0;
+            }
+        }
+    }
     for (i = 0; i < n; i++) {
         double v = v1[i], sign, jerk, speed, acc, distance = 0.0;
         int step, rested = 0;
@@ -2016,12 +2033,13 @@ line_stop_fits(AliCore *self, const PathView *p, double s1, const double *q1, co
         }
         travel[i] = sign * distance * (1.0 + 1e-9);
     }
-    /* the first received sample beyond every axis' rest */
+    /* the first received sample beyond every axis' rest, with the one after it received (so
+       that once the line stop runs, it runs to the end: m only comes closer) */
     if (py_floor(s1, &m) < 0) {
         return -1;
     }
     for (m = m + 1;; m++) {
-        if (m > k) {
+        if (m + 1 > k) {
             return 0;
         }
         if (read_sample(p, m, sample) < 0) {
@@ -2039,7 +2057,7 @@ line_stop_fits(AliCore *self, const PathView *p, double s1, const double *q1, co
             break;
         }
     }
-    last = m + 1 < k ? m + 1 : k;
+    last = m + 1;
     r = straight(self, p, s1, last);
     if (r <= 0) {
         return r;
@@ -2752,7 +2770,7 @@ AliCore_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     self->joint_newton_steps = 1;
     self->rest_margin = 1.0;
     self->plan_factors_skipped = 2;
-    self->line_share = 0.0;
+    self->line_share = 0.9999;
     self->line_newton_steps = 4;
     self->line_alignment = 1e-6;
     self->plan_revision = -1;

@@ -58,7 +58,11 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 
 from pathstop.curve import SegmentCache
-from pathstop.final_stop import reduced_acceleration_limit, reduced_acceleration_limits
+from pathstop.final_stop import (
+    final_stop_steps,
+    reduced_acceleration_limit,
+    reduced_acceleration_limits,
+)
 from pathstop.methods.axis_stop import axis_stop_velocities, can_keep_limits
 from pathstop.methods.base import BrakingMethod, StepLimits, StepOutcome
 from pathstop.path import DesiredPath
@@ -149,12 +153,11 @@ class Ali(BrakingMethod):
     """Points of the rest of the stop (fractions of its length) where the geometry is read."""
     join_share = 0.25
     """Share of each axis' limits that a join onto a corrected path may use by itself."""
-    line_share = 0.0
-    """Share of each axis' jerk limit that the exact line stop plans with; 0 (the default): no
-    exact line stop. Opt-in since session 8: at 0.9999 the corpus' line stops are a step slower
-    than ``ali-paper`` in 5 of 1,000 instead of 98, with the same stops off the path on corpus
-    seeds 0-4, but 19 of the 10,000 KR 16-2 stop-map stops leave the path instead of 7 (at 1, the
-    step that holds the stop needs about 1e-7 more than the limit)."""
+    line_share = 0.9999
+    """Share of each axis' jerk limit that the exact line stop plans with (the rest absorbs
+    rounding: with the whole limit the step that holds a stop needs about 1e-7 more). 0: no
+    exact line stop (before session 8: 98 of the corpus' 1,000 line stops a step slower than
+    ``ali-paper``, 7 with it)."""
     line_newton_steps = 4
     """Newton steps of the exact line stop, for its ``s`` and for the feasible range there."""
     line_alignment = 1e-6
@@ -717,11 +720,24 @@ class Ali(BrakingMethod):
 
         Every axis, stopping on its own by eqs. (7)-(10) with ``line_share`` of its jerk limit
         from its velocity and acceleration, comes to rest before a received sample ``m``; the
-        curve is straight (:meth:`_straight`) from ``floor(s1) - 3`` to sample ``m + 1``; and
-        the command's velocity and acceleration point along that line (within
-        ``line_alignment``).
+        curve is straight (:meth:`_straight`) from ``floor(s1) - 3`` to sample ``m + 1``; the
+        command's velocity and acceleration point along that line (within ``line_alignment``);
+        and no axis is ahead of the profile of (7)-(10) (eq. (10) binding by more than 1e-6 of
+        its jerk).
         """
         acc_t, jerk_t = limits.acc_target, limits.jerk_target
+        # on the profile of (7)-(10): no axis' deceleration is more than its jerk over (9),
+        # where (10) would hold it back (after an onset with the whole jerk, the ramp with
+        # line_share of it would lag behind and need more than the limit at the end)
+        jerks = [self.line_share * j for j in jerk_t]
+        ratios = [abs(v) / j for v, j in zip(v1, jerks)]
+        widest = ratios.index(max(ratios))
+        kappa = final_stop_steps(v1[widest], jerks[widest])  # (7), (8)
+        if kappa > 0:
+            for v, a, acc, jerk in zip(v1, a1, acc_t, jerks):
+                limit = abs(v) / (kappa + 1) + kappa / 2.0 * jerk  # (9)
+                if 0.0 < limit <= acc and abs(a) - jerk > limit + 1e-6 * jerk:
+                    return False
         travel = [0.0] * len(v1)  # each axis' distance to rest, with the sign of its velocity
         for i, v in enumerate(v1):
             if v == 0.0:
@@ -739,17 +755,18 @@ class Ali(BrakingMethod):
             else:
                 return False
             travel[i] = sign * distance * (1.0 + 1e-9)
-        # the first received sample beyond every axis' rest
+        # the first received sample beyond every axis' rest, with the one after it received
+        # (so that once the line stop runs, it runs to the end: m only comes closer)
         k = path.newest
         m = math.floor(s1) + 1
         while True:
-            if m > k:
+            if m + 1 > k:
                 return False
             sample = path.samples[m - path.offset]
             if all((x - y) * d >= d * d for x, y, d in zip(sample, q1, travel) if d != 0.0):
                 break
             m += 1
-        last = min(m + 1, k)
+        last = m + 1
         if not self._straight(path, s1, last):
             return False
         chord = [b - a for a, b in zip(q1, path.samples[last - path.offset])]
