@@ -5,6 +5,7 @@ from __future__ import annotations
 from unittest.mock import patch
 
 import numpy as np
+from benchmarks.bench_stop_map import kr16_limits, ptp_program
 from benchmarks.fuzz.cases import draw_case
 from benchmarks.fuzz.invariants import run_case
 
@@ -110,6 +111,19 @@ def test_the_exact_line_stop_stops_every_line_as_fast_as_ali_paper():
         assert slower <= most_slower, (share, slower)
         if share == 0.0:
             assert slower > 0  # the test can tell the two apart (5 of 60)
+
+
+def test_the_exact_line_stop_runs_to_the_end_once_it_runs():
+    # blended PTP moves of the stop-map benchmark: these stops ran the line stop for a step while
+    # their end was on the newest sample, then the blend beyond it arrived and the ramp in s took
+    # over from a state it could not finish (off the path; measured before the line stop waited
+    # for the sample after the stop's end to be received)
+    limits = kr16_limits()
+    q = ptp_program(10001, limits)
+    for trigger in (760, 921, 1078, 4328, 8176, 9460):
+        result = pathstop.simulate_stop(q[: trigger + 400], trigger, limits, "ali")
+        assert result.status is pathstop.StopStatus.STOPPED, trigger
+        assert result.check().limits.ok
 
 
 def _comes_to_rest(rows: np.ndarray, v1: list[float], acc: float, jerk: float) -> bool:
