@@ -610,6 +610,7 @@ typedef struct {
     int join_off_path;
     int axis_stop;
     int joint_ramp; /* the path was straight at the trigger: final ramp per axis */
+    long long line_end; /* the sample the running line stop ends before; -1: none */
     /* ActiveConstraint objects by axis and kind, made once */
     PyObject **active;
     Py_ssize_t n_active;
@@ -1657,6 +1658,7 @@ start_join(AliCore *self, const PathView *p, double s1, const Lim *lim)
     int any = 0;
     self->revision = p->revision;
     drop_plan(self);
+    self->line_end = -1;
     if (!self->has_hist || !self->has_old) {
         self->has_join = 0;
         return 0;
@@ -1983,7 +1985,7 @@ line_stop_fits(AliCore *self, const PathView *p, double s1, const double *q1, co
                const double *a1, const Lim *lim)
 {
     Py_ssize_t n = p->n, i;
-    long long k = p->newest, m, last;
+    long long k = p->newest, m, last, first;
     double travel[n], sample[n], unit[n], norm = 0.0, ratio = -INFINITY, kd, kd1;
     int r, pass, positive;
     /* on the profile of (7)-(10): no axis' deceleration more than its jerk over (9), where (10)
@@ -2003,14 +2005,35 @@ line_stop_fits(AliCore *self, const PathView *p, double s1, const double *q1, co
             }
         }
     }
+    if (py_floor(s1, &first) < 0) {
+        return -1;
+    }
+    first += 1;
+    if (first + 1 > k) {
+        return 0;
+    }
+    if (self->line_end >= first) {
+        /* the line stop ran last step and ends before that sample: it only comes closer */
+        m = self->line_end;
+        goto stays_straight;
+    }
     for (i = 0; i < n; i++) {
-        double v = v1[i], sign, jerk, speed, acc, distance = 0.0;
+        double v = v1[i], sign, jerk, speed, acc, distance = 0.0, room = -INFINITY;
         int step, rested = 0;
         travel[i] = 0.0;
         if (v == 0.0) {
             continue;
         }
         sign = v > 0.0 ? 1.0 : -1.0;
+        /* the farthest a sample that may end the stop lies along the axis: a simulation beyond
+           it cannot fit (given up a relative 1e-12 past it, against rounding) */
+        for (m = first; m < k; m++) {
+            if (read_sample(p, m, sample) < 0) {
+                return -1;
+            }
+            room = py_max2(room, sign * (sample[i] - q1[i]));
+        }
+        room *= 1.0 + 1e-12;
         jerk = self->line_share * lim->jerk_t[i];
         speed = fabs(v);
         acc = sign * a1[i];
@@ -2024,6 +2047,9 @@ line_stop_fits(AliCore *self, const PathView *p, double s1, const double *q1, co
                 rested = 1;
                 break;
             }
+            if (distance * (1.0 + 1e-9) > room) {
+                return PyErr_Occurred() ? -1 : 0;
+            }
         }
         if (PyErr_Occurred()) {
             return -1;
@@ -2035,10 +2061,7 @@ line_stop_fits(AliCore *self, const PathView *p, double s1, const double *q1, co
     }
     /* the first received sample beyond every axis' rest, with the one after it received (so
        that once the line stop runs, it runs to the end: m only comes closer) */
-    if (py_floor(s1, &m) < 0) {
-        return -1;
-    }
-    for (m = m + 1;; m++) {
+    for (m = first;; m++) {
         if (m + 1 > k) {
             return 0;
         }
@@ -2057,6 +2080,7 @@ line_stop_fits(AliCore *self, const PathView *p, double s1, const double *q1, co
             break;
         }
     }
+stays_straight: /* Ali._line_stays_straight */
     last = m + 1;
     r = straight(self, p, s1, last);
     if (r <= 0) {
@@ -2090,7 +2114,11 @@ line_stop_fits(AliCore *self, const PathView *p, double s1, const double *q1, co
             return PyErr_Occurred() ? -1 : 0;
         }
     }
-    return PyErr_Occurred() ? -1 : 1;
+    if (PyErr_Occurred()) {
+        return -1;
+    }
+    self->line_end = m;
+    return 1;
 }
 
 static PyObject *
@@ -2210,6 +2238,9 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
             if (line < 0) {
                 return NULL;
             }
+        }
+        if (!line) {
+            self->line_end = -1;
         }
         if (line) {
             /* (3.) the exact line stop: each axis' own final stop, (7)-(10) with kappa of (8) */
@@ -2531,6 +2562,7 @@ AliCore_reset(AliCore *self, PyObject *Py_UNUSED(ignored))
     self->join_off_path = 0;
     self->axis_stop = 0;
     self->joint_ramp = 0;
+    self->line_end = -1;
     Py_RETURN_NONE;
 }
 
@@ -2608,7 +2640,7 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         Py_INCREF(dict);
     }
     state = Py_BuildValue(
-        "(i(diiiNiLdNddddidididid)NNNLiLNNNiii)", 1, self->final_share, self->capacity_window,
+        "(i(diiiNiLdNddddidididid)NNNLiLNNNiiiL)", 1, self->final_share, self->capacity_window,
         self->newton_steps, self->search_points,
         tuple_of(self->plan_jerk_factors, self->n_factors), self->plan_max_steps,
         self->replan_every, self->reach_margin, tuple_of(self->fractions, self->n_fractions),
@@ -2625,7 +2657,7 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         self->has_join ? Py_BuildValue("(dd)", self->join0, self->join1) : Py_NewRef(Py_None),
         self->has_old ? Py_BuildValue("(OLn)", self->old_samples, self->old_offset, self->old_n)
                       : Py_NewRef(Py_None),
-        self->join_off_path, self->axis_stop, self->joint_ramp);
+        self->join_off_path, self->axis_stop, self->joint_ramp, self->line_end);
     if (state == NULL) {
         Py_DECREF(dict);
         return NULL;
@@ -2654,13 +2686,13 @@ AliCore_setstate(AliCore *self, PyObject *arg)
 {
     PyObject *dict, *state, *tunables, *hist, *caps, *plan, *revision, *join, *old;
     int version, plan_left_path, join_off_path, axis_stop, joint_ramp;
-    long long plan_revision, steps;
+    long long plan_revision, steps, line_end;
     Py_ssize_t count;
     PyObject *init_args, *r;
     if (!PyArg_ParseTuple(arg, "OO!", &dict, &PyTuple_Type, &state) ||
-        !PyArg_ParseTuple(state, "iO!OOOLpLOOOppp", &version, &PyTuple_Type, &tunables, &hist,
+        !PyArg_ParseTuple(state, "iO!OOOLpLOOOpppL", &version, &PyTuple_Type, &tunables, &hist,
                           &caps, &plan, &plan_revision, &plan_left_path, &steps, &revision,
-                          &join, &old, &join_off_path, &axis_stop, &joint_ramp)) {
+                          &join, &old, &join_off_path, &axis_stop, &joint_ramp, &line_end)) {
         return NULL;
     }
     if (version != 1) {
@@ -2739,6 +2771,7 @@ AliCore_setstate(AliCore *self, PyObject *arg)
     self->join_off_path = join_off_path;
     self->axis_stop = axis_stop;
     self->joint_ramp = joint_ramp;
+    self->line_end = line_end;
     Py_RETURN_NONE;
 }
 
@@ -2774,6 +2807,7 @@ AliCore_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     self->line_newton_steps = 4;
     self->line_alignment = 1e-6;
     self->plan_revision = -1;
+    self->line_end = -1;
     return (PyObject *)self;
 }
 

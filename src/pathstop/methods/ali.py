@@ -182,6 +182,7 @@ class Ali(BrakingMethod):
         self._join_off_path = False
         self._axis_stop = False  # left the path: every axis brakes on its own
         self._joint_ramp = False  # the path was straight at the trigger: final ramp per axis
+        self._line_end: int | None = None  # the sample the running line stop ends before
 
     def reset(self) -> None:
         """Forget the path parameter history, the look-ahead plan and cached segments."""
@@ -197,6 +198,7 @@ class Ali(BrakingMethod):
         self._join_off_path = False
         self._axis_stop = False
         self._joint_ramp = False
+        self._line_end = None
 
     # -- the curve -------------------------------------------------------------------------
 
@@ -375,6 +377,8 @@ class Ali(BrakingMethod):
                 and self.line_share > 0.0
                 and self._line_stop_fits(path, s1, q1, v1, a1, limits)
             )
+            if not line:
+                self._line_end = None
             if line:
                 # (3.) the exact line stop: each axis' own final stop, (7)-(10) with kappa of (8)
                 reduced = reduced_acceleration_limits(
@@ -504,6 +508,7 @@ class Ali(BrakingMethod):
         """
         self._revision = path.revision
         self._plan = None
+        self._line_end = None
         if self._s_hist is None:
             self._join = None
             return
@@ -742,11 +747,23 @@ class Ali(BrakingMethod):
                 limit = abs(v) / (kappa + 1) + kappa / 2.0 * jerk  # (9)
                 if 0.0 < limit <= acc and abs(a) - jerk > limit + 1e-6 * jerk:
                     return False
+        k = path.newest
+        first = math.floor(s1) + 1
+        if first + 1 > k:
+            return False
+        end = self._line_end
+        if end is not None and end >= first:
+            # the line stop ran last step and ends before that sample: it only comes closer
+            return self._line_stays_straight(path, s1, q1, v1, a1, end)
         travel = [0.0] * len(v1)  # each axis' distance to rest, with the sign of its velocity
         for i, v in enumerate(v1):
             if v == 0.0:
                 continue
             sign = 1.0 if v > 0.0 else -1.0
+            # the farthest a sample that may end the stop lies along the axis: a simulation
+            # beyond it cannot fit (it is given up a relative 1e-12 past it, against rounding)
+            room = max(sign * (path.samples[m - path.offset][i] - q1[i]) for m in range(first, k))
+            room *= 1.0 + 1e-12
             jerk = self.line_share * jerk_t[i]
             speed, acc, distance = abs(v), sign * a1[i], 0.0
             for _ in range(self.plan_max_steps):
@@ -756,13 +773,14 @@ class Ali(BrakingMethod):
                 distance += speed
                 if speed == 0.0:
                     break
+                if distance * (1.0 + 1e-9) > room:
+                    return False
             else:
                 return False
             travel[i] = sign * distance * (1.0 + 1e-9)
         # the first received sample beyond every axis' rest, with the one after it received
         # (so that once the line stop runs, it runs to the end: m only comes closer)
-        k = path.newest
-        m = math.floor(s1) + 1
+        m = first
         while True:
             if m + 1 > k:
                 return False
@@ -770,6 +788,13 @@ class Ali(BrakingMethod):
             if all((x - y) * d >= d * d for x, y, d in zip(sample, q1, travel) if d != 0.0):
                 break
             m += 1
+        return self._line_stays_straight(path, s1, q1, v1, a1, m)
+
+    def _line_stays_straight(
+        self, path: DesiredPath, s1: float, q1: list[float], v1: list[float], a1: list[float],
+        m: int,
+    ) -> bool:  # fmt: skip
+        """The rest of :meth:`_line_stop_fits` for a stop that ends before sample ``m``."""
         last = m + 1
         if not self._straight(path, s1, last):
             return False
@@ -783,6 +808,7 @@ class Ali(BrakingMethod):
             across = math.sqrt(sum((x - along * u) ** 2 for x, u in zip(row, unit)))
             if across > self.line_alignment * abs(along) + 1e-15:
                 return False
+        self._line_end = m
         return True
 
     @staticmethod
