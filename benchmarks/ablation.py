@@ -68,6 +68,9 @@ VARIANTS: dict[str, Callable[[], AbstractContextManager[object]]] = {
     "no final ramp per axis in joint space on straight paths (straight_tolerance -1)": (
         lambda: patch.object(Ali, "straight_tolerance", -1.0)
     ),
+    "no exact line stop (line_share 0, before session 8)": (
+        lambda: patch.object(Ali, "line_share", 0.0)
+    ),
     "joint-space ramp linearised once (joint_newton_steps 0)": (
         lambda: patch.object(Ali, "joint_newton_steps", 0)
     ),
