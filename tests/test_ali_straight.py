@@ -126,6 +126,43 @@ def test_the_exact_line_stop_runs_to_the_end_once_it_runs():
         assert result.check().limits.ok
 
 
+def test_a_line_stop_that_starts_runs_every_later_step_and_ends_before_its_end_sample(
+    monkeypatch,
+):
+    # what the running line stop relies on when it keeps the sample its stop ends before instead
+    # of simulating every axis' stop again: once it runs, it runs every later step, and the
+    # command comes to rest before that sample (Python reference, the 60 lines of the line test)
+    records: list[tuple[bool, int | None]] = []
+    original = Ali._line_stop_fits
+
+    def recording(self, *args):
+        result = original(self, *args)
+        records.append((result, self._line_end))
+        return result
+
+    monkeypatch.setattr(Ali, "_line_stop_fits", recording)
+    monkeypatch.setitem(pathstop.methods.METHODS, "ali", Ali)
+    limits = kr16_limits()
+    program = ptp_program(10001, limits)
+    stops = [(c.name, c.q_desired, c.trigger, c.limits) for c in corpus.straight_lines(60, seed=4)]
+    # and stop-map stops where the line stop ran for one step before session 8's end rule
+    stops += [(f"ptp@{t}", program[: t + 400], t, limits) for t in (760, 921, 4328)]
+    ran = 0
+    for name, q, trigger, case_limits in stops:
+        records.clear()
+        result = pathstop.simulate_stop(q, trigger, case_limits, "ali")
+        assert result.status is pathstop.StopStatus.STOPPED, name
+        starts = [i for i, (fits, _) in enumerate(records) if fits]
+        if not starts:
+            continue
+        ran += 1
+        first = starts[0]
+        assert all(fits for fits, _ in records[first:]), name
+        end = records[first][1]
+        assert end is not None and result.s[-1] < end, name
+    assert ran >= 50, ran  # the line stop ran in most of them (measured: 58 of the 60 lines)
+
+
 def _comes_to_rest(rows: np.ndarray, v1: list[float], acc: float, jerk: float) -> bool:
     n = rows.shape[1]
     limits = StepLimits([acc] * n, [jerk] * n, [acc] * n, [jerk] * n, True)
