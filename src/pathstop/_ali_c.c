@@ -1833,6 +1833,24 @@ rescue(AliCore *self, const PathView *p, double *s, double *q, double s1, const 
 }
 
 /* Ali.step after the arguments are read: choose s(k) by steps 2-5 of ali.py's docstring */
+/* ali._along_across: the component of row along the unit vector unit (*along), and the norm
+   of the rest (returned) */
+static double
+along_across(const double *row, const double *unit, Py_ssize_t n, double *along)
+{
+    Py_ssize_t i;
+    double a = 0.0, across = 0.0;
+    for (i = 0; i < n; i++) {
+        a += row[i] * unit[i];
+    }
+    for (i = 0; i < n; i++) {
+        double x = row[i] - a * unit[i];
+        across += x * x;
+    }
+    *along = a;
+    return py_sqrt(across);
+}
+
 /* Ali._straight: the received curve from a few samples behind s1 to sample `last` lies on one
    line (1), or not (0); -1 with an exception set */
 static int
@@ -1865,7 +1883,7 @@ straight(AliCore *self, const PathView *p, double s1, long long last)
     tolerance = py_div(self->straight_tolerance * norm, (double)(k - first));
     /* the samples between, then the slope and the bend at the last sample */
     for (m = first + 1; m <= k + 1; m++) {
-        double along = 0.0, across = 0.0;
+        double along;
         if (m < k) {
             if (read_sample(p, m, row) < 0) {
                 return -1;
@@ -1878,14 +1896,7 @@ straight(AliCore *self, const PathView *p, double s1, long long last)
                          : curve_bend(&self->cache, p, (double)k, row)) < 0) {
             return -1;
         }
-        for (i = 0; i < n; i++) {
-            along += row[i] * unit[i];
-        }
-        for (i = 0; i < n; i++) {
-            double x = row[i] - along * unit[i];
-            across += x * x;
-        }
-        if (py_sqrt(across) > tolerance) {
+        if (along_across(row, unit, n, &along) > tolerance) {
             return PyErr_Occurred() ? -1 : 0;
         }
     }
@@ -1985,9 +1996,10 @@ line_stop_fits(AliCore *self, const PathView *p, double s1, const double *q1, co
                const double *a1, const Lim *lim)
 {
     Py_ssize_t n = p->n, i;
-    long long k = p->newest, m, last, first;
-    double travel[n], sample[n], unit[n], norm = 0.0, ratio = -INFINITY, kd, kd1;
+    long long k = p->newest, m, last, first, end = self->line_end;
+    double travel[n], sample[n], unit[n], room[n], norm = 0.0, ratio = -INFINITY, kd, kd1;
     int r, pass, positive;
+    self->line_end = -1; /* set again to m below if the line stop runs */
     /* on the profile of (7)-(10): no axis' deceleration more than its jerk over (9), where (10)
        would hold it back */
     for (i = 0; i < n; i++) {
@@ -2012,28 +2024,32 @@ line_stop_fits(AliCore *self, const PathView *p, double s1, const double *q1, co
     if (first + 1 > k) {
         return 0;
     }
-    if (self->line_end >= first) {
+    if (end >= first) {
         /* the line stop ran last step and ends before that sample: it only comes closer */
-        m = self->line_end;
+        m = end;
         goto stays_straight;
     }
+    /* the farthest a sample that may end the stop lies along each axis' velocity: a simulation
+       beyond it cannot fit (given up a relative 1e-12 past it, against rounding) */
     for (i = 0; i < n; i++) {
-        double v = v1[i], sign, jerk, speed, acc, distance = 0.0, room = -INFINITY;
+        room[i] = -INFINITY;
+    }
+    for (m = first; m < k; m++) {
+        if (read_sample(p, m, sample) < 0) {
+            return -1;
+        }
+        for (i = 0; i < n; i++) {
+            room[i] = py_max2(room[i], (v1[i] > 0.0 ? 1.0 : -1.0) * (sample[i] - q1[i]));
+        }
+    }
+    for (i = 0; i < n; i++) {
+        double v = v1[i], sign, jerk, speed, acc, distance = 0.0, most = room[i] * (1.0 + 1e-12);
         int step, rested = 0;
         travel[i] = 0.0;
         if (v == 0.0) {
             continue;
         }
         sign = v > 0.0 ? 1.0 : -1.0;
-        /* the farthest a sample that may end the stop lies along the axis: a simulation beyond
-           it cannot fit (given up a relative 1e-12 past it, against rounding) */
-        for (m = first; m < k; m++) {
-            if (read_sample(p, m, sample) < 0) {
-                return -1;
-            }
-            room = py_max2(room, sign * (sample[i] - q1[i]));
-        }
-        room *= 1.0 + 1e-12;
         jerk = self->line_share * lim->jerk_t[i];
         speed = fabs(v);
         acc = sign * a1[i];
@@ -2047,7 +2063,7 @@ line_stop_fits(AliCore *self, const PathView *p, double s1, const double *q1, co
                 rested = 1;
                 break;
             }
-            if (distance * (1.0 + 1e-9) > room) {
+            if (distance * (1.0 + 1e-9) > most) {
                 return PyErr_Occurred() ? -1 : 0;
             }
         }
@@ -2101,16 +2117,8 @@ stays_straight: /* Ali._line_stays_straight */
         unit[i] = py_div(sample[i], norm);
     }
     for (r = 0; r < 2; r++) {
-        const double *row = r == 0 ? v1 : a1;
-        double along = 0.0, across = 0.0;
-        for (i = 0; i < n; i++) {
-            along += row[i] * unit[i];
-        }
-        for (i = 0; i < n; i++) {
-            double x = row[i] - along * unit[i];
-            across += x * x;
-        }
-        if (py_sqrt(across) > self->line_alignment * fabs(along) + 1e-15) {
+        double along, across = along_across(r == 0 ? v1 : a1, unit, n, &along);
+        if (across > self->line_alignment * fabs(along) + 1e-15) {
             return PyErr_Occurred() ? -1 : 0;
         }
     }
@@ -2238,9 +2246,6 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
             if (line < 0) {
                 return NULL;
             }
-        }
-        if (!line) {
-            self->line_end = -1;
         }
         if (line) {
             /* (3.) the exact line stop: each axis' own final stop, (7)-(10) with kappa of (8) */

@@ -78,6 +78,13 @@ _ACC = ConstraintKind.ACCELERATION
 _JERK = ConstraintKind.JERK
 
 
+def _along_across(row: list[float], unit: list[float]) -> tuple[float, float]:
+    """Component of ``row`` along the unit vector ``unit``, and the norm of the rest."""
+    along = sum(x * u for x, u in zip(row, unit))
+    across = [x - along * u for x, u in zip(row, unit)]
+    return along, math.sqrt(sum(x * x for x in across))
+
+
 @dataclass
 class _Range:
     """Bounds on a shift ``delta`` of ``s`` from a linearisation point, per constraint kind."""
@@ -377,8 +384,6 @@ class Ali(BrakingMethod):
                 and self.line_share > 0.0
                 and self._line_stop_fits(path, s1, q1, v1, a1, limits)
             )
-            if not line:
-                self._line_end = None
             if line:
                 # (3.) the exact line stop: each axis' own final stop, (7)-(10) with kappa of (8)
                 reduced = reduced_acceleration_limits(
@@ -660,9 +665,7 @@ class Ali(BrakingMethod):
             yield self._bend(path, float(k))
 
         for row in rows():
-            along = sum(x * u for x, u in zip(row, unit))
-            across = [x - along * u for x, u in zip(row, unit)]
-            if math.sqrt(sum(x * x for x in across)) > tolerance:
+            if _along_across(row, unit)[1] > tolerance:
                 return False
         return True
 
@@ -732,8 +735,10 @@ class Ali(BrakingMethod):
         curve is straight (:meth:`_straight`) from ``floor(s1) - 3`` to sample ``m + 1``; the
         command's velocity and acceleration point along that line (within ``line_alignment``);
         and no axis is ahead of the profile of (7)-(10) (eq. (10) binding by more than 1e-6 of
-        its jerk).
+        its jerk). Keeps ``m`` in ``_line_end`` if so (else ``None``): while the stop runs, it
+        only comes closer.
         """
+        end, self._line_end = self._line_end, None
         acc_t, jerk_t = limits.acc_target, limits.jerk_target
         # on the profile of (7)-(10): no axis' deceleration is more than its jerk over (9),
         # where (10) would hold it back (after an onset with the whole jerk, the ramp with
@@ -751,19 +756,22 @@ class Ali(BrakingMethod):
         first = math.floor(s1) + 1
         if first + 1 > k:
             return False
-        end = self._line_end
         if end is not None and end >= first:
             # the line stop ran last step and ends before that sample: it only comes closer
             return self._line_stays_straight(path, s1, q1, v1, a1, end)
+        # the farthest a sample that may end the stop lies along each axis' velocity: a
+        # simulation beyond it cannot fit (it is given up a relative 1e-12 past it)
+        signs = [1.0 if v > 0.0 else -1.0 for v in v1]
+        room = [-math.inf] * len(v1)
+        for m in range(first, k):
+            sample = path.samples[m - path.offset]
+            room = [max(r, sign * (x - y)) for r, sign, x, y in zip(room, signs, sample, q1)]
         travel = [0.0] * len(v1)  # each axis' distance to rest, with the sign of its velocity
         for i, v in enumerate(v1):
             if v == 0.0:
                 continue
-            sign = 1.0 if v > 0.0 else -1.0
-            # the farthest a sample that may end the stop lies along the axis: a simulation
-            # beyond it cannot fit (it is given up a relative 1e-12 past it, against rounding)
-            room = max(sign * (path.samples[m - path.offset][i] - q1[i]) for m in range(first, k))
-            room *= 1.0 + 1e-12
+            sign = signs[i]
+            most = room[i] * (1.0 + 1e-12)
             jerk = self.line_share * jerk_t[i]
             speed, acc, distance = abs(v), sign * a1[i], 0.0
             for _ in range(self.plan_max_steps):
@@ -773,7 +781,7 @@ class Ali(BrakingMethod):
                 distance += speed
                 if speed == 0.0:
                     break
-                if distance * (1.0 + 1e-9) > room:
+                if distance * (1.0 + 1e-9) > most:
                     return False
             else:
                 return False
@@ -804,8 +812,7 @@ class Ali(BrakingMethod):
             return False
         unit = [x / norm for x in chord]
         for row in (v1, a1):
-            along = sum(x * u for x, u in zip(row, unit))
-            across = math.sqrt(sum((x - along * u) ** 2 for x, u in zip(row, unit)))
+            along, across = _along_across(row, unit)
             if across > self.line_alignment * abs(along) + 1e-15:
                 return False
         self._line_end = m
