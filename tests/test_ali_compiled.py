@@ -22,6 +22,7 @@ from unittest.mock import patch
 
 import numpy as np
 import pytest
+from benchmarks.bench_stop_map import kr16_limits, ptp_program
 from benchmarks.fuzz.cases import build_case, draw_case
 from benchmarks.fuzz.invariants import run_built
 from hypothesis import given
@@ -381,6 +382,8 @@ def test_a_stopper_reused_across_stops_and_resets(lockstep):
         {"plan_factors_skipped": 9, "plan_jerk_factors": (2.0, 1.0)},
         {"line_share": 0.0},
         {"line_share": 1.0, "line_newton_steps": 0, "line_alignment": 1e-3},
+        {"viable_depth": 1, "rescue_halvings": 0},
+        {"viable_depth": 3, "rescue_halvings": 12, "rescue_points": 5},
     ],
     ids=lambda changes: ",".join(changes),
 )
@@ -401,6 +404,19 @@ def test_the_exact_line_stop_step_for_step(changes, lockstep):
         for case in corpus.straight_lines(40, seed=4):
             pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
     assert lockstep.steps > 1000
+
+
+@pytest.mark.parametrize(
+    "changes", [{"viable_depth": 2}, {"viable_depth": 1}, {"rescue_points": 16}]
+)
+def test_the_rescue_in_a_narrow_corridor_step_for_step(changes, lockstep):
+    # stop-map stops that need the two-step check and the halvings of the rescue
+    limits = kr16_limits()
+    program = ptp_program(10001, limits)
+    with patch.multiple(Ali, **changes):
+        for trigger in (226, 408, 1381, 1526):
+            pathstop.simulate_stop(program[: trigger + 400], trigger, limits, "ali")
+    assert lockstep.steps > 150
 
 
 def test_a_replaced_reference_function_runs_the_python_reference():

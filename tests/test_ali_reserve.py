@@ -10,6 +10,7 @@ from unittest.mock import patch
 
 import numpy as np
 import pytest
+from benchmarks.bench_stop_map import kr16_limits, ptp_program
 
 import pathstop
 from pathstop import corpus
@@ -93,14 +94,15 @@ def test_the_rescue_takes_a_step_that_brakes_less():
     assert all(s_new >= s for _, s, s_new in taken)
 
 
-def test_the_predicted_segment_is_not_kept():
+def test_the_predicted_segments_are_not_kept():
     case = _rescued_case()
     seen = []
     original = Ali._viable
 
     def checking(self, path, *args):
         out = original(self, path, *args)
-        seen.append(path.newest in self._cache._segments)
+        k = path.newest
+        seen.append(any(m in self._cache._segments for m in range(k, k + Ali.viable_depth + 1)))
         return out
 
     with patch.object(Ali, "_viable", checking), patch.dict(METHODS, {"ali": Ali}):
@@ -129,3 +131,38 @@ def test_the_bound_from_the_acceleration_limit_speeds_up_stops_on_lines():
     assert sum(with_bound) < 0.98 * sum(jerk_only)
     assert sum(a < b for a, b in zip(with_bound, jerk_only)) >= len(cases) // 2
     assert all(a <= b + 1 for a, b in zip(with_bound, jerk_only))
+
+
+# Blended PTP moves of the KR 16-2 stop-map benchmark whose stops went off the path before
+# session 9 (with viable_depth 1 and no rescue_halvings), and 1381, which the halvings alone sent
+# off the path when they were tried before the evenly spaced points. Each has an on-path stop
+# within the limits (found with hindsight by the solver of benchmarks/onpath_optimum.py, with
+# s(m) <= m), but its axes run near their limits through a reversal of axis 2, so the steps that
+# keep a next step within the limits form a corridor a few 1e-3 samples wide.
+NARROW_CORRIDOR = (226, 408, 409, 1381, 1526, 7624)
+
+
+@pytest.mark.parametrize(
+    ("viable_depth", "rescue_halvings", "on_path"),
+    [
+        (1, 0, {1381}),  # before session 9
+        (2, 0, {1381, 1526, 7624}),  # two steps checked: the dead end shows a step earlier
+        (1, 8, {226, 409, 1381}),  # the halvings find the corridor between the rescue points
+        (Ali.viable_depth, Ali.rescue_halvings, set(NARROW_CORRIDOR)),  # the defaults: both
+    ],
+)
+def test_a_narrow_corridor_needs_two_steps_checked_and_a_finer_rescue(
+    viable_depth, rescue_halvings, on_path
+):
+    limits = kr16_limits()
+    program = ptp_program(10001, limits)
+    stopped = set()
+    with patch.multiple(Ali, viable_depth=viable_depth, rescue_halvings=rescue_halvings):
+        for trigger in NARROW_CORRIDOR:
+            result = pathstop.simulate_stop(program[: trigger + 400], trigger, limits, "ali")
+            assert result.check().limits.ok, trigger  # off the path or not: within the limits
+            if result.status is pathstop.StopStatus.STOPPED:
+                stopped.add(trigger)
+            else:
+                assert result.status is pathstop.StopStatus.OFF_PATH, trigger
+    assert stopped == on_path

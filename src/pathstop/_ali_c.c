@@ -203,7 +203,9 @@ typedef struct {
     long long newest; /* path.newest = offset + len(samples) - 1 */
     long long revision;
     Py_ssize_t n; /* path.n_axes */
-    const double *predicted; /* not NULL: the last of the len samples, not in the list */
+    const double *predicted; /* not NULL: the last n_predicted of the len samples, row by row,
+                                not in the list */
+    Py_ssize_t n_predicted;
 } PathView;
 
 /* values of a sequence of n numbers into out */
@@ -261,8 +263,9 @@ read_sample(const PathView *p, long long m, double *out)
         set_error(PyExc_IndexError, "list index out of range");
         return -1;
     }
-    if (p->predicted != NULL && i == p->len - 1) {
-        memcpy(out, p->predicted, sizeof(double) * (size_t)p->n);
+    if (p->predicted != NULL && i >= p->len - p->n_predicted) {
+        memcpy(out, p->predicted + (i - (p->len - p->n_predicted)) * p->n,
+               sizeof(double) * (size_t)p->n);
         return 0;
     }
     return read_vector(PyList_GET_ITEM(p->samples, (Py_ssize_t)i), p->n, out, "a sample");
@@ -317,6 +320,7 @@ read_path(PyObject *path, PathView *p)
     }
     p->newest = p->offset + (long long)p->len - 1;
     p->predicted = NULL;
+    p->n_predicted = 0;
     return 0;
 }
 
@@ -579,6 +583,8 @@ typedef struct {
     double arrival_credit;
     double beyond_reserve;
     int rescue_points;
+    int rescue_halvings; /* then shares 2^-j of the interval, j up to this */
+    int viable_depth;    /* steps checked after the chosen one */
     double straight_tolerance;
     int joint_newton_steps;
     double rest_margin;
@@ -610,6 +616,7 @@ typedef struct {
     int join_off_path;
     int axis_stop;
     int joint_ramp; /* the path was straight at the trigger: final ramp per axis */
+    int line_path;  /* the path was straight at the trigger: the exact line stop may run */
     long long line_end; /* the sample the running line stop ends before; -1: none */
     /* ActiveConstraint objects by axis and kind, made once */
     PyObject **active;
@@ -632,6 +639,7 @@ old_view(const AliCore *self)
     v.revision = 0; /* a new DesiredPath */
     v.n = self->old_n;
     v.predicted = NULL;
+    v.n_predicted = 0;
     return v;
 }
 
@@ -1770,16 +1778,19 @@ ensure_capacity(AliCore *self)
     return 0;
 }
 
-/* Ali._viable: 1 if a step after s passes the check on the path continued by the quadratic
-   through its last three samples (the segment to the predicted sample is forgotten after) */
+/* Ali._viable: 1 if viable_depth steps after s pass the check on the path continued by as many
+   samples, each the quadratic through the last three (the segments to predicted samples are
+   forgotten after) */
 static int
 viable(AliCore *self, const PathView *p, double s, const double *q, double s1, const double *q1,
        const double *v1, const Lim *lim)
 {
     Py_ssize_t i, n = p->n;
-    long long k = p->newest;
-    double a[n], b[n], c[n], predicted[n], v[n], acc[n], s_out, q_out[n];
-    int feasible, r;
+    long long k = p->newest, j;
+    int depth = self->viable_depth > 1 ? self->viable_depth : 1;
+    double a[n], b[n], c[n], rows[depth * n], v[n], acc[n], s_out, q_out[n];
+    double s_prev = s1, q_prev[n], v_prev[n], q_cur[n];
+    int feasible = 1, r = 0, d;
     long iterations;
     PathView ext;
     if (k - 2 < p->offset) {
@@ -1788,32 +1799,66 @@ viable(AliCore *self, const PathView *p, double s, const double *q, double s1, c
     if (read_sample(p, k, a) < 0 || read_sample(p, k - 1, b) < 0 || read_sample(p, k - 2, c) < 0) {
         return -1;
     }
-    for (i = 0; i < n; i++) {
-        predicted[i] = ((3.0 * a[i]) - (3.0 * b[i])) + c[i];
-        v[i] = q[i] - q1[i];
-        acc[i] = v[i] - v1[i];
-    }
+    memcpy(q_prev, q1, sizeof(double) * (size_t)n);
+    memcpy(v_prev, v1, sizeof(double) * (size_t)n);
+    memcpy(q_cur, q, sizeof(double) * (size_t)n);
     ext = *p;
-    ext.len += 1;
-    ext.newest += 1;
-    ext.predicted = predicted;
-    r = settle(self, &ext, s + (s - s1), s, q, v, acc, lim, &s_out, q_out, &feasible, &iterations);
-    cache_forget(&self->cache, k);
+    ext.predicted = rows;
+    ext.n_predicted = 0;
+    for (d = 0; d < depth; d++) {
+        double *row = rows + d * n;
+        for (i = 0; i < n; i++) {
+            row[i] = ((3.0 * a[i]) - (3.0 * b[i])) + c[i];
+            c[i] = b[i];
+            b[i] = a[i];
+            a[i] = row[i];
+            v[i] = q_cur[i] - q_prev[i];
+            acc[i] = v[i] - v_prev[i];
+        }
+        ext.len += 1;
+        ext.newest += 1;
+        ext.n_predicted += 1;
+        r = settle(self, &ext, s + (s - s_prev), s, q_cur, v, acc, lim, &s_out, q_out, &feasible,
+                   &iterations);
+        if (r < 0 || !feasible) {
+            break;
+        }
+        s_prev = s;
+        s = s_out;
+        memcpy(q_prev, q_cur, sizeof(double) * (size_t)n);
+        memcpy(v_prev, v, sizeof(double) * (size_t)n);
+        memcpy(q_cur, q_out, sizeof(double) * (size_t)n);
+    }
+    for (j = 0; j < ext.n_predicted; j++) {
+        cache_forget(&self->cache, k + j);
+    }
     return r < 0 ? -1 : feasible;
 }
 
-/* Ali._rescue: the first of rescue_points steps braking less than s that passes the check and
-   viable(); s itself if none does (*s and q are updated in place) */
+/* Ali._rescue: the first of rescue_points steps braking less than s, then of the shares 2^-j of
+   that interval up to rescue_halvings, that passes the check and viable(); s itself if none
+   does (*s and q are updated in place) */
 static int
 rescue(AliCore *self, const PathView *p, double *s, double *q, double s1, const double *q1,
        const double *v1, const double *a1, const Lim *lim)
 {
     Py_ssize_t n = p->n;
     double s_hi = py_min2((double)p->newest, s1 + 2.0 * (*s - s1));
-    double s_try, g, q_try[n];
-    int j, r, count = self->rescue_points;
-    for (j = 1; j <= count; j++) {
-        s_try = *s + ((s_hi - *s) * (double)j) / (double)count;
+    double s_try, share, g, q_try[n];
+    int j, r, first = 0, count = self->rescue_points;
+    while (count > 0 && (1LL << first) < count) {
+        first++; /* (count - 1).bit_length() */
+    }
+    /* shares j / count, then 2^-j from the first at or below 1 / count (a corridor narrower
+       than the points' spacing) */
+    for (j = 1; j <= count + (count > 0 ? self->rescue_halvings - first + 1 : 0); j++) {
+        if (j <= count) {
+            s_try = *s + ((s_hi - *s) * (double)j) / (double)count;
+        }
+        else {
+            share = ldexp(1.0, -(first + (j - count - 1)));
+            s_try = *s + (s_hi - *s) * share;
+        }
         if (violation(self, p, s_try, s1, q1, v1, a1, lim, &g, q_try) < 0) {
             return -1;
         }
@@ -2169,6 +2214,7 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
             return NULL;
         }
         straight_ahead = r;
+        self->line_path = r;
         if (r) {
             int rest = comes_to_rest(self, p, v1, lim);
             if (rest < 0) {
@@ -2241,7 +2287,7 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
         double s_ramp;
         jerk_final = py_max2(jerk_final, 1e-12 * acc_s);
         s_ramp = sigma1 - reduced_acceleration_limit(sigma1, alpha1, acc_s, jerk_final);
-        if (self->joint_ramp && self->line_share > 0.0) {
+        if (self->line_path && self->line_share > 0.0) {
             line = line_stop_fits(self, p, s1, q1, v1, a1, lim);
             if (line < 0) {
                 return NULL;
@@ -2367,7 +2413,8 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
             }
         }
     }
-    if (feasible && lim->final_stop && !has_plan(self) && s != s1 && !self->has_join) {
+    /* a line stop's next step is the line stop again, on received samples */
+    if (feasible && lim->final_stop && !line && !has_plan(self) && s != s1 && !self->has_join) {
         int r = viable(self, p, s, q, s1, q1, v1, lim);
         if (r < 0) {
             return NULL;
@@ -2567,6 +2614,7 @@ AliCore_reset(AliCore *self, PyObject *Py_UNUSED(ignored))
     self->join_off_path = 0;
     self->axis_stop = 0;
     self->joint_ramp = 0;
+    self->line_path = 0;
     self->line_end = -1;
     Py_RETURN_NONE;
 }
@@ -2645,14 +2693,14 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         Py_INCREF(dict);
     }
     state = Py_BuildValue(
-        "(i(diiiNiLdNddddidididid)NNNLiLNNNiiiL)", 1, self->final_share, self->capacity_window,
+        "(i(diiiNiLdNddddididididii)NNNLiLNNNiiiiL)", 1, self->final_share, self->capacity_window,
         self->newton_steps, self->search_points,
         tuple_of(self->plan_jerk_factors, self->n_factors), self->plan_max_steps,
         self->replan_every, self->reach_margin, tuple_of(self->fractions, self->n_fractions),
         self->join_share, self->reach_floor, self->arrival_credit, self->beyond_reserve,
         self->rescue_points, self->straight_tolerance, self->joint_newton_steps,
         self->rest_margin, self->plan_factors_skipped, self->line_share,
-        self->line_newton_steps, self->line_alignment,
+        self->line_newton_steps, self->line_alignment, self->rescue_halvings, self->viable_depth,
         self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
         tuple_of(self->capacities, self->capacities ? self->n_capacities : 0),
         self->plan ? tuple_of(self->plan + self->plan_start, self->plan_len - self->plan_start)
@@ -2662,7 +2710,8 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         self->has_join ? Py_BuildValue("(dd)", self->join0, self->join1) : Py_NewRef(Py_None),
         self->has_old ? Py_BuildValue("(OLn)", self->old_samples, self->old_offset, self->old_n)
                       : Py_NewRef(Py_None),
-        self->join_off_path, self->axis_stop, self->joint_ramp, self->line_end);
+        self->join_off_path, self->axis_stop, self->joint_ramp, self->line_path,
+        self->line_end);
     if (state == NULL) {
         Py_DECREF(dict);
         return NULL;
@@ -2690,14 +2739,15 @@ static PyObject *
 AliCore_setstate(AliCore *self, PyObject *arg)
 {
     PyObject *dict, *state, *tunables, *hist, *caps, *plan, *revision, *join, *old;
-    int version, plan_left_path, join_off_path, axis_stop, joint_ramp;
+    int version, plan_left_path, join_off_path, axis_stop, joint_ramp, line_path;
     long long plan_revision, steps, line_end;
     Py_ssize_t count;
     PyObject *init_args, *r;
     if (!PyArg_ParseTuple(arg, "OO!", &dict, &PyTuple_Type, &state) ||
-        !PyArg_ParseTuple(state, "iO!OOOLpLOOOpppL", &version, &PyTuple_Type, &tunables, &hist,
+        !PyArg_ParseTuple(state, "iO!OOOLpLOOOppppL", &version, &PyTuple_Type, &tunables, &hist,
                           &caps, &plan, &plan_revision, &plan_left_path, &steps, &revision,
-                          &join, &old, &join_off_path, &axis_stop, &joint_ramp, &line_end)) {
+                          &join, &old, &join_off_path, &axis_stop, &joint_ramp, &line_path,
+                          &line_end)) {
         return NULL;
     }
     if (version != 1) {
@@ -2776,6 +2826,7 @@ AliCore_setstate(AliCore *self, PyObject *arg)
     self->join_off_path = join_off_path;
     self->axis_stop = axis_stop;
     self->joint_ramp = joint_ramp;
+    self->line_path = line_path;
     self->line_end = line_end;
     Py_RETURN_NONE;
 }
@@ -2804,6 +2855,8 @@ AliCore_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     self->arrival_credit = 0.0;
     self->beyond_reserve = 3.0;
     self->rescue_points = 12;
+    self->rescue_halvings = 8;
+    self->viable_depth = 2;
     self->straight_tolerance = 1e-9;
     self->joint_newton_steps = 1;
     self->rest_margin = 1.0;
@@ -2851,7 +2904,7 @@ read_float_tuple(PyObject *seq, double **out, int *count, const char *what)
            plan_max_steps, replan_every, reach_margin, geometry_fractions, join_share,
            reach_floor, arrival_credit, beyond_reserve, rescue_points, straight_tolerance,
            joint_newton_steps, rest_margin, plan_factors_skipped, line_share,
-           line_newton_steps, line_alignment) */
+           line_newton_steps, line_alignment, rescue_halvings, viable_depth) */
 static int
 AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
 {
@@ -2861,30 +2914,33 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                             "join_share",     "reach_floor",     "arrival_credit",
                             "beyond_reserve", "rescue_points",   "straight_tolerance",
                             "joint_newton_steps", "rest_margin", "plan_factors_skipped",
-                            "line_share", "line_newton_steps", "line_alignment", NULL};
+                            "line_share", "line_newton_steps", "line_alignment",
+                            "rescue_halvings", "viable_depth", NULL};
     double final_share, reach_margin, join_share, reach_floor, arrival_credit, beyond_reserve;
     double straight_tolerance, rest_margin, line_share, line_alignment;
     int capacity_window, newton_steps, search_points, plan_max_steps, rescue_points;
-    int joint_newton_steps, plan_factors_skipped, line_newton_steps;
+    int joint_newton_steps, plan_factors_skipped, line_newton_steps, rescue_halvings, viable_depth;
     long long replan_every;
     PyObject *factors, *fractions;
-    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddidididid", names, &final_share,
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddididididii", names, &final_share,
                                      &capacity_window, &newton_steps, &search_points, &factors,
                                      &plan_max_steps, &replan_every, &reach_margin, &fractions,
                                      &join_share, &reach_floor, &arrival_credit,
                                      &beyond_reserve, &rescue_points, &straight_tolerance,
                                      &joint_newton_steps, &rest_margin,
                                      &plan_factors_skipped, &line_share, &line_newton_steps,
-                                     &line_alignment)) {
+                                     &line_alignment, &rescue_halvings, &viable_depth)) {
         return -1;
     }
     if (capacity_window < 1 || newton_steps < 0 || search_points < 0 || plan_max_steps < 0 ||
         replan_every < 1 || rescue_points < 0 || joint_newton_steps < 0 ||
-        plan_factors_skipped < 0 || line_newton_steps < 0) {
+        plan_factors_skipped < 0 || line_newton_steps < 0 || rescue_halvings < 0 ||
+        viable_depth < 0) {
         PyErr_SetString(PyExc_ValueError,
                         "capacity_window and replan_every must be >= 1, newton_steps, "
                         "search_points, plan_max_steps, rescue_points, joint_newton_steps, "
-                        "plan_factors_skipped and line_newton_steps >= 0");
+                        "plan_factors_skipped, line_newton_steps, rescue_halvings and "
+                        "viable_depth >= 0");
         return -1;
     }
     if (read_float_tuple(factors, &self->plan_jerk_factors, &self->n_factors,
@@ -2912,6 +2968,8 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
     self->line_share = line_share;
     self->line_newton_steps = line_newton_steps;
     self->line_alignment = line_alignment;
+    self->rescue_halvings = rescue_halvings;
+    self->viable_depth = viable_depth;
     /* buffers sized by the tunables are made at the first step */
     PyMem_Free(self->capacities);
     PyMem_Free(self->plan);

@@ -35,6 +35,8 @@ class AliCore:
         line_share: float,
         line_newton_steps: int,
         line_alignment: float,
+        rescue_halvings: int,
+        viable_depth: int,
     ) -> None: ...
     def step(
         self,

@@ -149,6 +149,14 @@ class Ali(BrakingMethod):
     stops, but more that leave the path)."""
     rescue_points = 12
     """Less braking steps tried when the chosen one leaves no feasible next step."""
+    rescue_halvings = 8
+    """If none of the ``rescue_points`` does, steps braking less by ``2**-j`` of the same
+    interval are tried, ``j`` from ``ceil(log2(rescue_points))`` to this (the feasible corridor
+    of a path whose axes run near their limits can be narrower than the points' spacing; 0:
+    none, as before session 9: 7 of the 10,000 KR 16-2 stop-map stops off the path)."""
+    viable_depth = 2
+    """Steps checked after the chosen one, on the path continued by as many extrapolated
+    samples, before it is taken (1 until session 9)."""
     straight_tolerance = 1e-9
     """Largest distance of the received curve from a line at the trigger, relative to its chord
     per sample, for which the final ramp is planned per axis in joint space (negative: never;
@@ -189,6 +197,7 @@ class Ali(BrakingMethod):
         self._join_off_path = False
         self._axis_stop = False  # left the path: every axis brakes on its own
         self._joint_ramp = False  # the path was straight at the trigger: final ramp per axis
+        self._line_path = False
         self._line_end: int | None = None  # the sample the running line stop ends before
 
     def reset(self) -> None:
@@ -205,6 +214,7 @@ class Ali(BrakingMethod):
         self._join_off_path = False
         self._axis_stop = False
         self._joint_ramp = False
+        self._line_path = False
         self._line_end = None
 
     # -- the curve -------------------------------------------------------------------------
@@ -333,6 +343,7 @@ class Ali(BrakingMethod):
         straight = False  # the received path from s1 on is one line (tested when needed)
         if self._steps == 1 and self.straight_tolerance >= 0.0:
             straight = self._straight(path, s1)
+            self._line_path = straight
             self._joint_ramp = straight and not self._comes_to_rest(path, v1, limits)
         if self._revision is None:
             self._revision = path.revision
@@ -380,7 +391,7 @@ class Ali(BrakingMethod):
             jerk_final = max(jerk_final, 1e-12 * acc_s)
             s_ramp = sigma1 - reduced_acceleration_limit(sigma1, alpha1, acc_s, jerk_final)
             line = (
-                self._joint_ramp
+                self._line_path
                 and self.line_share > 0.0
                 and self._line_stop_fits(path, s1, q1, v1, a1, limits)
             )
@@ -458,6 +469,7 @@ class Ali(BrakingMethod):
         if (
             feasible
             and limits.final_stop
+            and not line  # its next step is the line stop again, on received samples
             and self._plan is None
             and s != s1
             and self._join is None
@@ -873,24 +885,36 @@ class Ali(BrakingMethod):
         v1: list[float],
         limits: StepLimits,
     ) -> bool:
-        """True if a step after ``s`` passes the check on the path continued by one sample.
+        """True if ``viable_depth`` steps after ``s`` pass the check on the path continued.
 
-        The next sample is predicted by the quadratic through the last three
-        (:meth:`DesiredPath.predicted`, as for an ignored sample); the segment to it is computed
-        for this check only.
+        Each next sample is predicted by the quadratic through the last three
+        (:meth:`DesiredPath.predicted`, as for an ignored sample), one more for each step; each
+        step is the nearest that passes the check (:meth:`_settle`) to the one that keeps the
+        advance of ``s``. The segments to predicted samples are computed for this check only.
         """
         k = path.newest
         if k - 2 < path.offset:
             return True
         samples = path.samples
-        samples.append(path.predicted())
+        added = 0
         try:
-            v = [x - y for x, y in zip(q, q1)]
-            acc = [x - y for x, y in zip(v, v1)]
-            return self._settle(path, s + (s - s1), s, q, v, acc, limits)[2]
+            s_prev, q_prev, v_prev = s1, q1, v1
+            for _ in range(max(self.viable_depth, 1)):
+                samples.append(path.predicted())
+                added += 1
+                v = [x - y for x, y in zip(q, q_prev)]
+                acc = [x - y for x, y in zip(v, v_prev)]
+                s_next, q_next, feasible, _ = self._settle(
+                    path, s + (s - s_prev), s, q, v, acc, limits
+                )
+                if not feasible:
+                    return False
+                s_prev, q_prev, v_prev, s, q = s, q, v, s_next, q_next
+            return True
         finally:
-            samples.pop()
-            self._cache.forget(k)
+            for j in range(added):
+                samples.pop()
+                self._cache.forget(k + j)
 
     def _rescue(
         self,
@@ -905,12 +929,16 @@ class Ali(BrakingMethod):
     ) -> tuple[float, list[float]]:
         """A step braking less than ``s`` that passes the check and :meth:`_viable`.
 
-        The first of ``rescue_points`` between ``s`` and twice its advance; ``s`` if none does.
+        The first of ``rescue_points`` between ``s`` and twice its advance, then of the shares
+        ``2**-j`` of that interval (``rescue_halvings``); ``s`` if none does.
         """
         s_hi = min(float(path.newest), s1 + 2.0 * (s - s1))
         n = self.rescue_points
-        for j in range(1, n + 1):
-            s_try = s + (s_hi - s) * j / n
+        tries = [s + (s_hi - s) * j / n for j in range(1, n + 1)]
+        if n > 0:  # then ever closer to s, for a corridor narrower than the points' spacing
+            halvings = range((n - 1).bit_length(), self.rescue_halvings + 1)
+            tries += [s + (s_hi - s) * 2.0**-j for j in halvings]
+        for s_try in tries:
             g, q_try = self._violation(path, s_try, s1, q1, v1, a1, limits)
             if g <= 0.0 and self._viable(path, s_try, q_try, s1, q1, v1, limits):
                 return s_try, list(q_try)

@@ -54,6 +54,8 @@ _INT_TUNABLES = (
     "joint_newton_steps",
     "plan_factors_skipped",
     "line_newton_steps",
+    "rescue_halvings",
+    "viable_depth",
 )
 _FLOAT_TUNABLES = (
     "final_share",
@@ -171,6 +173,8 @@ if COMPILED_AVAILABLE:
         "line_share": 0.0,
         "line_newton_steps": 0,
         "line_alignment": 1e-6,
+        "rescue_halvings": 0,
+        "viable_depth": 1,
     }
     """Arguments of the C core of an :class:`AliCompiled` that runs the Python reference."""
 
