@@ -384,6 +384,8 @@ def test_a_stopper_reused_across_stops_and_resets(lockstep):
         {"line_share": 1.0, "line_newton_steps": 0, "line_alignment": 1e-3},
         {"viable_depth": 1, "rescue_halvings": 0},
         {"viable_depth": 3, "rescue_halvings": 12, "rescue_points": 5},
+        {"viable_margin": 0.0},
+        {"viable_margin": 0.2, "viable_depth": 1},
     ],
     ids=lambda changes: ",".join(changes),
 )
@@ -407,14 +409,14 @@ def test_the_exact_line_stop_step_for_step(changes, lockstep):
 
 
 @pytest.mark.parametrize(
-    "changes", [{"viable_depth": 2}, {"viable_depth": 1}, {"rescue_points": 16}]
+    "changes", [{"viable_depth": 2}, {"viable_depth": 1}, {"viable_margin": 0.0}]
 )
 def test_the_rescue_in_a_narrow_corridor_step_for_step(changes, lockstep):
     # stop-map stops that need the two-step check and the halvings of the rescue
     limits = kr16_limits()
     program = ptp_program(10001, limits)
     with patch.multiple(Ali, **changes):
-        for trigger in (226, 408, 1381, 1526):
+        for trigger in (226, 408, 1381, 1382, 1526, 4065):
             pathstop.simulate_stop(program[: trigger + 400], trigger, limits, "ali")
     assert lockstep.steps > 150
 

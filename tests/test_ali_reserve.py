@@ -133,36 +133,42 @@ def test_the_bound_from_the_acceleration_limit_speeds_up_stops_on_lines():
     assert all(a <= b + 1 for a, b in zip(with_bound, jerk_only))
 
 
-# Blended PTP moves of the KR 16-2 stop-map benchmark whose stops went off the path before
-# session 9 (with viable_depth 1 and no rescue_halvings), and 1381, which the halvings alone sent
-# off the path when they were tried before the evenly spaced points. Each has an on-path stop
-# within the limits (found with hindsight by the solver of benchmarks/onpath_optimum.py, with
-# s(m) <= m), but its axes run near their limits through a reversal of axis 2, so the steps that
-# keep a next step within the limits form a corridor a few 1e-3 samples wide.
-NARROW_CORRIDOR = (226, 408, 409, 1381, 1526, 7624)
+# Blended PTP moves of the KR 16-2 stop-map benchmark: the stop-map stops that went off the path
+# before session 9 (viable_depth 1, no rescue_halvings, no viable_margin), and 1381, which the
+# halvings sent off the path when they were tried before the evenly spaced points. Each has an
+# on-path stop within the limits (found with hindsight by the solver of
+# benchmarks/onpath_optimum.py, with s(m) <= m), but the axes run near their limits through a
+# reversal of axis 2, so the steps that keep a next step within the limits form a corridor a few
+# 1e-3 samples wide.
+NARROW_CORRIDOR = (226, 408, 409, 1381, 1382, 1526, 4065, 7624)
 
 
 @pytest.mark.parametrize(
-    ("viable_depth", "rescue_halvings", "on_path"),
+    ("viable_depth", "rescue_halvings", "viable_margin", "off_path"),
     [
-        (1, 0, {1381}),  # before session 9
-        (2, 0, {1381, 1526, 7624}),  # two steps checked: the dead end shows a step earlier
-        (1, 8, {226, 409, 1381}),  # the halvings find the corridor between the rescue points
-        (Ali.viable_depth, Ali.rescue_halvings, set(NARROW_CORRIDOR)),  # the defaults: both
+        (1, 0, 0.0, {226, 408, 409, 1382, 1526, 4065, 7624}),  # before session 9
+        (2, 8, 0.0, {1382, 4065}),  # the margin: predicted samples are not the ones that arrive
+        (1, 8, 0.03, {1526, 7624}),  # two steps checked: the dead end shows a step earlier
+        (2, 0, 0.03, {408, 409, 4065}),  # the halvings find the corridor between the points
+        (Ali.viable_depth, Ali.rescue_halvings, Ali.viable_margin, set()),  # the defaults
     ],
 )
-def test_a_narrow_corridor_needs_two_steps_checked_and_a_finer_rescue(
-    viable_depth, rescue_halvings, on_path
+def test_a_narrow_corridor_needs_two_steps_checked_with_a_margin_and_a_finer_rescue(
+    viable_depth, rescue_halvings, viable_margin, off_path
 ):
     limits = kr16_limits()
     program = ptp_program(10001, limits)
-    stopped = set()
-    with patch.multiple(Ali, viable_depth=viable_depth, rescue_halvings=rescue_halvings):
+    off = set()
+    changes = {
+        "viable_depth": viable_depth,
+        "rescue_halvings": rescue_halvings,
+        "viable_margin": viable_margin,
+    }
+    with patch.multiple(Ali, **changes):
         for trigger in NARROW_CORRIDOR:
             result = pathstop.simulate_stop(program[: trigger + 400], trigger, limits, "ali")
             assert result.check().limits.ok, trigger  # off the path or not: within the limits
-            if result.status is pathstop.StopStatus.STOPPED:
-                stopped.add(trigger)
-            else:
+            if result.status is not pathstop.StopStatus.STOPPED:
                 assert result.status is pathstop.StopStatus.OFF_PATH, trigger
-    assert stopped == on_path
+                off.add(trigger)
+    assert off == off_path

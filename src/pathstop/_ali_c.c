@@ -585,6 +585,7 @@ typedef struct {
     int rescue_points;
     int rescue_halvings; /* then shares 2^-j of the interval, j up to this */
     int viable_depth;    /* steps checked after the chosen one */
+    double viable_margin; /* share of each limit kept free in those steps */
     double straight_tolerance;
     int joint_newton_steps;
     double rest_margin;
@@ -1778,9 +1779,9 @@ ensure_capacity(AliCore *self)
     return 0;
 }
 
-/* Ali._viable: 1 if viable_depth steps after s pass the check on the path continued by as many
-   samples, each the quadratic through the last three (the segments to predicted samples are
-   forgotten after) */
+/* Ali._viable: 1 if viable_depth steps after s pass the check, with viable_margin of each limit
+   kept free, on the path continued by as many samples, each the quadratic through the last three
+   (the segments to predicted samples are forgotten after) */
 static int
 viable(AliCore *self, const PathView *p, double s, const double *q, double s1, const double *q1,
        const double *v1, const Lim *lim)
@@ -1790,11 +1791,26 @@ viable(AliCore *self, const PathView *p, double s, const double *q, double s1, c
     int depth = self->viable_depth > 1 ? self->viable_depth : 1;
     double a[n], b[n], c[n], rows[depth * n], v[n], acc[n], s_out, q_out[n];
     double s_prev = s1, q_prev[n], v_prev[n], q_cur[n];
+    double acc_t[n], jerk_t[n], acc_c[n], jerk_c[n];
     int feasible = 1, r = 0, d;
     long iterations;
     PathView ext;
+    Lim kept = *lim;
     if (k - 2 < p->offset) {
         return 1;
+    }
+    if (self->viable_margin > 0.0) {
+        double keep = 1.0 - self->viable_margin;
+        for (i = 0; i < n; i++) {
+            acc_t[i] = lim->acc_t[i] * keep;
+            jerk_t[i] = lim->jerk_t[i] * keep;
+            acc_c[i] = lim->acc_c[i] * keep;
+            jerk_c[i] = lim->jerk_c[i] * keep;
+        }
+        kept.acc_t = acc_t;
+        kept.jerk_t = jerk_t;
+        kept.acc_c = acc_c;
+        kept.jerk_c = jerk_c;
     }
     if (read_sample(p, k, a) < 0 || read_sample(p, k - 1, b) < 0 || read_sample(p, k - 2, c) < 0) {
         return -1;
@@ -1818,8 +1834,8 @@ viable(AliCore *self, const PathView *p, double s, const double *q, double s1, c
         ext.len += 1;
         ext.newest += 1;
         ext.n_predicted += 1;
-        r = settle(self, &ext, s + (s - s_prev), s, q_cur, v, acc, lim, &s_out, q_out, &feasible,
-                   &iterations);
+        r = settle(self, &ext, s + (s - s_prev), s, q_cur, v, acc, &kept, &s_out, q_out,
+                   &feasible, &iterations);
         if (r < 0 || !feasible) {
             break;
         }
@@ -2693,7 +2709,7 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         Py_INCREF(dict);
     }
     state = Py_BuildValue(
-        "(i(diiiNiLdNddddididididii)NNNLiLNNNiiiiL)", 1, self->final_share, self->capacity_window,
+        "(i(diiiNiLdNddddididididiid)NNNLiLNNNiiiiL)", 1, self->final_share, self->capacity_window,
         self->newton_steps, self->search_points,
         tuple_of(self->plan_jerk_factors, self->n_factors), self->plan_max_steps,
         self->replan_every, self->reach_margin, tuple_of(self->fractions, self->n_fractions),
@@ -2701,7 +2717,7 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         self->rescue_points, self->straight_tolerance, self->joint_newton_steps,
         self->rest_margin, self->plan_factors_skipped, self->line_share,
         self->line_newton_steps, self->line_alignment, self->rescue_halvings, self->viable_depth,
-        self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
+        self->viable_margin, self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
         tuple_of(self->capacities, self->capacities ? self->n_capacities : 0),
         self->plan ? tuple_of(self->plan + self->plan_start, self->plan_len - self->plan_start)
                    : PyTuple_New(0),
@@ -2857,6 +2873,7 @@ AliCore_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     self->rescue_points = 12;
     self->rescue_halvings = 8;
     self->viable_depth = 2;
+    self->viable_margin = 0.03;
     self->straight_tolerance = 1e-9;
     self->joint_newton_steps = 1;
     self->rest_margin = 1.0;
@@ -2904,7 +2921,7 @@ read_float_tuple(PyObject *seq, double **out, int *count, const char *what)
            plan_max_steps, replan_every, reach_margin, geometry_fractions, join_share,
            reach_floor, arrival_credit, beyond_reserve, rescue_points, straight_tolerance,
            joint_newton_steps, rest_margin, plan_factors_skipped, line_share,
-           line_newton_steps, line_alignment, rescue_halvings, viable_depth) */
+           line_newton_steps, line_alignment, rescue_halvings, viable_depth, viable_margin) */
 static int
 AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
 {
@@ -2915,21 +2932,22 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                             "beyond_reserve", "rescue_points",   "straight_tolerance",
                             "joint_newton_steps", "rest_margin", "plan_factors_skipped",
                             "line_share", "line_newton_steps", "line_alignment",
-                            "rescue_halvings", "viable_depth", NULL};
+                            "rescue_halvings", "viable_depth", "viable_margin", NULL};
     double final_share, reach_margin, join_share, reach_floor, arrival_credit, beyond_reserve;
-    double straight_tolerance, rest_margin, line_share, line_alignment;
+    double straight_tolerance, rest_margin, line_share, line_alignment, viable_margin;
     int capacity_window, newton_steps, search_points, plan_max_steps, rescue_points;
     int joint_newton_steps, plan_factors_skipped, line_newton_steps, rescue_halvings, viable_depth;
     long long replan_every;
     PyObject *factors, *fractions;
-    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddididididii", names, &final_share,
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddididididiid", names, &final_share,
                                      &capacity_window, &newton_steps, &search_points, &factors,
                                      &plan_max_steps, &replan_every, &reach_margin, &fractions,
                                      &join_share, &reach_floor, &arrival_credit,
                                      &beyond_reserve, &rescue_points, &straight_tolerance,
                                      &joint_newton_steps, &rest_margin,
                                      &plan_factors_skipped, &line_share, &line_newton_steps,
-                                     &line_alignment, &rescue_halvings, &viable_depth)) {
+                                     &line_alignment, &rescue_halvings, &viable_depth,
+                                     &viable_margin)) {
         return -1;
     }
     if (capacity_window < 1 || newton_steps < 0 || search_points < 0 || plan_max_steps < 0 ||
@@ -2970,6 +2988,7 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
     self->line_alignment = line_alignment;
     self->rescue_halvings = rescue_halvings;
     self->viable_depth = viable_depth;
+    self->viable_margin = viable_margin;
     /* buffers sized by the tunables are made at the first step */
     PyMem_Free(self->capacities);
     PyMem_Free(self->plan);

@@ -37,6 +37,7 @@ class AliCore:
         line_alignment: float,
         rescue_halvings: int,
         viable_depth: int,
+        viable_margin: float,
     ) -> None: ...
     def step(
         self,

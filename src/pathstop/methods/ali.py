@@ -157,6 +157,10 @@ class Ali(BrakingMethod):
     viable_depth = 2
     """Steps checked after the chosen one, on the path continued by as many extrapolated
     samples, before it is taken (1 until session 9)."""
+    viable_margin = 0.03
+    """Share of each limit kept free in the steps that check looks ahead: the chosen step keeps
+    clear of the edge of a narrow corridor, since the samples it predicts are not the ones that
+    arrive (0: as before session 9; 2 of the 10,000 KR 16-2 stop-map stops off the path)."""
     straight_tolerance = 1e-9
     """Largest distance of the received curve from a line at the trigger, relative to its chord
     per sample, for which the final ramp is planned per axis in joint space (negative: never;
@@ -887,6 +891,8 @@ class Ali(BrakingMethod):
     ) -> bool:
         """True if ``viable_depth`` steps after ``s`` pass the check on the path continued.
 
+        The check of those steps keeps ``viable_margin`` of each limit free.
+
         Each next sample is predicted by the quadratic through the last three
         (:meth:`DesiredPath.predicted`, as for an ignored sample), one more for each step; each
         step is the nearest that passes the check (:meth:`_settle`) to the one that keeps the
@@ -897,6 +903,15 @@ class Ali(BrakingMethod):
             return True
         samples = path.samples
         added = 0
+        if self.viable_margin > 0.0:
+            keep = 1.0 - self.viable_margin
+            limits = StepLimits(
+                [x * keep for x in limits.acc_target],
+                [x * keep for x in limits.jerk_target],
+                [x * keep for x in limits.acc_check],
+                [x * keep for x in limits.jerk_check],
+                limits.final_stop,
+            )
         try:
             s_prev, q_prev, v_prev = s1, q1, v1
             for _ in range(max(self.viable_depth, 1)):

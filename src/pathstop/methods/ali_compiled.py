@@ -68,6 +68,7 @@ _FLOAT_TUNABLES = (
     "rest_margin",
     "line_share",
     "line_alignment",
+    "viable_margin",
 )
 
 
@@ -175,6 +176,7 @@ if COMPILED_AVAILABLE:
         "line_alignment": 1e-6,
         "rescue_halvings": 0,
         "viable_depth": 1,
+        "viable_margin": 0.0,
     }
     """Arguments of the C core of an :class:`AliCompiled` that runs the Python reference."""
 
