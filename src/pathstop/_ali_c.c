@@ -617,7 +617,6 @@ typedef struct {
     int join_off_path;
     int axis_stop;
     int joint_ramp; /* the path was straight at the trigger: final ramp per axis */
-    int line_path;  /* the path was straight at the trigger: the exact line stop may run */
     long long line_end; /* the sample the running line stop ends before; -1: none */
     /* ActiveConstraint objects by axis and kind, made once */
     PyObject **active;
@@ -2230,7 +2229,6 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
             return NULL;
         }
         straight_ahead = r;
-        self->line_path = r;
         if (r) {
             int rest = comes_to_rest(self, p, v1, lim);
             if (rest < 0) {
@@ -2303,7 +2301,7 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
         double s_ramp;
         jerk_final = py_max2(jerk_final, 1e-12 * acc_s);
         s_ramp = sigma1 - reduced_acceleration_limit(sigma1, alpha1, acc_s, jerk_final);
-        if (self->line_path && self->line_share > 0.0) {
+        if (self->joint_ramp && self->line_share > 0.0) {
             line = line_stop_fits(self, p, s1, q1, v1, a1, lim);
             if (line < 0) {
                 return NULL;
@@ -2630,7 +2628,6 @@ AliCore_reset(AliCore *self, PyObject *Py_UNUSED(ignored))
     self->join_off_path = 0;
     self->axis_stop = 0;
     self->joint_ramp = 0;
-    self->line_path = 0;
     self->line_end = -1;
     Py_RETURN_NONE;
 }
@@ -2709,7 +2706,7 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         Py_INCREF(dict);
     }
     state = Py_BuildValue(
-        "(i(diiiNiLdNddddididididiid)NNNLiLNNNiiiiL)", 1, self->final_share, self->capacity_window,
+        "(i(diiiNiLdNddddididididiid)NNNLiLNNNiiiL)", 1, self->final_share, self->capacity_window,
         self->newton_steps, self->search_points,
         tuple_of(self->plan_jerk_factors, self->n_factors), self->plan_max_steps,
         self->replan_every, self->reach_margin, tuple_of(self->fractions, self->n_fractions),
@@ -2726,8 +2723,7 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         self->has_join ? Py_BuildValue("(dd)", self->join0, self->join1) : Py_NewRef(Py_None),
         self->has_old ? Py_BuildValue("(OLn)", self->old_samples, self->old_offset, self->old_n)
                       : Py_NewRef(Py_None),
-        self->join_off_path, self->axis_stop, self->joint_ramp, self->line_path,
-        self->line_end);
+        self->join_off_path, self->axis_stop, self->joint_ramp, self->line_end);
     if (state == NULL) {
         Py_DECREF(dict);
         return NULL;
@@ -2755,15 +2751,14 @@ static PyObject *
 AliCore_setstate(AliCore *self, PyObject *arg)
 {
     PyObject *dict, *state, *tunables, *hist, *caps, *plan, *revision, *join, *old;
-    int version, plan_left_path, join_off_path, axis_stop, joint_ramp, line_path;
+    int version, plan_left_path, join_off_path, axis_stop, joint_ramp;
     long long plan_revision, steps, line_end;
     Py_ssize_t count;
     PyObject *init_args, *r;
     if (!PyArg_ParseTuple(arg, "OO!", &dict, &PyTuple_Type, &state) ||
-        !PyArg_ParseTuple(state, "iO!OOOLpLOOOppppL", &version, &PyTuple_Type, &tunables, &hist,
+        !PyArg_ParseTuple(state, "iO!OOOLpLOOOpppL", &version, &PyTuple_Type, &tunables, &hist,
                           &caps, &plan, &plan_revision, &plan_left_path, &steps, &revision,
-                          &join, &old, &join_off_path, &axis_stop, &joint_ramp, &line_path,
-                          &line_end)) {
+                          &join, &old, &join_off_path, &axis_stop, &joint_ramp, &line_end)) {
         return NULL;
     }
     if (version != 1) {
@@ -2842,7 +2837,6 @@ AliCore_setstate(AliCore *self, PyObject *arg)
     self->join_off_path = join_off_path;
     self->axis_stop = axis_stop;
     self->joint_ramp = joint_ramp;
-    self->line_path = line_path;
     self->line_end = line_end;
     Py_RETURN_NONE;
 }

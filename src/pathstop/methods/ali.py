@@ -36,8 +36,9 @@ parameter ``s(k)`` that never decreases -- and changes how ``s(k)`` is chosen:
    exactly. A step is only taken if such a checked plan continues from it; otherwise the next
    step of the last checked plan is taken, which was checked with this very history, so once a
    plan exists every later step is within the limits. Before a plan exists, a step after which
-   no next step passes the check (on the path continued by its quadratic extrapolation) is
-   replaced by one that brakes less and has one.
+   ``viable_depth`` more steps do not pass the check (with ``viable_margin`` of each limit kept
+   free, on the path continued by its quadratic extrapolation) is replaced by one that brakes
+   less and has them.
 6. **Leaving the path rather than a limit.** If no checked plan exists and no ``s`` passes the
    check (the desired path itself is infeasible there: a correction with a kink or noise beyond
    the limits, or an ignored sample the path then departs from), the stop is finished off the
@@ -153,10 +154,11 @@ class Ali(BrakingMethod):
     """If none of the ``rescue_points`` does, steps braking less by ``2**-j`` of the same
     interval are tried, ``j`` from ``ceil(log2(rescue_points))`` to this (the feasible corridor
     of a path whose axes run near their limits can be narrower than the points' spacing; 0:
-    none, as before session 9: 7 of the 10,000 KR 16-2 stop-map stops off the path)."""
+    none, as before session 9: then stop-map triggers 408, 409 and 4065 leave the path)."""
     viable_depth = 2
     """Steps checked after the chosen one, on the path continued by as many extrapolated
-    samples, before it is taken (1 until session 9)."""
+    samples, before it is taken (1 until session 9: then stop-map triggers 1526 and 7624 leave
+    the path, where the dead end shows two steps after the step that caused it)."""
     viable_margin = 0.03
     """Share of each limit kept free in the steps that check looks ahead: the chosen step keeps
     clear of the edge of a narrow corridor, since the samples it predicts are not the ones that
@@ -201,7 +203,6 @@ class Ali(BrakingMethod):
         self._join_off_path = False
         self._axis_stop = False  # left the path: every axis brakes on its own
         self._joint_ramp = False  # the path was straight at the trigger: final ramp per axis
-        self._line_path = False
         self._line_end: int | None = None  # the sample the running line stop ends before
 
     def reset(self) -> None:
@@ -218,7 +219,6 @@ class Ali(BrakingMethod):
         self._join_off_path = False
         self._axis_stop = False
         self._joint_ramp = False
-        self._line_path = False
         self._line_end = None
 
     # -- the curve -------------------------------------------------------------------------
@@ -347,7 +347,6 @@ class Ali(BrakingMethod):
         straight = False  # the received path from s1 on is one line (tested when needed)
         if self._steps == 1 and self.straight_tolerance >= 0.0:
             straight = self._straight(path, s1)
-            self._line_path = straight
             self._joint_ramp = straight and not self._comes_to_rest(path, v1, limits)
         if self._revision is None:
             self._revision = path.revision
@@ -395,7 +394,7 @@ class Ali(BrakingMethod):
             jerk_final = max(jerk_final, 1e-12 * acc_s)
             s_ramp = sigma1 - reduced_acceleration_limit(sigma1, alpha1, acc_s, jerk_final)
             line = (
-                self._line_path
+                self._joint_ramp
                 and self.line_share > 0.0
                 and self._line_stop_fits(path, s1, q1, v1, a1, limits)
             )
