@@ -65,6 +65,21 @@ VARIANTS: dict[str, Callable[[], AbstractContextManager[object]]] = {
     "no check of the next step (and no rescue)": lambda: patch.object(
         Ali, "_viable", lambda *args: True
     ),
+    "the check looks one step ahead (viable_depth 1, before session 9)": (
+        lambda: patch.object(Ali, "viable_depth", 1)
+    ),
+    "no margin in the steps the check looks ahead (viable_margin 0)": (
+        lambda: patch.object(Ali, "viable_margin", 0.0)
+    ),
+    "no halvings in the rescue (rescue_halvings 0, before session 9)": (
+        lambda: patch.object(Ali, "rescue_halvings", 0)
+    ),
+    "all three as before session 9 (viable_depth 1, viable_margin 0, rescue_halvings 0)": (
+        lambda: patch.multiple(Ali, viable_depth=1, viable_margin=0.0, rescue_halvings=0)
+    ),
+    "a smaller reserve checked four steps ahead (reach_margin 2, viable_depth 4)": (
+        lambda: patch.multiple(Ali, reach_margin=2.0, viable_depth=4)
+    ),
     "no final ramp per axis in joint space on straight paths (straight_tolerance -1)": (
         lambda: patch.object(Ali, "straight_tolerance", -1.0)
     ),
