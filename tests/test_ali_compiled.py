@@ -409,7 +409,14 @@ def test_the_exact_line_stop_step_for_step(changes, lockstep):
 
 
 @pytest.mark.parametrize(
-    "changes", [{"viable_depth": 2}, {"viable_depth": 1}, {"viable_margin": 0.0}]
+    "changes",
+    [
+        {"viable_depth": 2},
+        {"viable_depth": 1},
+        {"viable_margin": 0.0},
+        # fewer halvings than the points' spacing asks for: every point, no halving
+        {"rescue_halvings": 0, "rescue_points": 3},
+    ],
 )
 def test_the_rescue_in_a_narrow_corridor_step_for_step(changes, lockstep):
     # stop-map stops that need the two-step check and the halvings of the rescue

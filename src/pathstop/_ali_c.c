@@ -1860,13 +1860,14 @@ rescue(AliCore *self, const PathView *p, double *s, double *q, double s1, const 
     Py_ssize_t n = p->n;
     double s_hi = py_min2((double)p->newest, s1 + 2.0 * (*s - s1));
     double s_try, share, g, q_try[n];
-    int j, r, first = 0, count = self->rescue_points;
+    int j, r, first = 0, halvings, count = self->rescue_points;
     while (count > 0 && (1LL << first) < count) {
         first++; /* (count - 1).bit_length() */
     }
     /* shares j / count, then 2^-j from the first at or below 1 / count (a corridor narrower
-       than the points' spacing) */
-    for (j = 1; j <= count + (count > 0 ? self->rescue_halvings - first + 1 : 0); j++) {
+       than the points' spacing) up to 2^-rescue_halvings; none where that is coarser */
+    halvings = count > 0 && self->rescue_halvings >= first ? self->rescue_halvings - first + 1 : 0;
+    for (j = 1; j <= count + halvings; j++) {
         if (j <= count) {
             s_try = *s + ((s_hi - *s) * (double)j) / (double)count;
         }
@@ -1892,7 +1893,6 @@ rescue(AliCore *self, const PathView *p, double *s, double *q, double s1, const 
     return 0;
 }
 
-/* Ali.step after the arguments are read: choose s(k) by steps 2-5 of ali.py's docstring */
 /* ali._along_across: the component of row along the unit vector unit (*along), and the norm
    of the rest (returned) */
 static double
@@ -2189,6 +2189,7 @@ stays_straight: /* Ali._line_stays_straight */
     return 1;
 }
 
+/* Ali.step after the arguments are read: choose s(k) by steps 2-5 of ali.py's docstring */
 static PyObject *
 step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, const double *a1,
           double s_prev, const Lim *lim)
