@@ -1355,7 +1355,7 @@ static int
 braking_plan(AliCore *self, const PathView *p, double s0, const double *q0, double s1, double s2,
              const double *q1, const double *v1, double acc_s, double jerk_s, const Lim *lim)
 {
-    Py_ssize_t i, j, n = p->n, len = 0;
+    Py_ssize_t i, n = p->n, len = 0;
     double s_top = (double)p->newest;
     double sigma = s0 - s1, decel = py_max2((s1 - s2) - (s0 - s1), 0.0);
     double sa, sb, sc, jerk_most;
@@ -1401,38 +1401,11 @@ braking_plan(AliCore *self, const PathView *p, double s0, const double *q0, doub
     sc = s2;
     /* a step may take up to the whole jerk of which the ramp plans final_share (the stop of
        (7)-(10) ends with a step of exactly its jerk, in floats often a rounding more); the
-       exact check below decides */
+       exact check decides */
     jerk_most = jerk_s / self->final_share;
-    for (step = 0; step < self->plan_max_steps; step++) {
-        double alpha, acc_plan, sigma_next, sn;
-        sigma = sa - sb;
-        alpha = sigma - (sb - sc);
-        if (sigma == 0.0 && alpha == 0.0) {
-            broke = 1;
-            break;
-        }
-        acc_plan = reduced_acceleration_limit(sigma, alpha, acc_s, jerk_s); /* (7)-(10) */
-        if (PyErr_Occurred()) {
-            return -1;
-        }
-        sigma_next = py_max3(sigma - acc_plan, (sigma + alpha) - jerk_s, 0.0); /* (13), (14) */
-        sn = sa + sigma_next;
-        if (sigma_next > (sigma + alpha) + jerk_most) {
-            return 0;
-        }
-        if (sn > s_top) {
-            self->plan_left_path = 1;
-            return 0;
-        }
-        self->plan_new[len++] = sn;
-        sc = sb;
-        sb = sa;
-        sa = sn;
-    }
-    if (!broke) {
-        return 0;
-    }
-    /* then every step of it on the curve, with the arithmetic of the later steps */
+    /* each step is checked on the curve as soon as it is planned, with the arithmetic of the
+       later steps: most plans that fail do so at their first steps, and the scalar stop after
+       them need not be simulated */
     {
         double qa[n], va[n], aa[n], qn[n];
         for (i = 0; i < n; i++) {
@@ -1440,9 +1413,27 @@ braking_plan(AliCore *self, const PathView *p, double s0, const double *q0, doub
             va[i] = q0[i] - q1[i];
             aa[i] = va[i] - v1[i];
         }
-        sa = s0;
-        for (j = 0; j < len; j++) {
-            double sn = self->plan_new[j];
+        for (step = 0; step < self->plan_max_steps; step++) {
+            double alpha, acc_plan, sigma_next, sn;
+            sigma = sa - sb;
+            alpha = sigma - (sb - sc);
+            if (sigma == 0.0 && alpha == 0.0) {
+                broke = 1;
+                break;
+            }
+            acc_plan = reduced_acceleration_limit(sigma, alpha, acc_s, jerk_s); /* (7)-(10) */
+            if (PyErr_Occurred()) {
+                return -1;
+            }
+            sigma_next = py_max3(sigma - acc_plan, (sigma + alpha) - jerk_s, 0.0); /* (13), (14) */
+            sn = sa + sigma_next;
+            if (sigma_next > (sigma + alpha) + jerk_most) {
+                return 0;
+            }
+            if (sn > s_top) {
+                self->plan_left_path = 1;
+                return 0;
+            }
             if (sn == sa) {
                 memcpy(qn, qa, sizeof(double) * (size_t)n);
             }
@@ -1461,8 +1452,14 @@ braking_plan(AliCore *self, const PathView *p, double s0, const double *q0, doub
                 va[i] = vn;
                 qa[i] = qn[i];
             }
+            self->plan_new[len++] = sn;
+            sc = sb;
+            sb = sa;
             sa = sn;
         }
+    }
+    if (!broke) {
+        return 0;
     }
     self->plan_new_len = len;
     return 1;

@@ -1006,7 +1006,8 @@ class Ali(BrakingMethod):
         rounding more; a step may take up to ``jerk_s / final_share`` before the plan is given up
         (the exact check of every step decides).
         Returns the ``s`` of the steps after this one up to standstill, or ``None`` if a step
-        leaves the received path or exceeds a check limit. The checks use the arithmetic of a
+        leaves the received path or exceeds a check limit (``_plan_left_path`` tells the first,
+        if no earlier step of the plan failed the check). The checks use the arithmetic of a
         later step exactly, so following the plan passes them.
         """
         # the scalar stop first: cheap, and most plans early in a stop leave the received path.
@@ -1027,13 +1028,20 @@ class Ali(BrakingMethod):
         sa, sb, sc = s0, s1, s2
         # a step may take up to the whole jerk of which the ramp plans final_share (the stop of
         # (7)-(10) ends with a step of exactly its jerk, in floats often a rounding more); the
-        # exact check below decides
+        # exact check decides
         jerk_most = jerk_s / self.final_share
+        # each step is checked on the curve as soon as it is planned, with the arithmetic of
+        # the later steps: most plans that fail do so at their first steps, and the scalar stop
+        # after them need not be simulated
+        acc_c, jerk_c = limits.acc_check, limits.jerk_check
+        qa = q0
+        va = [x - y for x, y in zip(q0, q1)]
+        aa = [x - y for x, y in zip(va, v1)]
         for _ in range(self.plan_max_steps):
             sigma = sa - sb
             alpha = sigma - (sb - sc)
             if sigma == 0.0 and alpha == 0.0:
-                break
+                return plan
             acc_plan = reduced_acceleration_limit(sigma, alpha, acc_s, jerk_s)  # (7)-(10)
             sigma_next = max(sigma - acc_plan, sigma + alpha - jerk_s, 0.0)  # (13), (14)
             sn = sa + sigma_next
@@ -1042,17 +1050,6 @@ class Ali(BrakingMethod):
             if sn > s_top:
                 self._plan_left_path = True
                 return None
-            plan.append(sn)
-            sc, sb, sa = sb, sa, sn
-        else:
-            return None
-        # then every step of it on the curve, with the arithmetic of the later steps
-        acc_c, jerk_c = limits.acc_check, limits.jerk_check
-        qa = q0
-        va = [x - y for x, y in zip(q0, q1)]
-        aa = [x - y for x, y in zip(va, v1)]
-        sa = s0
-        for sn in plan:
             qn = qa if sn == sa else self._point(path, sn)
             for i, x in enumerate(qn):
                 acc = (x - qa[i]) - va[i]
@@ -1060,8 +1057,10 @@ class Ali(BrakingMethod):
                     return None
             vn = [x - y for x, y in zip(qn, qa)]
             aa = [x - y for x, y in zip(vn, va)]
-            va, qa, sa = vn, qn, sn
-        return plan
+            va, qa = vn, qn
+            plan.append(sn)
+            sc, sb, sa = sb, sa, sn
+        return None
 
     def _settle(
         self,
