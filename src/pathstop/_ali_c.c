@@ -1395,6 +1395,27 @@ braking_plan(AliCore *self, const PathView *p, double s0, const double *q0, doub
             self->plan_left_path = 1;
             return 0;
         }
+        /* where the deceleration reaches its cap max(acc_s, decel) within those steps, the
+           same bound with the cap, summed step by step, is tighter */
+        {
+            double cap = py_max2(acc_s, decel);
+            if (decel + x * jerk_s > cap) {
+                double lo = sigma, d = decel, dist = 0.0;
+                int m;
+                for (m = 0; m < self->plan_max_steps; m++) { /* no longer than the stop itself */
+                    d = py_min2(d + jerk_s, cap);
+                    lo -= d;
+                    if (lo <= 0.0) {
+                        break;
+                    }
+                    dist += lo;
+                    if (s0 + dist > s_top) {
+                        self->plan_left_path = 1;
+                        return 0;
+                    }
+                }
+            }
+        }
     }
     sa = s0;
     sb = s1;

@@ -1019,11 +1019,26 @@ class Ali(BrakingMethod):
         if sigma > 0.0 and jerk_s > 0.0:
             half = 0.5 * jerk_s
             root = math.sqrt((decel + half) ** 2 + 4.0 * half * sigma)
-            n = int((root - (decel + half)) / jerk_s)  # steps while the bound stays positive
+            steps = (root - (decel + half)) / jerk_s
+            n = int(steps)  # steps while the bound stays positive
             shortest = n * sigma - decel * n * (n + 1) / 2.0 - half * n * (n + 1) * (n + 2) / 3.0
             if s0 + shortest > s_top:
                 self._plan_left_path = True
                 return None
+            # where the deceleration reaches its cap max(acc_s, decel) within those steps, the
+            # same bound with the cap, summed step by step, is tighter
+            cap = max(acc_s, decel)
+            if decel + steps * jerk_s > cap:
+                lo, d, dist = sigma, decel, 0.0
+                for _ in range(self.plan_max_steps):  # no longer than the stop itself
+                    d = min(d + jerk_s, cap)
+                    lo -= d
+                    if lo <= 0.0:
+                        break
+                    dist += lo
+                    if s0 + dist > s_top:
+                        self._plan_left_path = True
+                        return None
         plan: list[float] = []
         sa, sb, sc = s0, s1, s2
         # a step may take up to the whole jerk of which the ramp plans final_share (the stop of
