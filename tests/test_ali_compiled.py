@@ -45,6 +45,8 @@ _ali_c = pytest.importorskip(
 )
 AliCompiled = ali_compiled.AliCompiled
 
+WIDE_SEARCH_STOP = "spline/1705479427/slowing-down@776"
+
 
 def bits(x):
     return struct.pack("<d", x)
@@ -386,6 +388,7 @@ def test_a_stopper_reused_across_stops_and_resets(lockstep):
         {"viable_depth": 3, "rescue_halvings": 12, "rescue_points": 5},
         {"viable_margin": 0.0},
         {"viable_margin": 0.2, "viable_depth": 1},
+        {"wide_search": False},
     ],
     ids=lambda changes: ",".join(changes),
 )
@@ -426,6 +429,15 @@ def test_the_rescue_in_a_narrow_corridor_step_for_step(changes, lockstep):
         for trigger in (226, 408, 1381, 1382, 1526, 4065):
             pathstop.simulate_stop(program[: trigger + 400], trigger, limits, "ali")
     assert lockstep.steps > 150
+
+
+@pytest.mark.parametrize("wide_search", [True, False])
+def test_the_wide_search_step_for_step(wide_search, lockstep):
+    # a corpus stop (seed 1) whose only steps within the limits lie well ahead of the plan
+    case = next(c for c in corpus.spline_cases(1705479427) if c.name == WIDE_SEARCH_STOP)
+    with patch.multiple(Ali, wide_search=wide_search, arrival_credit=0.5, reach_floor=1.0):
+        pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
+    assert lockstep.steps >= 4
 
 
 def test_a_replaced_reference_function_runs_the_python_reference():

@@ -585,6 +585,7 @@ typedef struct {
     int rescue_points;
     int rescue_halvings; /* then shares 2^-j of the interval, j up to this */
     int viable_depth;    /* steps checked after the chosen one */
+    int wide_search;     /* settle searches all of [s1, newest] if the plan's sides fail */
     double viable_margin; /* share of each limit kept free in those steps */
     double straight_tolerance;
     int joint_newton_steps;
@@ -1559,6 +1560,7 @@ settle(AliCore *self, const PathView *p, double s_plan, double s1, const double 
 {
     Py_ssize_t n = p->n;
     double g, q[n], best_q[n], best_g, best_s, s, s_top, span;
+    int pass, passes;
     double previous[2];
     long iterations;
     int it, j, side_index;
@@ -1617,51 +1619,59 @@ settle(AliCore *self, const PathView *p, double s_plan, double s1, const double 
             memcpy(best_q, q, sizeof(double) * (size_t)n);
         }
     }
-    /* a search on both sides of the plan, then bisection toward it */
+    /* a search on both sides of the plan, then bisection toward it; then, if wide_search,
+       over the whole range from s1 to the newest sample (where the desired slows down, the
+       only steps within the limits may be well ahead of a plan that brakes) */
     span = py_max2(2.0 * (s_plan - s1), 1e-6);
-    previous[0] = s_plan; /* side +1.0 */
-    previous[1] = s_plan; /* side -1.0 */
-    for (j = 1; j <= self->search_points; j++) {
-        for (side_index = 0; side_index < 2; side_index++) {
-            double side = side_index == 0 ? 1.0 : -1.0;
-            s = s_plan + ((side * span) * (double)j) / (double)self->search_points;
-            if (s < s1 || s > s_top) {
-                continue;
-            }
-            iterations += 1;
-            if (violation(self, p, s, s1, q1, v1, a1, lim, &g, q) < 0) {
-                return -1;
-            }
-            if (g < best_g) {
-                best_g = g;
-                best_s = s;
-                memcpy(best_q, q, sizeof(double) * (size_t)n);
-            }
-            if (g <= 0.0) {
-                double lo = previous[side_index], hi = s, q_hi[n], q_mid[n];
-                int b;
-                memcpy(q_hi, q, sizeof(double) * (size_t)n);
-                for (b = 0; b < 30; b++) {
-                    double mid = 0.5 * (lo + hi), g_mid;
-                    iterations += 1;
-                    if (violation(self, p, mid, s1, q1, v1, a1, lim, &g_mid, q_mid) < 0) {
-                        return -1;
-                    }
-                    if (g_mid <= 0.0) {
-                        hi = mid;
-                        memcpy(q_hi, q_mid, sizeof(double) * (size_t)n);
-                    }
-                    else {
-                        lo = mid;
-                    }
+    passes = self->wide_search && s_plan + span < s_top ? 2 : 1;
+    for (pass = 0; pass < passes; pass++) {
+        double up = pass == 0 ? span : s_top - s_plan;
+        double down = pass == 0 ? span : s_plan - s1;
+        previous[0] = s_plan; /* side +1.0 */
+        previous[1] = s_plan; /* side -1.0 */
+        for (j = 1; j <= self->search_points; j++) {
+            for (side_index = 0; side_index < 2; side_index++) {
+                double side = side_index == 0 ? 1.0 : -1.0;
+                double width = side_index == 0 ? up : down;
+                s = s_plan + ((side * width) * (double)j) / (double)self->search_points;
+                if (s < s1 || s > s_top) {
+                    continue;
                 }
-                *s_out = hi;
-                memcpy(q_out, q_hi, sizeof(double) * (size_t)n);
-                *feasible = 1;
-                *iterations_out = iterations;
-                return 0;
+                iterations += 1;
+                if (violation(self, p, s, s1, q1, v1, a1, lim, &g, q) < 0) {
+                    return -1;
+                }
+                if (g < best_g) {
+                    best_g = g;
+                    best_s = s;
+                    memcpy(best_q, q, sizeof(double) * (size_t)n);
+                }
+                if (g <= 0.0) {
+                    double lo = previous[side_index], hi = s, q_hi[n], q_mid[n];
+                    int b;
+                    memcpy(q_hi, q, sizeof(double) * (size_t)n);
+                    for (b = 0; b < 30; b++) {
+                        double mid = 0.5 * (lo + hi), g_mid;
+                        iterations += 1;
+                        if (violation(self, p, mid, s1, q1, v1, a1, lim, &g_mid, q_mid) < 0) {
+                            return -1;
+                        }
+                        if (g_mid <= 0.0) {
+                            hi = mid;
+                            memcpy(q_hi, q_mid, sizeof(double) * (size_t)n);
+                        }
+                        else {
+                            lo = mid;
+                        }
+                    }
+                    *s_out = hi;
+                    memcpy(q_out, q_hi, sizeof(double) * (size_t)n);
+                    *feasible = 1;
+                    *iterations_out = iterations;
+                    return 0;
+                }
+                previous[side_index] = s;
             }
-            previous[side_index] = s;
         }
     }
     *s_out = best_s;
@@ -2725,7 +2735,7 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         Py_INCREF(dict);
     }
     state = Py_BuildValue(
-        "(i(diiiNiLdNddddididididiid)NNNLiLNNNiiiL)", 1, self->final_share, self->capacity_window,
+        "(i(diiiNiLdNddddididididiidi)NNNLiLNNNiiiL)", 1, self->final_share, self->capacity_window,
         self->newton_steps, self->search_points,
         tuple_of(self->plan_jerk_factors, self->n_factors), self->plan_max_steps,
         self->replan_every, self->reach_margin, tuple_of(self->fractions, self->n_fractions),
@@ -2733,7 +2743,8 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         self->rescue_points, self->straight_tolerance, self->joint_newton_steps,
         self->rest_margin, self->plan_factors_skipped, self->line_share,
         self->line_newton_steps, self->line_alignment, self->rescue_halvings, self->viable_depth,
-        self->viable_margin, self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
+        self->viable_margin, self->wide_search,
+        self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
         tuple_of(self->capacities, self->capacities ? self->n_capacities : 0),
         self->plan ? tuple_of(self->plan + self->plan_start, self->plan_len - self->plan_start)
                    : PyTuple_New(0),
@@ -2886,6 +2897,7 @@ AliCore_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     self->rescue_points = 12;
     self->rescue_halvings = 8;
     self->viable_depth = 2;
+    self->wide_search = 1;
     self->viable_margin = 0.03;
     self->straight_tolerance = 1e-9;
     self->joint_newton_steps = 1;
@@ -2934,7 +2946,8 @@ read_float_tuple(PyObject *seq, double **out, int *count, const char *what)
            plan_max_steps, replan_every, reach_margin, geometry_fractions, join_share,
            reach_floor, arrival_credit, beyond_reserve, rescue_points, straight_tolerance,
            joint_newton_steps, rest_margin, plan_factors_skipped, line_share,
-           line_newton_steps, line_alignment, rescue_halvings, viable_depth, viable_margin) */
+           line_newton_steps, line_alignment, rescue_halvings, viable_depth, viable_margin,
+           wide_search) */
 static int
 AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
 {
@@ -2945,14 +2958,15 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                             "beyond_reserve", "rescue_points",   "straight_tolerance",
                             "joint_newton_steps", "rest_margin", "plan_factors_skipped",
                             "line_share", "line_newton_steps", "line_alignment",
-                            "rescue_halvings", "viable_depth", "viable_margin", NULL};
+                            "rescue_halvings", "viable_depth", "viable_margin", "wide_search", NULL};
     double final_share, reach_margin, join_share, reach_floor, arrival_credit, beyond_reserve;
     double straight_tolerance, rest_margin, line_share, line_alignment, viable_margin;
     int capacity_window, newton_steps, search_points, plan_max_steps, rescue_points;
     int joint_newton_steps, plan_factors_skipped, line_newton_steps, rescue_halvings, viable_depth;
+    int wide_search;
     long long replan_every;
     PyObject *factors, *fractions;
-    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddididididiid", names, &final_share,
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddididididiidp", names, &final_share,
                                      &capacity_window, &newton_steps, &search_points, &factors,
                                      &plan_max_steps, &replan_every, &reach_margin, &fractions,
                                      &join_share, &reach_floor, &arrival_credit,
@@ -2960,7 +2974,7 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                                      &joint_newton_steps, &rest_margin,
                                      &plan_factors_skipped, &line_share, &line_newton_steps,
                                      &line_alignment, &rescue_halvings, &viable_depth,
-                                     &viable_margin)) {
+                                     &viable_margin, &wide_search)) {
         return -1;
     }
     if (capacity_window < 1 || newton_steps < 0 || search_points < 0 || plan_max_steps < 0 ||
@@ -3002,6 +3016,7 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
     self->rescue_halvings = rescue_halvings;
     self->viable_depth = viable_depth;
     self->viable_margin = viable_margin;
+    self->wide_search = wide_search;
     /* buffers sized by the tunables are made at the first step */
     PyMem_Free(self->capacities);
     PyMem_Free(self->plan);

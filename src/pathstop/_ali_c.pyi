@@ -38,6 +38,7 @@ class AliCore:
         rescue_halvings: int,
         viable_depth: int,
         viable_margin: float,
+        wide_search: bool,
     ) -> None: ...
     def step(
         self,

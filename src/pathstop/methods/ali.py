@@ -123,6 +123,11 @@ class Ali(BrakingMethod):
     """Newton steps on the linearised feasible range when the planned ``s`` fails the check."""
     search_points = 24
     """Points per side of the search that follows the Newton steps."""
+    wide_search = True
+    """If neither side of the search finds a step within the limits, search again over all of
+    ``[s(k-1), newest sample]``: where the desired slows down, the only steps within the limits
+    may lie well ahead of a plan that brakes (False: as before session 10; then a stop with
+    ``arrival_credit`` 0.5 on corpus seed 1 leaves the path)."""
     plan_jerk_factors: tuple[float, ...] = (10.0, 3.0, 1.0 / 0.9, 1.0, 0.6)
     """Jerks tried for a look-ahead plan, as multiples of the final ramp's jerk, the hardest
     first (every plan is checked exactly; until session 7 ``(1 / 0.9, 1, 0.6)``: corpus curved
@@ -1117,29 +1122,35 @@ class Ali(BrakingMethod):
                 return s, list(q), True, iterations
             if g < best[0]:
                 best = (g, s, q)
-        # a search on both sides of the plan, then bisection toward it
+        # a search on both sides of the plan, then bisection toward it; then, if wide_search,
+        # over the whole range from s1 to the newest sample (where the desired slows down, the
+        # only steps within the limits may be well ahead of a plan that brakes)
         span = max(2.0 * (s_plan - s1), 1e-6)
-        previous = {1.0: s_plan, -1.0: s_plan}
-        for j in range(1, self.search_points + 1):
-            for side in (1.0, -1.0):
-                s = s_plan + side * span * j / self.search_points
-                if s < s1 or s > s_top:
-                    continue
-                iterations += 1
-                g, q = self._violation(path, s, s1, q1, v1, a1, limits)
-                if g < best[0]:
-                    best = (g, s, q)
-                if g <= 0.0:
-                    lo, hi, q_hi = previous[side], s, q
-                    for _ in range(30):
-                        mid = 0.5 * (lo + hi)
-                        iterations += 1
-                        g_mid, q_mid = self._violation(path, mid, s1, q1, v1, a1, limits)
-                        if g_mid <= 0.0:
-                            hi, q_hi = mid, q_mid
-                        else:
-                            lo = mid
-                    return hi, list(q_hi), True, iterations
-                previous[side] = s
+        spans = [(span, span)]
+        if self.wide_search and s_plan + span < s_top:
+            spans.append((s_top - s_plan, s_plan - s1))
+        for up, down in spans:
+            previous = {1.0: s_plan, -1.0: s_plan}
+            for j in range(1, self.search_points + 1):
+                for side in (1.0, -1.0):
+                    s = s_plan + side * (up if side > 0 else down) * j / self.search_points
+                    if s < s1 or s > s_top:
+                        continue
+                    iterations += 1
+                    g, q = self._violation(path, s, s1, q1, v1, a1, limits)
+                    if g < best[0]:
+                        best = (g, s, q)
+                    if g <= 0.0:
+                        lo, hi, q_hi = previous[side], s, q
+                        for _ in range(30):
+                            mid = 0.5 * (lo + hi)
+                            iterations += 1
+                            g_mid, q_mid = self._violation(path, mid, s1, q1, v1, a1, limits)
+                            if g_mid <= 0.0:
+                                hi, q_hi = mid, q_mid
+                            else:
+                                lo = mid
+                        return hi, list(q_hi), True, iterations
+                    previous[side] = s
         _, s_best, q_best = best
         return s_best, list(q_best), False, iterations

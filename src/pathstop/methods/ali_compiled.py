@@ -70,6 +70,7 @@ _FLOAT_TUNABLES = (
     "line_alignment",
     "viable_margin",
 )
+_BOOL_TUNABLES = ("wide_search",)
 
 
 _REFERENCE_NAMES = (
@@ -113,6 +114,11 @@ def _tunables() -> dict[str, Any] | None:
         if type(value) not in (int, float):
             return None
         values[name] = float(value)
+    for name in _BOOL_TUNABLES:
+        value = getattr(Ali, name)
+        if type(value) is not bool:
+            return None
+        values[name] = value
     for name in ("plan_jerk_factors", "geometry_fractions"):
         seq = getattr(Ali, name)
         if not isinstance(seq, (tuple, list)) or any(type(x) not in (int, float) for x in seq):
@@ -177,6 +183,7 @@ if COMPILED_AVAILABLE:
         "rescue_halvings": 0,
         "viable_depth": 1,
         "viable_margin": 0.0,
+        "wide_search": False,
     }
     """Arguments of the C core of an :class:`AliCompiled` that runs the Python reference."""
 
