@@ -389,6 +389,7 @@ def test_a_stopper_reused_across_stops_and_resets(lockstep):
         {"viable_margin": 0.0},
         {"viable_margin": 0.2, "viable_depth": 1},
         {"wide_search": False},
+        {"viable_cubic": True},
     ],
     ids=lambda changes: ",".join(changes),
 )
@@ -419,14 +420,17 @@ def test_the_exact_line_stop_step_for_step(changes, lockstep):
         {"viable_margin": 0.0},
         # fewer halvings than the points' spacing asks for: every point, no halving
         {"rescue_halvings": 0, "rescue_points": 3},
+        # the arrival credit, checked on both extrapolations
+        {"arrival_credit": 0.5, "reach_floor": 1.0, "viable_depth": 4, "viable_cubic": True},
     ],
 )
 def test_the_rescue_in_a_narrow_corridor_step_for_step(changes, lockstep):
-    # stop-map stops that need the two-step check and the halvings of the rescue
+    # stop-map stops that need the two-step check and the halvings of the rescue (and, with
+    # the arrival credit, both extrapolations: 4229, 7620)
     limits = kr16_limits()
     program = ptp_program(10001, limits)
     with patch.multiple(Ali, **changes):
-        for trigger in (226, 408, 1381, 1382, 1526, 4065):
+        for trigger in (226, 408, 1381, 1382, 1526, 4065, 4229, 7620):
             pathstop.simulate_stop(program[: trigger + 400], trigger, limits, "ali")
     assert lockstep.steps > 150
 

@@ -172,3 +172,42 @@ def test_a_narrow_corridor_needs_two_steps_checked_with_a_margin_and_a_finer_res
                 assert result.status is pathstop.StopStatus.OFF_PATH, trigger
                 off.add(trigger)
     assert off == off_path
+
+
+CREDIT = {"arrival_credit": 0.5, "reach_floor": 1.0, "viable_depth": 4}
+"""The faster setting measured in session 10: it brakes harder early, into narrower corridors."""
+
+CREDIT_CORRIDOR = (1522, 4229, 7620, 7621, 7622, 7624)
+"""KR 16-2 stop-map triggers that leave the path with some of that setting's checks."""
+
+
+@pytest.mark.parametrize(
+    ("changes", "off_path"),
+    [
+        ({"viable_depth": 2}, {1522, 4229, 7620, 7621, 7622}),  # two steps checked
+        ({}, {4229}),  # four steps, on the quadratic extrapolation alone
+        ({"viable_cubic": True}, set()),  # and on the cubic one
+    ],
+)
+def test_with_the_arrival_credit_the_check_needs_both_extrapolations(changes, off_path):
+    limits = kr16_limits()
+    program = ptp_program(10001, limits)
+    off = set()
+    with patch.multiple(Ali, **{**CREDIT, **changes}):
+        for trigger in CREDIT_CORRIDOR:
+            result = pathstop.simulate_stop(program[: trigger + 400], trigger, limits, "ali")
+            assert result.check().limits.ok, trigger
+            if result.status is not pathstop.StopStatus.STOPPED:
+                assert result.status is pathstop.StopStatus.OFF_PATH, trigger
+                off.add(trigger)
+    assert off == off_path
+
+
+def test_the_cubic_extrapolation_continues_a_constant_jerk():
+    # q(k) = k^3 / 6 per axis: the quadratic misses the next sample by the jerk, the cubic not
+    path = DesiredPath(2)
+    for k in range(6):
+        path.append([k**3 / 6.0, -2.0 * k**3 / 6.0])
+    assert path.predicted(cubic=True) == pytest.approx([6**3 / 6.0, -2.0 * 6**3 / 6.0])
+    quadratic = path.predicted()
+    assert quadratic[0] == pytest.approx(6**3 / 6.0 - 1.0)  # off by the third difference, 1

@@ -586,6 +586,7 @@ typedef struct {
     int rescue_halvings; /* then shares 2^-j of the interval, j up to this */
     int viable_depth;    /* steps checked after the chosen one */
     int wide_search;     /* settle searches all of [s1, newest] if the plan's sides fail */
+    int viable_cubic;    /* viable() also on the cubic extrapolation */
     double viable_margin; /* share of each limit kept free in those steps */
     double straight_tolerance;
     int joint_newton_steps;
@@ -1806,24 +1807,25 @@ ensure_capacity(AliCore *self)
     return 0;
 }
 
-/* Ali._viable: 1 if viable_depth steps after s pass the check, with viable_margin of each limit
-   kept free, on the path continued by as many samples, each the quadratic through the last three
-   (the segments to predicted samples are forgotten after) */
+/* Ali._viable_on: 1 if viable_depth steps after s pass the check, with viable_margin of each
+   limit kept free, on the path continued by as many samples, each the quadratic through the
+   last three (the cubic through the last four if cubic; the segments to predicted samples are
+   forgotten after) */
 static int
-viable(AliCore *self, const PathView *p, double s, const double *q, double s1, const double *q1,
-       const double *v1, const Lim *lim)
+viable_on(AliCore *self, const PathView *p, double s, const double *q, double s1,
+          const double *q1, const double *v1, const Lim *lim, int cubic)
 {
     Py_ssize_t i, n = p->n;
     long long k = p->newest, j;
     int depth = self->viable_depth > 1 ? self->viable_depth : 1;
-    double a[n], b[n], c[n], rows[depth * n], v[n], acc[n], s_out, q_out[n];
+    double a[n], b[n], c[n], e[n], rows[depth * n], v[n], acc[n], s_out, q_out[n];
     double s_prev = s1, q_prev[n], v_prev[n], q_cur[n];
     double acc_t[n], jerk_t[n], acc_c[n], jerk_c[n];
     int feasible = 1, r = 0, d;
     long iterations;
     PathView ext;
     Lim kept = *lim;
-    if (k - 2 < p->offset) {
+    if (k - (cubic ? 3 : 2) < p->offset) {
         return 1;
     }
     if (self->viable_margin > 0.0) {
@@ -1839,7 +1841,8 @@ viable(AliCore *self, const PathView *p, double s, const double *q, double s1, c
         kept.acc_c = acc_c;
         kept.jerk_c = jerk_c;
     }
-    if (read_sample(p, k, a) < 0 || read_sample(p, k - 1, b) < 0 || read_sample(p, k - 2, c) < 0) {
+    if (read_sample(p, k, a) < 0 || read_sample(p, k - 1, b) < 0 || read_sample(p, k - 2, c) < 0 ||
+        (cubic && read_sample(p, k - 3, e) < 0)) {
         return -1;
     }
     memcpy(q_prev, q1, sizeof(double) * (size_t)n);
@@ -1851,7 +1854,13 @@ viable(AliCore *self, const PathView *p, double s, const double *q, double s1, c
     for (d = 0; d < depth; d++) {
         double *row = rows + d * n;
         for (i = 0; i < n; i++) {
-            row[i] = ((3.0 * a[i]) - (3.0 * b[i])) + c[i];
+            if (cubic) {
+                row[i] = (((4.0 * a[i]) - (6.0 * b[i])) + (4.0 * c[i])) - e[i];
+                e[i] = c[i];
+            }
+            else {
+                row[i] = ((3.0 * a[i]) - (3.0 * b[i])) + c[i];
+            }
             c[i] = b[i];
             b[i] = a[i];
             a[i] = row[i];
@@ -1876,6 +1885,18 @@ viable(AliCore *self, const PathView *p, double s, const double *q, double s1, c
         cache_forget(&self->cache, k + j);
     }
     return r < 0 ? -1 : feasible;
+}
+
+/* Ali._viable: viable_on the quadratic extrapolation and, with viable_cubic, the cubic one */
+static int
+viable(AliCore *self, const PathView *p, double s, const double *q, double s1, const double *q1,
+       const double *v1, const Lim *lim)
+{
+    int r = viable_on(self, p, s, q, s1, q1, v1, lim, 0);
+    if (r <= 0 || !self->viable_cubic) {
+        return r;
+    }
+    return viable_on(self, p, s, q, s1, q1, v1, lim, 1);
 }
 
 /* Ali._rescue: the first of rescue_points steps braking less than s, then of the shares 2^-j of
@@ -2735,7 +2756,7 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         Py_INCREF(dict);
     }
     state = Py_BuildValue(
-        "(i(diiiNiLdNddddididididiidi)NNNLiLNNNiiiL)", 1, self->final_share, self->capacity_window,
+        "(i(diiiNiLdNddddididididiidii)NNNLiLNNNiiiL)", 1, self->final_share, self->capacity_window,
         self->newton_steps, self->search_points,
         tuple_of(self->plan_jerk_factors, self->n_factors), self->plan_max_steps,
         self->replan_every, self->reach_margin, tuple_of(self->fractions, self->n_fractions),
@@ -2743,7 +2764,7 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         self->rescue_points, self->straight_tolerance, self->joint_newton_steps,
         self->rest_margin, self->plan_factors_skipped, self->line_share,
         self->line_newton_steps, self->line_alignment, self->rescue_halvings, self->viable_depth,
-        self->viable_margin, self->wide_search,
+        self->viable_margin, self->wide_search, self->viable_cubic,
         self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
         tuple_of(self->capacities, self->capacities ? self->n_capacities : 0),
         self->plan ? tuple_of(self->plan + self->plan_start, self->plan_len - self->plan_start)
@@ -2898,6 +2919,7 @@ AliCore_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     self->rescue_halvings = 8;
     self->viable_depth = 2;
     self->wide_search = 1;
+    self->viable_cubic = 0;
     self->viable_margin = 0.03;
     self->straight_tolerance = 1e-9;
     self->joint_newton_steps = 1;
@@ -2947,7 +2969,7 @@ read_float_tuple(PyObject *seq, double **out, int *count, const char *what)
            reach_floor, arrival_credit, beyond_reserve, rescue_points, straight_tolerance,
            joint_newton_steps, rest_margin, plan_factors_skipped, line_share,
            line_newton_steps, line_alignment, rescue_halvings, viable_depth, viable_margin,
-           wide_search) */
+           wide_search, viable_cubic) */
 static int
 AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
 {
@@ -2958,15 +2980,16 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                             "beyond_reserve", "rescue_points",   "straight_tolerance",
                             "joint_newton_steps", "rest_margin", "plan_factors_skipped",
                             "line_share", "line_newton_steps", "line_alignment",
-                            "rescue_halvings", "viable_depth", "viable_margin", "wide_search", NULL};
+                            "rescue_halvings", "viable_depth", "viable_margin", "wide_search",
+                            "viable_cubic", NULL};
     double final_share, reach_margin, join_share, reach_floor, arrival_credit, beyond_reserve;
     double straight_tolerance, rest_margin, line_share, line_alignment, viable_margin;
     int capacity_window, newton_steps, search_points, plan_max_steps, rescue_points;
     int joint_newton_steps, plan_factors_skipped, line_newton_steps, rescue_halvings, viable_depth;
-    int wide_search;
+    int wide_search, viable_cubic;
     long long replan_every;
     PyObject *factors, *fractions;
-    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddididididiidp", names, &final_share,
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddididididiidpp", names, &final_share,
                                      &capacity_window, &newton_steps, &search_points, &factors,
                                      &plan_max_steps, &replan_every, &reach_margin, &fractions,
                                      &join_share, &reach_floor, &arrival_credit,
@@ -2974,7 +2997,7 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                                      &joint_newton_steps, &rest_margin,
                                      &plan_factors_skipped, &line_share, &line_newton_steps,
                                      &line_alignment, &rescue_halvings, &viable_depth,
-                                     &viable_margin, &wide_search)) {
+                                     &viable_margin, &wide_search, &viable_cubic)) {
         return -1;
     }
     if (capacity_window < 1 || newton_steps < 0 || search_points < 0 || plan_max_steps < 0 ||
@@ -3017,6 +3040,7 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
     self->viable_depth = viable_depth;
     self->viable_margin = viable_margin;
     self->wide_search = wide_search;
+    self->viable_cubic = viable_cubic;
     /* buffers sized by the tunables are made at the first step */
     PyMem_Free(self->capacities);
     PyMem_Free(self->plan);

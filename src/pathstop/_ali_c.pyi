@@ -39,6 +39,7 @@ class AliCore:
         viable_depth: int,
         viable_margin: float,
         wide_search: bool,
+        viable_cubic: bool,
     ) -> None: ...
     def step(
         self,

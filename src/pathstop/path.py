@@ -51,12 +51,14 @@ class DesiredPath:
         """Sample ``q_d(m)``; ``m`` must not be older than the kept window."""
         return self.samples[m - self.offset]
 
-    def predicted(self) -> list[float]:
+    def predicted(self, cubic: bool = False) -> list[float]:
         """The next sample, extrapolated: the quadratic through the last three kept samples.
 
         It continues their velocity and acceleration; a desired trajectory within the limits
         differs from it by at most ``jbar`` (its third difference). With two samples kept the
-        line through them, with one that sample. There must be at least one.
+        line through them, with one that sample. There must be at least one. With ``cubic``
+        and four samples kept, the cubic through the last four: it also continues their jerk,
+        and differs from a desired trajectory by the change of its jerk.
         """
         samples = self.samples
         last = samples[-1]
@@ -64,6 +66,11 @@ class DesiredPath:
             return list(last)
         if len(samples) < 3:
             return [2.0 * a - b for a, b in zip(last, samples[-2])]
+        if cubic and len(samples) >= 4:
+            return [
+                4.0 * a - 6.0 * b + 4.0 * c - d
+                for a, b, c, d in zip(last, samples[-2], samples[-3], samples[-4])
+            ]
         return [3.0 * a - 3.0 * b + c for a, b, c in zip(last, samples[-2], samples[-3])]
 
     def append(self, sample: list[float]) -> None:

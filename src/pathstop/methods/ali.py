@@ -168,6 +168,10 @@ class Ali(BrakingMethod):
     """Share of each limit kept free in the steps that check looks ahead: the chosen step keeps
     clear of the edge of a narrow corridor, since the samples it predicts are not the ones that
     arrive (0: as before session 9; 2 of the 10,000 KR 16-2 stop-map stops off the path)."""
+    viable_cubic = False
+    """Also check those steps on the path continued by the cubic through the last four samples
+    (a desired trajectory whose jerk holds is predicted exactly by it, one whose jerk changes by
+    the quadratic)."""
     straight_tolerance = 1e-9
     """Largest distance of the received curve from a line at the trigger, relative to its chord
     per sample, for which the final ramp is planned per axis in joint space (negative: never;
@@ -900,10 +904,28 @@ class Ali(BrakingMethod):
         Each next sample is predicted by the quadratic through the last three
         (:meth:`DesiredPath.predicted`, as for an ignored sample), one more for each step; each
         step is the nearest that passes the check (:meth:`_settle`) to the one that keeps the
-        advance of ``s``. The segments to predicted samples are computed for this check only.
+        advance of ``s``. With ``viable_cubic`` the steps must also pass on the path continued
+        by the cubic through the last four. The segments to predicted samples are computed for
+        this check only.
         """
+        if not self._viable_on(path, s, q, s1, q1, v1, limits, False):
+            return False
+        return not self.viable_cubic or self._viable_on(path, s, q, s1, q1, v1, limits, True)
+
+    def _viable_on(
+        self,
+        path: DesiredPath,
+        s: float,
+        q: list[float],
+        s1: float,
+        q1: list[float],
+        v1: list[float],
+        limits: StepLimits,
+        cubic: bool,
+    ) -> bool:
+        """:meth:`_viable` on the path continued by the quadratic, or the cubic, extrapolation."""
         k = path.newest
-        if k - 2 < path.offset:
+        if k - (3 if cubic else 2) < path.offset:
             return True
         samples = path.samples
         added = 0
@@ -919,7 +941,7 @@ class Ali(BrakingMethod):
         try:
             s_prev, q_prev, v_prev = s1, q1, v1
             for _ in range(max(self.viable_depth, 1)):
-                samples.append(path.predicted())
+                samples.append(path.predicted(cubic))
                 added += 1
                 v = [x - y for x, y in zip(q, q_prev)]
                 acc = [x - y for x, y in zip(v, v_prev)]

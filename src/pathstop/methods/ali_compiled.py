@@ -70,7 +70,7 @@ _FLOAT_TUNABLES = (
     "line_alignment",
     "viable_margin",
 )
-_BOOL_TUNABLES = ("wide_search",)
+_BOOL_TUNABLES = ("wide_search", "viable_cubic")
 
 
 _REFERENCE_NAMES = (
@@ -184,6 +184,7 @@ if COMPILED_AVAILABLE:
         "viable_depth": 1,
         "viable_margin": 0.0,
         "wide_search": False,
+        "viable_cubic": False,
     }
     """Arguments of the C core of an :class:`AliCompiled` that runs the Python reference."""
 
