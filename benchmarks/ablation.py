@@ -80,6 +80,18 @@ VARIANTS: dict[str, Callable[[], AbstractContextManager[object]]] = {
     "a smaller reserve checked four steps ahead (reach_margin 2, viable_depth 4)": (
         lambda: patch.multiple(Ali, reach_margin=2.0, viable_depth=4)
     ),
+    "no search beyond both sides of the plan (wide_search False, before session 10)": (
+        lambda: patch.object(Ali, "wide_search", False)
+    ),
+    "the arrival credit checked four steps ahead (arrival_credit 0.5, reach_floor 1, "
+    "viable_depth 4)": (
+        lambda: patch.multiple(Ali, arrival_credit=0.5, reach_floor=1.0, viable_depth=4)
+    ),
+    "the same, checked on the cubic extrapolation too (viable_cubic True)": (
+        lambda: patch.multiple(
+            Ali, arrival_credit=0.5, reach_floor=1.0, viable_depth=4, viable_cubic=True
+        )
+    ),
     "no final ramp per axis in joint space on straight paths (straight_tolerance -1)": (
         lambda: patch.object(Ali, "straight_tolerance", -1.0)
     ),
