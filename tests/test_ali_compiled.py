@@ -444,6 +444,25 @@ def test_the_wide_search_step_for_step(wide_search, lockstep):
     assert lockstep.steps >= 4
 
 
+def test_a_check_deeper_than_the_core_takes_runs_the_python_reference():
+    depth = ali_compiled.MAX_VIABLE_DEPTH
+    case = corpus.generate(4, seed=3)[1]
+    with patch.object(Ali, "viable_depth", depth + 1):
+        method = AliCompiled()
+        assert not method.compiled
+        with registered(AliCompiled):
+            deep = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
+        with registered(Ali):
+            reference = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
+    assert deep.q.tobytes() == reference.q.tobytes()
+    with patch.object(Ali, "viable_depth", depth):
+        tunables = ali_compiled._tunables()
+    assert tunables is not None
+    _ali_c.AliCore(**tunables)  # the deepest it takes
+    with pytest.raises(ValueError, match="viable_depth"):
+        _ali_c.AliCore(**{**tunables, "viable_depth": depth + 1})
+
+
 def test_a_replaced_reference_function_runs_the_python_reference():
     def straight(path, m):
         p0, p1 = path.sample(m), path.sample(m + 1)

@@ -1807,6 +1807,9 @@ ensure_capacity(AliCore *self)
     return 0;
 }
 
+/* the deepest check viable_on takes: its predicted samples live on the stack */
+#define MAX_VIABLE_DEPTH 64
+
 /* Ali._viable_on: 1 if viable_depth steps after s pass the check, with viable_margin of each
    limit kept free, on the path continued by as many samples, each the quadratic through the
    last three (the cubic through the last four if cubic; the segments to predicted samples are
@@ -3003,12 +3006,12 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
     if (capacity_window < 1 || newton_steps < 0 || search_points < 0 || plan_max_steps < 0 ||
         replan_every < 1 || rescue_points < 0 || joint_newton_steps < 0 ||
         plan_factors_skipped < 0 || line_newton_steps < 0 || rescue_halvings < 0 ||
-        viable_depth < 0) {
+        viable_depth < 0 || viable_depth > MAX_VIABLE_DEPTH) {
         PyErr_SetString(PyExc_ValueError,
                         "capacity_window and replan_every must be >= 1, newton_steps, "
                         "search_points, plan_max_steps, rescue_points, joint_newton_steps, "
                         "plan_factors_skipped, line_newton_steps, rescue_halvings and "
-                        "viable_depth >= 0");
+                        "viable_depth >= 0, viable_depth <= 64");
         return -1;
     }
     if (read_float_tuple(factors, &self->plan_jerk_factors, &self->n_factors,

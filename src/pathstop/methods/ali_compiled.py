@@ -13,7 +13,8 @@ The tunables of the method are the class attributes of :class:`~pathstop.methods
 (``final_share``, ``newton_steps``, ...): :class:`AliCompiled` reads them when it is made, so
 changing one on ``Ali`` (as :mod:`benchmarks.ablation` does) changes both implementations. If a
 function of the reference has been replaced (``pathstop.curve.segment`` by the ablation, a method
-of ``Ali``), or a tunable has a value the C port does not take, an :class:`AliCompiled` made
+of ``Ali``), or a tunable has a value the C port does not take (a negative count, a
+``viable_depth`` over :data:`MAX_VIABLE_DEPTH`), an :class:`AliCompiled` made
 then runs the Python reference instead (:attr:`AliCompiled.compiled` is ``False``), so that
 what runs is always what the Python code says.
 """
@@ -71,6 +72,9 @@ _FLOAT_TUNABLES = (
     "viable_margin",
 )
 _BOOL_TUNABLES = ("wide_search", "viable_cubic")
+MAX_VIABLE_DEPTH = 64
+"""The deepest ``Ali.viable_depth`` the C core takes (its predicted samples live on the stack);
+a deeper one runs the Python reference."""
 
 
 _REFERENCE_NAMES = (
@@ -105,6 +109,8 @@ def _tunables() -> dict[str, Any] | None:
         if type(value) is not int or value < 0:
             return None
         values[name] = value
+    if values["viable_depth"] > MAX_VIABLE_DEPTH:
+        return None
     replan_every = Ali.replan_every
     if type(replan_every) is not int or replan_every < 1 or Ali.capacity_window < 1:
         return None
