@@ -1810,39 +1810,24 @@ ensure_capacity(AliCore *self)
 /* the deepest check viable_on takes: its predicted samples live on the stack */
 #define MAX_VIABLE_DEPTH 64
 
-/* Ali._viable_on: 1 if viable_depth steps after s pass the check, with viable_margin of each
-   limit kept free, on the path continued by as many samples, each the quadratic through the
-   last three (the cubic through the last four if cubic; the segments to predicted samples are
-   forgotten after) */
+/* one extrapolation of Ali._viable: 1 if viable_depth steps after s pass the check with the
+   limits kept (viable_margin already taken off), on the path continued by as many samples, each
+   the quadratic through the last three (the cubic through the last four if cubic; the segments
+   to predicted samples are forgotten after) */
 static int
 viable_on(AliCore *self, const PathView *p, double s, const double *q, double s1,
-          const double *q1, const double *v1, const Lim *lim, int cubic)
+          const double *q1, const double *v1, const Lim *kept, int cubic)
 {
     Py_ssize_t i, n = p->n;
     long long k = p->newest, j;
     int depth = self->viable_depth > 1 ? self->viable_depth : 1;
     double a[n], b[n], c[n], e[n], rows[depth * n], v[n], acc[n], s_out, q_out[n];
     double s_prev = s1, q_prev[n], v_prev[n], q_cur[n];
-    double acc_t[n], jerk_t[n], acc_c[n], jerk_c[n];
     int feasible = 1, r = 0, d;
     long iterations;
     PathView ext;
-    Lim kept = *lim;
     if (k - (cubic ? 3 : 2) < p->offset) {
         return 1;
-    }
-    if (self->viable_margin > 0.0) {
-        double keep = 1.0 - self->viable_margin;
-        for (i = 0; i < n; i++) {
-            acc_t[i] = lim->acc_t[i] * keep;
-            jerk_t[i] = lim->jerk_t[i] * keep;
-            acc_c[i] = lim->acc_c[i] * keep;
-            jerk_c[i] = lim->jerk_c[i] * keep;
-        }
-        kept.acc_t = acc_t;
-        kept.jerk_t = jerk_t;
-        kept.acc_c = acc_c;
-        kept.jerk_c = jerk_c;
     }
     if (read_sample(p, k, a) < 0 || read_sample(p, k - 1, b) < 0 || read_sample(p, k - 2, c) < 0 ||
         (cubic && read_sample(p, k - 3, e) < 0)) {
@@ -1873,7 +1858,7 @@ viable_on(AliCore *self, const PathView *p, double s, const double *q, double s1
         ext.len += 1;
         ext.newest += 1;
         ext.n_predicted += 1;
-        r = settle(self, &ext, s + (s - s_prev), s, q_cur, v, acc, &kept, &s_out, q_out,
+        r = settle(self, &ext, s + (s - s_prev), s, q_cur, v, acc, kept, &s_out, q_out,
                    &feasible, &iterations);
         if (r < 0 || !feasible) {
             break;
@@ -1890,16 +1875,34 @@ viable_on(AliCore *self, const PathView *p, double s, const double *q, double s1
     return r < 0 ? -1 : feasible;
 }
 
-/* Ali._viable: viable_on the quadratic extrapolation and, with viable_cubic, the cubic one */
+/* Ali._viable: viable_on the quadratic extrapolation and, with viable_cubic, the cubic one,
+   with viable_margin of each limit kept free in both */
 static int
 viable(AliCore *self, const PathView *p, double s, const double *q, double s1, const double *q1,
        const double *v1, const Lim *lim)
 {
-    int r = viable_on(self, p, s, q, s1, q1, v1, lim, 0);
+    Py_ssize_t i, n = p->n;
+    double acc_t[n], jerk_t[n], acc_c[n], jerk_c[n];
+    Lim kept = *lim;
+    int r;
+    if (self->viable_margin > 0.0) {
+        double keep = 1.0 - self->viable_margin;
+        for (i = 0; i < n; i++) {
+            acc_t[i] = lim->acc_t[i] * keep;
+            jerk_t[i] = lim->jerk_t[i] * keep;
+            acc_c[i] = lim->acc_c[i] * keep;
+            jerk_c[i] = lim->jerk_c[i] * keep;
+        }
+        kept.acc_t = acc_t;
+        kept.jerk_t = jerk_t;
+        kept.acc_c = acc_c;
+        kept.jerk_c = jerk_c;
+    }
+    r = viable_on(self, p, s, q, s1, q1, v1, &kept, 0);
     if (r <= 0 || !self->viable_cubic) {
         return r;
     }
-    return viable_on(self, p, s, q, s1, q1, v1, lim, 1);
+    return viable_on(self, p, s, q, s1, q1, v1, &kept, 1);
 }
 
 /* Ali._rescue: the first of rescue_points steps braking less than s, then of the shares 2^-j of

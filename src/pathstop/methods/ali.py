@@ -908,27 +908,9 @@ class Ali(BrakingMethod):
         by the cubic through the last four. The segments to predicted samples are computed for
         this check only.
         """
-        if not self._viable_on(path, s, q, s1, q1, v1, limits, False):
-            return False
-        return not self.viable_cubic or self._viable_on(path, s, q, s1, q1, v1, limits, True)
-
-    def _viable_on(
-        self,
-        path: DesiredPath,
-        s: float,
-        q: list[float],
-        s1: float,
-        q1: list[float],
-        v1: list[float],
-        limits: StepLimits,
-        cubic: bool,
-    ) -> bool:
-        """:meth:`_viable` on the path continued by the quadratic, or the cubic, extrapolation."""
         k = path.newest
-        if k - (3 if cubic else 2) < path.offset:
+        if k - 2 < path.offset:
             return True
-        samples = path.samples
-        added = 0
         if self.viable_margin > 0.0:
             keep = 1.0 - self.viable_margin
             limits = StepLimits(
@@ -938,24 +920,29 @@ class Ali(BrakingMethod):
                 [x * keep for x in limits.jerk_check],
                 limits.final_stop,
             )
-        try:
-            s_prev, q_prev, v_prev = s1, q1, v1
-            for _ in range(max(self.viable_depth, 1)):
-                samples.append(path.predicted(cubic))
-                added += 1
-                v = [x - y for x, y in zip(q, q_prev)]
-                acc = [x - y for x, y in zip(v, v_prev)]
-                s_next, q_next, feasible, _ = self._settle(
-                    path, s + (s - s_prev), s, q, v, acc, limits
-                )
-                if not feasible:
-                    return False
-                s_prev, q_prev, v_prev, s, q = s, q, v, s_next, q_next
-            return True
-        finally:
-            for j in range(added):
-                samples.pop()
-                self._cache.forget(k + j)
+        samples = path.samples
+        for cubic in (False, True) if self.viable_cubic else (False,):
+            if cubic and k - 3 < path.offset:
+                break
+            added = 0
+            try:
+                s_at, q_at, s_prev, q_prev, v_prev = s, q, s1, q1, v1
+                for _ in range(max(self.viable_depth, 1)):
+                    samples.append(path.predicted(cubic))
+                    added += 1
+                    v = [x - y for x, y in zip(q_at, q_prev)]
+                    acc = [x - y for x, y in zip(v, v_prev)]
+                    s_next, q_next, feasible, _ = self._settle(
+                        path, s_at + (s_at - s_prev), s_at, q_at, v, acc, limits
+                    )
+                    if not feasible:
+                        return False
+                    s_prev, q_prev, v_prev, s_at, q_at = s_at, q_at, v, s_next, q_next
+            finally:
+                for j in range(added):
+                    samples.pop()
+                    self._cache.forget(k + j)
+        return True
 
     def _rescue(
         self,
