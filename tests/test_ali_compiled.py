@@ -390,6 +390,7 @@ def test_a_stopper_reused_across_stops_and_resets(lockstep):
         {"viable_margin": 0.2, "viable_depth": 1},
         {"wide_search": False},
         {"viable_cubic": True},
+        {"arrival_credit": 0.5, "straight_reach_floor": 1.0, "straight_arrival_credit": 0.25},
     ],
     ids=lambda changes: ",".join(changes),
 )

@@ -5,6 +5,7 @@ from __future__ import annotations
 from unittest.mock import patch
 
 import numpy as np
+import pytest
 from benchmarks.bench_stop_map import kr16_limits, ptp_program
 from benchmarks.fuzz.cases import draw_case
 from benchmarks.fuzz.invariants import run_case
@@ -196,3 +197,32 @@ def test_one_axis_programs_turning_back_after_the_trigger_stop_on_the_path():
         with patch.object(Ali, "rest_margin", 0.0):
             without = run_case(params)
         assert bool(without.failures) == needs_margin, (seed, without.failures)
+
+
+CREDIT = {"arrival_credit": 0.5, "reach_floor": 1.0, "viable_depth": 4, "viable_cubic": True}
+"""The faster setting of session 10: it counts on samples arriving, and plans a shorter reach."""
+
+STRAIGHT_TURN_BACKS = (20291378, 20327864, 20329888, 20332570)
+"""Clean fuzz programs (``full``) straight at the trigger whose desired turns back or comes to
+rest within a step or two of it; with that setting everywhere, they left the path."""
+
+
+@pytest.mark.parametrize(
+    ("straight", "off_path"),
+    [
+        ({}, set()),  # the defaults' reserve where the path is straight at the trigger
+        ({"straight_reach_floor": 1.0}, {20291378, 20327864, 20329888}),
+        ({"straight_arrival_credit": 0.5}, {20291378, 20327864, 20329888}),
+        ({"straight_reach_floor": 1.0, "straight_arrival_credit": 0.5}, set(STRAIGHT_TURN_BACKS)),
+    ],
+)
+def test_a_path_straight_at_the_trigger_keeps_its_own_reach_floor_and_credit(straight, off_path):
+    off = set()
+    with patch.multiple(Ali, **{**CREDIT, **straight}):
+        for seed in STRAIGHT_TURN_BACKS:
+            outcome = run_case(draw_case(seed, "full"))
+            assert outcome.kind == "clean" and outcome.failures.keys() <= {"clean_stop"}, seed
+            if outcome.status != "stopped":
+                assert outcome.status == "off_path", (seed, outcome.status)
+                off.add(seed)
+    assert off == off_path

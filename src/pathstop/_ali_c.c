@@ -581,6 +581,8 @@ typedef struct {
     double join_share;
     double reach_floor;
     double arrival_credit;
+    double straight_reach_floor;
+    double straight_arrival_credit;
     double beyond_reserve;
     int rescue_points;
     int rescue_halvings; /* then shares 2^-j of the interval, j up to this */
@@ -619,6 +621,7 @@ typedef struct {
     int join_off_path;
     int axis_stop;
     int joint_ramp; /* the path was straight at the trigger: final ramp per axis */
+    int straight_start; /* the received path was one line at the trigger */
     long long line_end; /* the sample the running line stop ends before; -1: none */
     /* ActiveConstraint objects by axis and kind, made once */
     PyObject **active;
@@ -1240,11 +1243,15 @@ final_jerk(AliCore *self, const PathView *p, double jerk_up, double sigma1, doub
         /* more than the rest of the stop needs (reach_margin times the length of a stop whose
            deceleration peaks at acc_s or, where the jerk reaches no more, at sqrt(sigma1 J)) */
         double peak = py_min2(acc_s, py_sqrt(sigma1 * jerk));
-        double steps =
-            peak > 0.0 ? (py_div(sigma1, peak) + py_div(peak, jerk)) + self->reach_floor : 0.0;
+        /* (a path straight at the trigger may turn back along itself: there its own floor and
+           credit) */
+        double floor = self->straight_start ? self->straight_reach_floor : self->reach_floor;
+        double credit =
+            self->straight_start ? self->straight_arrival_credit : self->arrival_credit;
+        double steps = peak > 0.0 ? (py_div(sigma1, peak) + py_div(peak, jerk)) + floor : 0.0;
         double reach = (self->reach_margin * sigma1) * steps;
         /* samples that arrive while the robot gets there (arrival_credit of the steps) */
-        double beyond = py_max2(((s1 + reach) - s_top) - self->arrival_credit * steps, 0.0);
+        double beyond = py_max2(((s1 + reach) - s_top) - credit * steps, 0.0);
         for (f = 0; f < self->n_fractions; f++) {
             double fraction = self->fractions[f];
             double slopes[n];
@@ -2285,6 +2292,7 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
             return NULL;
         }
         straight_ahead = r;
+        self->straight_start = r;
         if (r) {
             int rest = comes_to_rest(self, p, v1, lim);
             if (rest < 0) {
@@ -2684,6 +2692,7 @@ AliCore_reset(AliCore *self, PyObject *Py_UNUSED(ignored))
     self->join_off_path = 0;
     self->axis_stop = 0;
     self->joint_ramp = 0;
+    self->straight_start = 0;
     self->line_end = -1;
     Py_RETURN_NONE;
 }
@@ -2762,7 +2771,7 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         Py_INCREF(dict);
     }
     state = Py_BuildValue(
-        "(i(diiiNiLdNddddididididiidii)NNNLiLNNNiiiL)", 1, self->final_share, self->capacity_window,
+        "(i(diiiNiLdNddddididididiidiidd)NNNLiLNNNiiiLi)", 1, self->final_share, self->capacity_window,
         self->newton_steps, self->search_points,
         tuple_of(self->plan_jerk_factors, self->n_factors), self->plan_max_steps,
         self->replan_every, self->reach_margin, tuple_of(self->fractions, self->n_fractions),
@@ -2770,7 +2779,8 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         self->rescue_points, self->straight_tolerance, self->joint_newton_steps,
         self->rest_margin, self->plan_factors_skipped, self->line_share,
         self->line_newton_steps, self->line_alignment, self->rescue_halvings, self->viable_depth,
-        self->viable_margin, self->wide_search, self->viable_cubic,
+        self->viable_margin, self->wide_search, self->viable_cubic, self->straight_reach_floor,
+        self->straight_arrival_credit,
         self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
         tuple_of(self->capacities, self->capacities ? self->n_capacities : 0),
         self->plan ? tuple_of(self->plan + self->plan_start, self->plan_len - self->plan_start)
@@ -2780,7 +2790,8 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         self->has_join ? Py_BuildValue("(dd)", self->join0, self->join1) : Py_NewRef(Py_None),
         self->has_old ? Py_BuildValue("(OLn)", self->old_samples, self->old_offset, self->old_n)
                       : Py_NewRef(Py_None),
-        self->join_off_path, self->axis_stop, self->joint_ramp, self->line_end);
+        self->join_off_path, self->axis_stop, self->joint_ramp, self->line_end,
+        self->straight_start);
     if (state == NULL) {
         Py_DECREF(dict);
         return NULL;
@@ -2808,14 +2819,15 @@ static PyObject *
 AliCore_setstate(AliCore *self, PyObject *arg)
 {
     PyObject *dict, *state, *tunables, *hist, *caps, *plan, *revision, *join, *old;
-    int version, plan_left_path, join_off_path, axis_stop, joint_ramp;
+    int version, plan_left_path, join_off_path, axis_stop, joint_ramp, straight_start;
     long long plan_revision, steps, line_end;
     Py_ssize_t count;
     PyObject *init_args, *r;
     if (!PyArg_ParseTuple(arg, "OO!", &dict, &PyTuple_Type, &state) ||
-        !PyArg_ParseTuple(state, "iO!OOOLpLOOOpppL", &version, &PyTuple_Type, &tunables, &hist,
+        !PyArg_ParseTuple(state, "iO!OOOLpLOOOpppLp", &version, &PyTuple_Type, &tunables, &hist,
                           &caps, &plan, &plan_revision, &plan_left_path, &steps, &revision,
-                          &join, &old, &join_off_path, &axis_stop, &joint_ramp, &line_end)) {
+                          &join, &old, &join_off_path, &axis_stop, &joint_ramp, &line_end,
+                          &straight_start)) {
         return NULL;
     }
     if (version != 1) {
@@ -2895,6 +2907,7 @@ AliCore_setstate(AliCore *self, PyObject *arg)
     self->axis_stop = axis_stop;
     self->joint_ramp = joint_ramp;
     self->line_end = line_end;
+    self->straight_start = straight_start;
     Py_RETURN_NONE;
 }
 
@@ -2920,6 +2933,8 @@ AliCore_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     self->join_share = 0.25;
     self->reach_floor = 2.0;
     self->arrival_credit = 0.0;
+    self->straight_reach_floor = 2.0;
+    self->straight_arrival_credit = 0.0;
     self->beyond_reserve = 3.0;
     self->rescue_points = 12;
     self->rescue_halvings = 8;
@@ -2975,7 +2990,7 @@ read_float_tuple(PyObject *seq, double **out, int *count, const char *what)
            reach_floor, arrival_credit, beyond_reserve, rescue_points, straight_tolerance,
            joint_newton_steps, rest_margin, plan_factors_skipped, line_share,
            line_newton_steps, line_alignment, rescue_halvings, viable_depth, viable_margin,
-           wide_search, viable_cubic) */
+           wide_search, viable_cubic, straight_reach_floor, straight_arrival_credit) */
 static int
 AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
 {
@@ -2987,15 +3002,17 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                             "joint_newton_steps", "rest_margin", "plan_factors_skipped",
                             "line_share", "line_newton_steps", "line_alignment",
                             "rescue_halvings", "viable_depth", "viable_margin", "wide_search",
-                            "viable_cubic", NULL};
+                            "viable_cubic", "straight_reach_floor", "straight_arrival_credit",
+                            NULL};
     double final_share, reach_margin, join_share, reach_floor, arrival_credit, beyond_reserve;
     double straight_tolerance, rest_margin, line_share, line_alignment, viable_margin;
+    double straight_reach_floor, straight_arrival_credit;
     int capacity_window, newton_steps, search_points, plan_max_steps, rescue_points;
     int joint_newton_steps, plan_factors_skipped, line_newton_steps, rescue_halvings, viable_depth;
     int wide_search, viable_cubic;
     long long replan_every;
     PyObject *factors, *fractions;
-    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddididididiidpp", names, &final_share,
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddididididiidppdd", names, &final_share,
                                      &capacity_window, &newton_steps, &search_points, &factors,
                                      &plan_max_steps, &replan_every, &reach_margin, &fractions,
                                      &join_share, &reach_floor, &arrival_credit,
@@ -3003,7 +3020,8 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                                      &joint_newton_steps, &rest_margin,
                                      &plan_factors_skipped, &line_share, &line_newton_steps,
                                      &line_alignment, &rescue_halvings, &viable_depth,
-                                     &viable_margin, &wide_search, &viable_cubic)) {
+                                     &viable_margin, &wide_search, &viable_cubic,
+                                     &straight_reach_floor, &straight_arrival_credit)) {
         return -1;
     }
     if (capacity_window < 1 || newton_steps < 0 || search_points < 0 || plan_max_steps < 0 ||
@@ -3047,6 +3065,8 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
     self->viable_margin = viable_margin;
     self->wide_search = wide_search;
     self->viable_cubic = viable_cubic;
+    self->straight_reach_floor = straight_reach_floor;
+    self->straight_arrival_credit = straight_arrival_credit;
     /* buffers sized by the tunables are made at the first step */
     PyMem_Free(self->capacities);
     PyMem_Free(self->plan);

@@ -40,6 +40,8 @@ class AliCore:
         viable_margin: float,
         wide_search: bool,
         viable_cubic: bool,
+        straight_reach_floor: float,
+        straight_arrival_credit: float,
     ) -> None: ...
     def step(
         self,

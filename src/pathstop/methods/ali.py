@@ -145,6 +145,11 @@ class Ali(BrakingMethod):
     """The rest of the stop is taken as this many times its estimated length."""
     reach_floor = 2.0
     """Steps added to the estimated length of the rest of the stop."""
+    straight_reach_floor = 2.0
+    """``reach_floor`` where the received path was straight at the trigger: a straight path may
+    turn back along itself within a few samples of it."""
+    straight_arrival_credit = 0.0
+    """``arrival_credit`` there: the credit counts on samples that carry the path on."""
     arrival_credit = 0.0
     """Share of the stop's estimated steps credited, as samples, to the unreceived path (the
     ablation measures 0.5: faster stops, but more that leave the path)."""
@@ -212,6 +217,7 @@ class Ali(BrakingMethod):
         self._join_off_path = False
         self._axis_stop = False  # left the path: every axis brakes on its own
         self._joint_ramp = False  # the path was straight at the trigger: final ramp per axis
+        self._straight_start = False  # the received path was one line at the trigger
         self._line_end: int | None = None  # the sample the running line stop ends before
 
     def reset(self) -> None:
@@ -228,6 +234,7 @@ class Ali(BrakingMethod):
         self._join_off_path = False
         self._axis_stop = False
         self._joint_ramp = False
+        self._straight_start = False
         self._line_end = None
 
     # -- the curve -------------------------------------------------------------------------
@@ -356,6 +363,7 @@ class Ali(BrakingMethod):
         straight = False  # the received path from s1 on is one line (tested when needed)
         if self._steps == 1 and self.straight_tolerance >= 0.0:
             straight = self._straight(path, s1)
+            self._straight_start = straight
             self._joint_ramp = straight and not self._comes_to_rest(path, v1, limits)
         if self._revision is None:
             self._revision = path.revision
@@ -640,11 +648,17 @@ class Ali(BrakingMethod):
             # more than the rest of the stop needs (reach_margin times the length of a stop whose
             # deceleration peaks at acc_s or, where the jerk reaches no more, at sqrt(sigma1 J))
             peak = min(acc_s, math.sqrt(sigma1 * jerk))
-            steps = sigma1 / peak + peak / jerk + self.reach_floor if peak > 0 else 0.0
+            # (a path straight at the trigger may turn back along itself: there its own floor
+            # and credit)
+            if self._straight_start:
+                floor, credit = self.straight_reach_floor, self.straight_arrival_credit
+            else:
+                floor, credit = self.reach_floor, self.arrival_credit
+            steps = sigma1 / peak + peak / jerk + floor if peak > 0 else 0.0
             reach = self.reach_margin * sigma1 * steps
             # samples that arrive while the robot gets there are known by then (a credit of
-            # arrival_credit of the stop's steps; 0 = none, the default)
-            beyond = max(s1 + reach - s_top - self.arrival_credit * steps, 0.0)
+            # arrival_credit of the stop's steps)
+            beyond = max(s1 + reach - s_top - credit * steps, 0.0)
             for fraction in self.geometry_fractions:
                 slopes = self._slope(path, min(s1 + fraction * reach, s_top))
                 if fraction == 1.0 and beyond > 0.0:

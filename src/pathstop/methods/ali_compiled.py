@@ -70,6 +70,8 @@ _FLOAT_TUNABLES = (
     "line_share",
     "line_alignment",
     "viable_margin",
+    "straight_reach_floor",
+    "straight_arrival_credit",
 )
 _BOOL_TUNABLES = ("wide_search", "viable_cubic")
 MAX_VIABLE_DEPTH = 64
@@ -191,6 +193,8 @@ if COMPILED_AVAILABLE:
         "viable_margin": 0.0,
         "wide_search": False,
         "viable_cubic": False,
+        "straight_reach_floor": 2.0,
+        "straight_arrival_credit": 0.0,
     }
     """Arguments of the C core of an :class:`AliCompiled` that runs the Python reference."""
 
