@@ -87,9 +87,9 @@ VARIANTS: dict[str, Callable[[], AbstractContextManager[object]]] = {
     "viable_depth 4)": (
         lambda: patch.multiple(Ali, arrival_credit=0.5, reach_floor=1.0, viable_depth=4)
     ),
-    "the same, checked on the cubic extrapolation too (viable_cubic True)": (
+    "the same, checked on the cubic extrapolation too (viable_cubic_depth 4)": (
         lambda: patch.multiple(
-            Ali, arrival_credit=0.5, reach_floor=1.0, viable_depth=4, viable_cubic=True
+            Ali, arrival_credit=0.5, reach_floor=1.0, viable_depth=4, viable_cubic_depth=4
         )
     ),
     "no final ramp per axis in joint space on straight paths (straight_tolerance -1)": (

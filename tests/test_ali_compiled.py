@@ -389,7 +389,8 @@ def test_a_stopper_reused_across_stops_and_resets(lockstep):
         {"viable_margin": 0.0},
         {"viable_margin": 0.2, "viable_depth": 1},
         {"wide_search": False},
-        {"viable_cubic": True},
+        {"viable_cubic_depth": 2},
+        {"viable_cubic_depth": 5, "viable_depth": 1},
         {"arrival_credit": 0.5, "straight_reach_floor": 1.0, "straight_arrival_credit": 0.25},
     ],
     ids=lambda changes: ",".join(changes),
@@ -422,7 +423,7 @@ def test_the_exact_line_stop_step_for_step(changes, lockstep):
         # fewer halvings than the points' spacing asks for: every point, no halving
         {"rescue_halvings": 0, "rescue_points": 3},
         # the arrival credit, checked on both extrapolations
-        {"arrival_credit": 0.5, "reach_floor": 1.0, "viable_depth": 4, "viable_cubic": True},
+        {"arrival_credit": 0.5, "reach_floor": 1.0, "viable_depth": 4, "viable_cubic_depth": 1},
     ],
 )
 def test_the_rescue_in_a_narrow_corridor_step_for_step(changes, lockstep):
@@ -462,6 +463,10 @@ def test_a_check_deeper_than_the_core_takes_runs_the_python_reference():
     _ali_c.AliCore(**tunables)  # the deepest it takes
     with pytest.raises(ValueError, match="viable_depth"):
         _ali_c.AliCore(**{**tunables, "viable_depth": depth + 1})
+    with pytest.raises(ValueError, match="viable_cubic_depth"):
+        _ali_c.AliCore(**{**tunables, "viable_cubic_depth": depth + 1})
+    with patch.object(Ali, "viable_cubic_depth", depth + 1):
+        assert not AliCompiled().compiled
 
 
 def test_a_replaced_reference_function_runs_the_python_reference():

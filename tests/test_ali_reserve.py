@@ -186,7 +186,8 @@ CREDIT_CORRIDOR = (1522, 4229, 7620, 7621, 7622, 7624)
     [
         ({"viable_depth": 2}, {1522, 4229, 7620, 7621, 7622}),  # two steps checked
         ({}, {4229}),  # four steps, on the quadratic extrapolation alone
-        ({"viable_cubic": True}, set()),  # and on the cubic one
+        ({"viable_cubic_depth": 4}, set()),  # and on the cubic one
+        ({"viable_cubic_depth": 1}, set()),  # one step on the cubic one is enough here
     ],
 )
 def test_with_the_arrival_credit_the_check_needs_both_extrapolations(changes, off_path):

@@ -199,7 +199,7 @@ def test_one_axis_programs_turning_back_after_the_trigger_stop_on_the_path():
         assert bool(without.failures) == needs_margin, (seed, without.failures)
 
 
-CREDIT = {"arrival_credit": 0.5, "reach_floor": 1.0, "viable_depth": 4, "viable_cubic": True}
+CREDIT = {"arrival_credit": 0.5, "reach_floor": 1.0, "viable_depth": 4, "viable_cubic_depth": 1}
 """The faster setting of session 10: it counts on samples arriving, and plans a shorter reach."""
 
 STRAIGHT_TURN_BACKS = (20291378, 20327864, 20329888, 20332570)

@@ -462,14 +462,30 @@ cache_evict(SegCache *c)
     cache_rebuild(c);
 }
 
-/* SegmentCache.forget(m): drop segment m if cached */
+/* SegmentCache.forget(m): drop segment m if cached (and re-place the keys after it in its
+   run of the table, which a lookup must still reach) */
 static void
 cache_forget(SegCache *c, long long m)
 {
-    int slot = cache_find(c, m);
-    if (slot >= 0) {
-        c->used[slot] = 0;
-        cache_rebuild(c);
+    unsigned h = cache_hash(m);
+    int slot;
+    for (;;) {
+        slot = c->table[h];
+        if (slot == 0) {
+            return;
+        }
+        if (c->keys[slot - 1] == m) {
+            break;
+        }
+        h = (h + 1) & (CACHE_TABLE - 1);
+    }
+    c->used[slot - 1] = 0;
+    c->table[h] = 0;
+    c->count--;
+    for (h = (h + 1) & (CACHE_TABLE - 1); c->table[h] != 0; h = (h + 1) & (CACHE_TABLE - 1)) {
+        slot = c->table[h];
+        c->table[h] = 0;
+        cache_insert_key(c, slot - 1);
     }
 }
 
@@ -588,7 +604,7 @@ typedef struct {
     int rescue_halvings; /* then shares 2^-j of the interval, j up to this */
     int viable_depth;    /* steps checked after the chosen one */
     int wide_search;     /* settle searches all of [s1, newest] if the plan's sides fail */
-    int viable_cubic;    /* viable() also on the cubic extrapolation */
+    int viable_cubic_depth; /* steps viable() also checks on the cubic extrapolation */
     double viable_margin; /* share of each limit kept free in those steps */
     double straight_tolerance;
     int joint_newton_steps;
@@ -1817,17 +1833,16 @@ ensure_capacity(AliCore *self)
 /* the deepest check viable_on takes: its predicted samples live on the stack */
 #define MAX_VIABLE_DEPTH 64
 
-/* one extrapolation of Ali._viable: 1 if viable_depth steps after s pass the check with the
-   limits kept (viable_margin already taken off), on the path continued by as many samples, each
-   the quadratic through the last three (the cubic through the last four if cubic; the segments
-   to predicted samples are forgotten after) */
+/* one extrapolation of Ali._viable: 1 if depth steps after s pass the check with the limits
+   kept (viable_margin already taken off), on the path continued by as many samples, each the
+   quadratic through the last three (the cubic through the last four if cubic; the segments to
+   predicted samples are forgotten after) */
 static int
 viable_on(AliCore *self, const PathView *p, double s, const double *q, double s1,
-          const double *q1, const double *v1, const Lim *kept, int cubic)
+          const double *q1, const double *v1, const Lim *kept, int cubic, int depth)
 {
     Py_ssize_t i, n = p->n;
     long long k = p->newest, j;
-    int depth = self->viable_depth > 1 ? self->viable_depth : 1;
     double a[n], b[n], c[n], e[n], rows[depth * n], v[n], acc[n], s_out, q_out[n];
     double s_prev = s1, q_prev[n], v_prev[n], q_cur[n];
     int feasible = 1, r = 0, d;
@@ -1882,8 +1897,9 @@ viable_on(AliCore *self, const PathView *p, double s, const double *q, double s1
     return r < 0 ? -1 : feasible;
 }
 
-/* Ali._viable: viable_on the quadratic extrapolation and, with viable_cubic, the cubic one,
-   with viable_margin of each limit kept free in both */
+/* Ali._viable: viable_on the quadratic extrapolation, viable_depth steps (at least 1), then
+   on the cubic one, viable_cubic_depth steps (0: not), with viable_margin of each limit kept
+   free in both */
 static int
 viable(AliCore *self, const PathView *p, double s, const double *q, double s1, const double *q1,
        const double *v1, const Lim *lim)
@@ -1905,11 +1921,12 @@ viable(AliCore *self, const PathView *p, double s, const double *q, double s1, c
         kept.acc_c = acc_c;
         kept.jerk_c = jerk_c;
     }
-    r = viable_on(self, p, s, q, s1, q1, v1, &kept, 0);
-    if (r <= 0 || !self->viable_cubic) {
+    r = viable_on(self, p, s, q, s1, q1, v1, &kept, 0,
+                  self->viable_depth > 1 ? self->viable_depth : 1);
+    if (r <= 0 || self->viable_cubic_depth < 1) {
         return r;
     }
-    return viable_on(self, p, s, q, s1, q1, v1, &kept, 1);
+    return viable_on(self, p, s, q, s1, q1, v1, &kept, 1, self->viable_cubic_depth);
 }
 
 /* Ali._rescue: the first of rescue_points steps braking less than s, then of the shares 2^-j of
@@ -2779,7 +2796,8 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         self->rescue_points, self->straight_tolerance, self->joint_newton_steps,
         self->rest_margin, self->plan_factors_skipped, self->line_share,
         self->line_newton_steps, self->line_alignment, self->rescue_halvings, self->viable_depth,
-        self->viable_margin, self->wide_search, self->viable_cubic, self->straight_reach_floor,
+        self->viable_margin, self->wide_search, self->viable_cubic_depth,
+        self->straight_reach_floor,
         self->straight_arrival_credit,
         self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
         tuple_of(self->capacities, self->capacities ? self->n_capacities : 0),
@@ -2940,7 +2958,7 @@ AliCore_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     self->rescue_halvings = 8;
     self->viable_depth = 2;
     self->wide_search = 1;
-    self->viable_cubic = 0;
+    self->viable_cubic_depth = 0;
     self->viable_margin = 0.03;
     self->straight_tolerance = 1e-9;
     self->joint_newton_steps = 1;
@@ -2990,7 +3008,7 @@ read_float_tuple(PyObject *seq, double **out, int *count, const char *what)
            reach_floor, arrival_credit, beyond_reserve, rescue_points, straight_tolerance,
            joint_newton_steps, rest_margin, plan_factors_skipped, line_share,
            line_newton_steps, line_alignment, rescue_halvings, viable_depth, viable_margin,
-           wide_search, viable_cubic, straight_reach_floor, straight_arrival_credit) */
+           wide_search, viable_cubic_depth, straight_reach_floor, straight_arrival_credit) */
 static int
 AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
 {
@@ -3002,17 +3020,18 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                             "joint_newton_steps", "rest_margin", "plan_factors_skipped",
                             "line_share", "line_newton_steps", "line_alignment",
                             "rescue_halvings", "viable_depth", "viable_margin", "wide_search",
-                            "viable_cubic", "straight_reach_floor", "straight_arrival_credit",
+                            "viable_cubic_depth", "straight_reach_floor",
+                            "straight_arrival_credit",
                             NULL};
     double final_share, reach_margin, join_share, reach_floor, arrival_credit, beyond_reserve;
     double straight_tolerance, rest_margin, line_share, line_alignment, viable_margin;
     double straight_reach_floor, straight_arrival_credit;
     int capacity_window, newton_steps, search_points, plan_max_steps, rescue_points;
     int joint_newton_steps, plan_factors_skipped, line_newton_steps, rescue_halvings, viable_depth;
-    int wide_search, viable_cubic;
+    int wide_search, viable_cubic_depth;
     long long replan_every;
     PyObject *factors, *fractions;
-    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddididididiidppdd", names, &final_share,
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddididididiidpidd", names, &final_share,
                                      &capacity_window, &newton_steps, &search_points, &factors,
                                      &plan_max_steps, &replan_every, &reach_margin, &fractions,
                                      &join_share, &reach_floor, &arrival_credit,
@@ -3020,19 +3039,21 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                                      &joint_newton_steps, &rest_margin,
                                      &plan_factors_skipped, &line_share, &line_newton_steps,
                                      &line_alignment, &rescue_halvings, &viable_depth,
-                                     &viable_margin, &wide_search, &viable_cubic,
+                                     &viable_margin, &wide_search, &viable_cubic_depth,
                                      &straight_reach_floor, &straight_arrival_credit)) {
         return -1;
     }
     if (capacity_window < 1 || newton_steps < 0 || search_points < 0 || plan_max_steps < 0 ||
         replan_every < 1 || rescue_points < 0 || joint_newton_steps < 0 ||
         plan_factors_skipped < 0 || line_newton_steps < 0 || rescue_halvings < 0 ||
-        viable_depth < 0 || viable_depth > MAX_VIABLE_DEPTH) {
+        viable_depth < 0 || viable_depth > MAX_VIABLE_DEPTH || viable_cubic_depth < 0 ||
+        viable_cubic_depth > MAX_VIABLE_DEPTH) {
         PyErr_SetString(PyExc_ValueError,
                         "capacity_window and replan_every must be >= 1, newton_steps, "
                         "search_points, plan_max_steps, rescue_points, joint_newton_steps, "
-                        "plan_factors_skipped, line_newton_steps, rescue_halvings and "
-                        "viable_depth >= 0, viable_depth <= 64");
+                        "plan_factors_skipped, line_newton_steps, rescue_halvings, "
+                        "viable_depth and viable_cubic_depth >= 0, viable_depth and "
+                        "viable_cubic_depth <= 64");
         return -1;
     }
     if (read_float_tuple(factors, &self->plan_jerk_factors, &self->n_factors,
@@ -3064,7 +3085,7 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
     self->viable_depth = viable_depth;
     self->viable_margin = viable_margin;
     self->wide_search = wide_search;
-    self->viable_cubic = viable_cubic;
+    self->viable_cubic_depth = viable_cubic_depth;
     self->straight_reach_floor = straight_reach_floor;
     self->straight_arrival_credit = straight_arrival_credit;
     /* buffers sized by the tunables are made at the first step */

@@ -39,7 +39,7 @@ class AliCore:
         viable_depth: int,
         viable_margin: float,
         wide_search: bool,
-        viable_cubic: bool,
+        viable_cubic_depth: int,
         straight_reach_floor: float,
         straight_arrival_credit: float,
     ) -> None: ...

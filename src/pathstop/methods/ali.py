@@ -173,10 +173,10 @@ class Ali(BrakingMethod):
     """Share of each limit kept free in the steps that check looks ahead: the chosen step keeps
     clear of the edge of a narrow corridor, since the samples it predicts are not the ones that
     arrive (0: as before session 9; 2 of the 10,000 KR 16-2 stop-map stops off the path)."""
-    viable_cubic = False
-    """Also check those steps on the path continued by the cubic through the last four samples
-    (a desired trajectory whose jerk holds is predicted exactly by it, one whose jerk changes by
-    the quadratic)."""
+    viable_cubic_depth = 0
+    """Steps that check also takes on the path continued by the cubic through the last four
+    samples (0: none; a desired trajectory whose jerk holds is predicted exactly by it, one
+    whose jerk changes by the quadratic)."""
     straight_tolerance = 1e-9
     """Largest distance of the received curve from a line at the trigger, relative to its chord
     per sample, for which the final ramp is planned per axis in joint space (negative: never;
@@ -918,7 +918,7 @@ class Ali(BrakingMethod):
         Each next sample is predicted by the quadratic through the last three
         (:meth:`DesiredPath.predicted`, as for an ignored sample), one more for each step; each
         step is the nearest that passes the check (:meth:`_settle`) to the one that keeps the
-        advance of ``s``. With ``viable_cubic`` the steps must also pass on the path continued
+        advance of ``s``. Then ``viable_cubic_depth`` steps must also pass on the path continued
         by the cubic through the last four. The segments to predicted samples are computed for
         this check only.
         """
@@ -935,13 +935,13 @@ class Ali(BrakingMethod):
                 limits.final_stop,
             )
         samples = path.samples
-        for cubic in (False, True) if self.viable_cubic else (False,):
-            if cubic and k - 3 < path.offset:
+        for cubic, depth in ((False, max(self.viable_depth, 1)), (True, self.viable_cubic_depth)):
+            if cubic and (depth < 1 or k - 3 < path.offset):
                 break
             added = 0
             try:
                 s_at, q_at, s_prev, q_prev, v_prev = s, q, s1, q1, v1
-                for _ in range(max(self.viable_depth, 1)):
+                for _ in range(depth):
                     samples.append(path.predicted(cubic))
                     added += 1
                     v = [x - y for x, y in zip(q_at, q_prev)]

@@ -14,9 +14,9 @@ The tunables of the method are the class attributes of :class:`~pathstop.methods
 changing one on ``Ali`` (as :mod:`benchmarks.ablation` does) changes both implementations. If a
 function of the reference has been replaced (``pathstop.curve.segment`` by the ablation, a method
 of ``Ali``), or a tunable has a value the C port does not take (a negative count, a
-``viable_depth`` over :data:`MAX_VIABLE_DEPTH`), an :class:`AliCompiled` made
-then runs the Python reference instead (:attr:`AliCompiled.compiled` is ``False``), so that
-what runs is always what the Python code says.
+``viable_depth`` or ``viable_cubic_depth`` over :data:`MAX_VIABLE_DEPTH`), an
+:class:`AliCompiled` made then runs the Python reference instead (:attr:`AliCompiled.compiled`
+is ``False``), so that what runs is always what the Python code says.
 """
 
 from __future__ import annotations
@@ -57,6 +57,7 @@ _INT_TUNABLES = (
     "line_newton_steps",
     "rescue_halvings",
     "viable_depth",
+    "viable_cubic_depth",
 )
 _FLOAT_TUNABLES = (
     "final_share",
@@ -73,10 +74,10 @@ _FLOAT_TUNABLES = (
     "straight_reach_floor",
     "straight_arrival_credit",
 )
-_BOOL_TUNABLES = ("wide_search", "viable_cubic")
+_BOOL_TUNABLES = ("wide_search",)
 MAX_VIABLE_DEPTH = 64
-"""The deepest ``Ali.viable_depth`` the C core takes (its predicted samples live on the stack);
-a deeper one runs the Python reference."""
+"""The deepest ``Ali.viable_depth`` and ``viable_cubic_depth`` the C core takes (its predicted
+samples live on the stack); a deeper one runs the Python reference."""
 
 
 _REFERENCE_NAMES = (
@@ -111,7 +112,7 @@ def _tunables() -> dict[str, Any] | None:
         if type(value) is not int or value < 0:
             return None
         values[name] = value
-    if values["viable_depth"] > MAX_VIABLE_DEPTH:
+    if max(values["viable_depth"], values["viable_cubic_depth"]) > MAX_VIABLE_DEPTH:
         return None
     replan_every = Ali.replan_every
     if type(replan_every) is not int or replan_every < 1 or Ali.capacity_window < 1:
@@ -192,7 +193,7 @@ if COMPILED_AVAILABLE:
         "viable_depth": 1,
         "viable_margin": 0.0,
         "wide_search": False,
-        "viable_cubic": False,
+        "viable_cubic_depth": 0,
         "straight_reach_floor": 2.0,
         "straight_arrival_credit": 0.0,
     }
