@@ -13,7 +13,7 @@ from pathstop.final_stop import reduced_acceleration_limits
 from pathstop.limits import Limits
 from pathstop.methods import METHODS, make_method
 from pathstop.methods.base import StepLimits, velocity_and_acceleration
-from pathstop.path import KEEP_BEHIND, DesiredPath
+from pathstop.path import KEEP_BEHIND, TRIM_SLACK, DesiredPath
 from pathstop.status import StepInfo, StepStatus, StopperState
 
 __all__ = ["Stopper", "DEFAULT_MARGIN"]
@@ -87,6 +87,8 @@ class Stopper:
         self.final_stop = bool(final_stop)
         self.margin = float(margin)
         self._method = make_method(method)
+        # the method computes its step from the last three commands (its own final stop, or none)
+        self._from_history = not (self.final_stop and not self._method.own_final_stop)
         n = limits.n_axes
         self._abar_target = [float(x) * (1.0 - 2.0 * margin) for x in limits.abar]
         self._jbar_target = [float(x) * (1.0 - 2.0 * margin) for x in limits.jbar]
@@ -242,10 +244,13 @@ class Stopper:
             sample = self._predicted_sample()
             if self._state is StopperState.FOLLOWING:
                 self._trigger_pending = True
-        elif self._state is StopperState.BRAKING:
+        elif self._state is StopperState.BRAKING and (
+            self._path_end is not None or sample == self._path.samples[-1]
+        ):
             sample = self._check_path_end(sample)
-        self._path.append(sample)
-        k = self._path.newest
+        path = self._path
+        path.append(sample)
+        k = path.offset + len(path.samples) - 1  # path.newest
         if k == 0:
             self._q1 = self._q2 = self._q3 = sample
         if self._trigger_pending:
@@ -405,7 +410,7 @@ class Stopper:
 
     def _brake(self, k: int) -> tuple[list[float], StepInfo]:
         q1, q2, q3 = self._q1, self._q2, self._q3
-        if self.final_stop and not self._method.own_final_stop:
+        if not self._from_history:
             v1, a1 = velocity_and_acceleration(q1, q2, q3)
             acc_target = reduced_acceleration_limits(v1, a1, self._abar_target, self._jbar_target)
             limits = StepLimits(
@@ -422,7 +427,10 @@ class Stopper:
             )
         q, s, active, iterations, feasible, on_path = outcome
         self._s = s
-        self._path.forget_before((k if s != s else math.floor(s)) - KEEP_BEHIND)  # nan: k
+        path = self._path
+        keep = (k if s != s else math.floor(s)) - KEEP_BEHIND  # nan: k
+        if keep - path.offset >= TRIM_SLACK:
+            path.forget_before(keep)
         if not feasible:
             status = StepStatus.INFEASIBLE
         elif not on_path:
