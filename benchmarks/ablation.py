@@ -49,8 +49,11 @@ VARIANTS: dict[str, Callable[[], AbstractContextManager[object]]] = {
     "geometry read at 4 points, reach_margin 1.5": lambda: patch.multiple(
         Ali, geometry_fractions=(0.25, 0.5, 0.75, 1.0), reach_margin=1.5
     ),
-    "credit for samples arriving during the stop (arrival_credit 0.5, reach_floor 1)": (
-        lambda: patch.multiple(Ali, arrival_credit=0.5, reach_floor=1.0)
+    "no credit for samples arriving during the stop (arrival_credit 0, reach_floor 2, "
+    "before session 11)": (lambda: patch.multiple(Ali, arrival_credit=0.0, reach_floor=2.0)),
+    "the credit and floor of curves also on paths straight at the trigger "
+    "(straight_reach_floor 1, straight_arrival_credit 0.5)": (
+        lambda: patch.multiple(Ali, straight_reach_floor=1.0, straight_arrival_credit=0.5)
     ),
     "unreceived path bounded by its jerk limit alone (beyond_reserve inf, as before)": (
         lambda: patch.object(Ali, "beyond_reserve", float("inf"))
@@ -77,19 +80,22 @@ VARIANTS: dict[str, Callable[[], AbstractContextManager[object]]] = {
     "all three as before session 9 (viable_depth 1, viable_margin 0, rescue_halvings 0)": (
         lambda: patch.multiple(Ali, viable_depth=1, viable_margin=0.0, rescue_halvings=0)
     ),
-    "a smaller reserve checked four steps ahead (reach_margin 2, viable_depth 4)": (
-        lambda: patch.multiple(Ali, reach_margin=2.0, viable_depth=4)
-    ),
     "no search beyond both sides of the plan (wide_search False, before session 10)": (
         lambda: patch.object(Ali, "wide_search", False)
     ),
-    "the arrival credit checked four steps ahead (arrival_credit 0.5, reach_floor 1, "
-    "viable_depth 4)": (
-        lambda: patch.multiple(Ali, arrival_credit=0.5, reach_floor=1.0, viable_depth=4)
+    "the check looks two steps ahead (viable_depth 2, before session 11)": (
+        lambda: patch.object(Ali, "viable_depth", 2)
     ),
-    "the same, checked on the cubic extrapolation too (viable_cubic_depth 4)": (
+    "no step checked on the cubic extrapolation (viable_cubic_depth 0)": (
+        lambda: patch.object(Ali, "viable_cubic_depth", 0)
+    ),
+    "four steps checked on the cubic extrapolation (viable_cubic_depth 4)": (
+        lambda: patch.object(Ali, "viable_cubic_depth", 4)
+    ),
+    "the defaults of session 10 (arrival_credit 0, reach_floor 2, viable_depth 2, "
+    "viable_cubic_depth 0)": (
         lambda: patch.multiple(
-            Ali, arrival_credit=0.5, reach_floor=1.0, viable_depth=4, viable_cubic_depth=4
+            Ali, arrival_credit=0.0, reach_floor=2.0, viable_depth=2, viable_cubic_depth=0
         )
     ),
     "no final ramp per axis in joint space on straight paths (straight_tolerance -1)": (
@@ -121,6 +127,7 @@ def run(n_cases: int, seed: int) -> str:
         with make():
             violating, worst, ratios, infeasible, off_path = 0, 1.0, [], 0, 0
             lines: list[float] = []
+            curved: list[float] = []
             compiled = pathstop.methods.make_method("ali")
             implementation = "C" if getattr(compiled, "compiled", False) else "Python"
             start = time.perf_counter()
@@ -135,13 +142,13 @@ def run(n_cases: int, seed: int) -> str:
                 off_path += result.status is pathstop.StopStatus.OFF_PATH
                 if bound > 0:
                     ratios.append(result.stop_steps / bound)
-                    if case.family == "line":
-                        lines.append(result.stop_steps / bound)
+                    (lines if case.family == "line" else curved).append(result.stop_steps / bound)
             seconds = time.perf_counter() - start
         r = np.array(ratios)
         rows.append(
             f"| {name} | {violating} | {worst:.3g} | {infeasible} | {off_path} | "
-            f"{np.median(r):.3f} | {np.percentile(r, 95):.3f} | {np.median(lines):.3f} | "
+            f"{np.median(r):.3f} | {np.percentile(r, 95):.3f} | {np.percentile(curved, 95):.3f} | "
+            f"{np.median(lines):.3f} | "
             f"{1e3 * seconds / len(cases):.2f} ({implementation}) |"
         )
     header = (
@@ -151,8 +158,8 @@ def run(n_cases: int, seed: int) -> str:
         f"with other work (times are indicative; C: the compiled core, Python: the reference, "
         f"which runs where a variant replaces one of its functions).\n\n"
         "| variant | violating stops | worst ratio | infeasible steps | stops off the path "
-        "| stop-time ratio median | p95 | median on lines | ms per stop |\n"
-        "|---|---|---|---|---|---|---|---|---|\n"
+        "| stop-time ratio median | p95 | p95 on curves | median on lines | ms per stop |\n"
+        "|---|---|---|---|---|---|---|---|---|---|\n"
     )
     return header + "\n".join(rows) + "\n"
 

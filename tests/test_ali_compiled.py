@@ -255,7 +255,7 @@ FUZZ_BASE_SEED = 20_000
 
 
 @pytest.mark.parametrize(
-    ("profile", "n_cases", "least_steps"), [("short", 1000, 25_000), ("full", 100, 4_500)]
+    ("profile", "n_cases", "least_steps"), [("short", 1100, 25_000), ("full", 100, 4_500)]
 )
 def test_fuzz_cases_with_faults_and_corrections_step_for_step(
     profile, n_cases, least_steps, lockstep

@@ -11,6 +11,8 @@ from unittest.mock import patch
 import numpy as np
 import pytest
 from benchmarks.bench_stop_map import kr16_limits, ptp_program
+from benchmarks.fuzz.cases import draw_case
+from benchmarks.fuzz.invariants import run_case
 
 import pathstop
 from pathstop import corpus
@@ -110,15 +112,22 @@ def test_the_predicted_segments_are_not_kept():
     assert seen and not any(seen)
 
 
+NO_CREDIT = {"arrival_credit": 0.0, "reach_floor": 2.0, "viable_cubic_depth": 0}
+"""The reserve of the defaults before session 11, for which the session-9 checks were measured."""
+
+
 def test_the_bound_from_the_acceleration_limit_speeds_up_stops_on_lines():
     cases = corpus.straight_lines(40, seed=3)
 
     def steps(beyond_reserve):
         # the ramp in s, which plans with the reserve (the joint-space ramp that lines get by
         # default plans without one: tests/test_ali_straight.py)
+        # (without the arrival credit of the defaults since session 11, which leaves the reserve
+        # less to do: with it the bound saves 0.2 % of these steps, 3,538 -> 3,530)
         with (
             patch.object(Ali, "beyond_reserve", beyond_reserve),
             patch.object(Ali, "straight_tolerance", -1.0),
+            patch.multiple(Ali, **NO_CREDIT),
         ):
             return [
                 pathstop.simulate_stop(c.q_desired, c.trigger, c.limits, "ali").stop_steps
@@ -150,7 +159,7 @@ NARROW_CORRIDOR = (226, 408, 409, 1381, 1382, 1526, 4065, 7624)
         (2, 8, 0.0, {1382, 4065}),  # the margin: predicted samples are not the ones that arrive
         (1, 8, 0.03, {1526, 7624}),  # two steps checked: the dead end shows a step earlier
         (2, 0, 0.03, {408, 409, 4065}),  # the halvings find the corridor between the points
-        (Ali.viable_depth, Ali.rescue_halvings, Ali.viable_margin, set()),  # the defaults
+        (2, 8, 0.03, set()),  # the session-9 defaults
     ],
 )
 def test_a_narrow_corridor_needs_two_steps_checked_with_a_margin_and_a_finer_rescue(
@@ -164,7 +173,7 @@ def test_a_narrow_corridor_needs_two_steps_checked_with_a_margin_and_a_finer_res
         "rescue_halvings": rescue_halvings,
         "viable_margin": viable_margin,
     }
-    with patch.multiple(Ali, **changes):
+    with patch.multiple(Ali, **NO_CREDIT, **changes):
         for trigger in NARROW_CORRIDOR:
             result = pathstop.simulate_stop(program[: trigger + 400], trigger, limits, "ali")
             assert result.check().limits.ok, trigger  # off the path or not: within the limits
@@ -174,8 +183,9 @@ def test_a_narrow_corridor_needs_two_steps_checked_with_a_margin_and_a_finer_res
     assert off == off_path
 
 
-CREDIT = {"arrival_credit": 0.5, "reach_floor": 1.0, "viable_depth": 4}
-"""The faster setting measured in session 10: it brakes harder early, into narrower corridors."""
+CREDIT = {"arrival_credit": 0.5, "reach_floor": 1.0, "viable_depth": 4, "viable_cubic_depth": 0}
+"""The faster setting of session 10 (the defaults since session 11, with one step on the cubic
+extrapolation): it brakes harder early, into narrower corridors."""
 
 CREDIT_CORRIDOR = (1522, 4229, 7620, 7621, 7622, 7624)
 """KR 16-2 stop-map triggers that leave the path with some of that setting's checks."""
@@ -212,3 +222,13 @@ def test_the_cubic_extrapolation_continues_a_constant_jerk():
     assert path.predicted(cubic=True) == pytest.approx([6**3 / 6.0, -2.0 * 6**3 / 6.0])
     quadratic = path.predicted()
     assert quadratic[0] == pytest.approx(6**3 / 6.0 - 1.0)  # off by the third difference, 1
+
+
+@pytest.mark.parametrize(("cubic_depth", "status"), [(1, "off_path"), (2, "stopped")])
+def test_a_fuzz_stop_needs_two_steps_checked_on_the_cubic_extrapolation(cubic_depth, status):
+    # clean full fuzz program 20291368 (3 axes, 100,000-case sweep of session 11): one step on
+    # the cubic extrapolation passes a step that two show to be a dead end
+    with patch.object(Ali, "viable_cubic_depth", cubic_depth):
+        outcome = run_case(draw_case(20291368, "full"))
+    assert outcome.kind == "clean" and outcome.limits_ok
+    assert outcome.status == status

@@ -190,13 +190,25 @@ def test_one_axis_programs_turning_back_after_the_trigger_stop_on_the_path():
     # 100,000-case full fuzz sweep: with the joint-space ramp a one-axis line ending within two
     # samples ran onto the curve's overshoot of its end (PATH_END), and a one-axis reversal and
     # a corner program ran into dead ends (off the path)
+    # (rest_margin was measured with the checks of session 10; the four-step check of the
+    # defaults since session 11 keeps 20291378 on the path without it too)
+    session10 = {
+        "arrival_credit": 0.0,
+        "reach_floor": 2.0,
+        "viable_depth": 2,
+        "viable_cubic_depth": 0,
+    }
     for seed, needs_margin in ((20291378, True), (20285409, False), (20329888, False)):
         params = draw_case(seed, "full")
         outcome = run_case(params)
         assert outcome.status == "stopped" and not outcome.failures, (seed, outcome.failures)
-        with patch.object(Ali, "rest_margin", 0.0):
-            without = run_case(params)
+        with patch.multiple(Ali, **session10):
+            assert not run_case(params).failures, seed
+            with patch.object(Ali, "rest_margin", 0.0):
+                without = run_case(params)
         assert bool(without.failures) == needs_margin, (seed, without.failures)
+        with patch.object(Ali, "rest_margin", 0.0):
+            assert not run_case(params).failures, seed
 
 
 CREDIT = {"arrival_credit": 0.5, "reach_floor": 1.0, "viable_depth": 4, "viable_cubic_depth": 1}

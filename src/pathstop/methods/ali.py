@@ -143,16 +143,19 @@ class Ali(BrakingMethod):
     session 6: corpus p95 1.44 instead of 1.40, at about the same compute per step)."""
     reach_margin = 2.5
     """The rest of the stop is taken as this many times its estimated length."""
-    reach_floor = 2.0
-    """Steps added to the estimated length of the rest of the stop."""
+    reach_floor = 1.0
+    """Steps added to the estimated length of the rest of the stop (2 until session 11: corpus
+    curved p95 1.273 instead of 1.250 with the other defaults of today)."""
     straight_reach_floor = 2.0
     """``reach_floor`` where the received path was straight at the trigger: a straight path may
     turn back along itself within a few samples of it."""
     straight_arrival_credit = 0.0
     """``arrival_credit`` there: the credit counts on samples that carry the path on."""
-    arrival_credit = 0.0
-    """Share of the stop's estimated steps credited, as samples, to the unreceived path (the
-    ablation measures 0.5: faster stops, but more that leave the path)."""
+    arrival_credit = 0.5
+    """Share of the stop's estimated steps credited, as samples, to the unreceived path: they
+    arrive while the robot gets there (0 until session 11: corpus curved p95 1.364 instead of
+    1.250; before the four-step check and ``straight_arrival_credit`` it sent stops off the
+    path)."""
     beyond_reserve = 3.0
     """Multiple of ``A (d + 1)``, the most a desired trajectory within the limits can steepen
     its curve over ``d`` samples beyond the newest one (``A``: its acceleration limit in
@@ -165,18 +168,20 @@ class Ali(BrakingMethod):
     interval are tried, ``j`` from ``ceil(log2(rescue_points))`` to this (the feasible corridor
     of a path whose axes run near their limits can be narrower than the points' spacing; 0:
     none, as before session 9: then stop-map triggers 408, 409 and 4065 leave the path)."""
-    viable_depth = 2
+    viable_depth = 4
     """Steps checked after the chosen one, on the path continued by as many extrapolated
     samples, before it is taken (1 until session 9: then stop-map triggers 1526 and 7624 leave
-    the path, where the dead end shows two steps after the step that caused it)."""
+    the path, where the dead end shows two steps after the step that caused it; 2 until
+    session 11: with the arrival credit, 5 stop-map stops leave the path)."""
     viable_margin = 0.03
     """Share of each limit kept free in the steps that check looks ahead: the chosen step keeps
     clear of the edge of a narrow corridor, since the samples it predicts are not the ones that
     arrive (0: as before session 9; 2 of the 10,000 KR 16-2 stop-map stops off the path)."""
-    viable_cubic_depth = 0
+    viable_cubic_depth = 2
     """Steps that check also takes on the path continued by the cubic through the last four
     samples (0: none; a desired trajectory whose jerk holds is predicted exactly by it, one
-    whose jerk changes by the quadratic)."""
+    whose jerk changes by the quadratic; with 0, stop-map trigger 4229 leaves the path, with 1
+    the clean fuzz program 20291368)."""
     straight_tolerance = 1e-9
     """Largest distance of the received curve from a line at the trigger, relative to its chord
     per sample, for which the final ramp is planned per axis in joint space (negative: never;
