@@ -34,6 +34,9 @@ TARGET_RATIO_LINES = 1.05
 TARGET_P99_US = 20.0
 TARGET_RUCKIG_FACTOR = 10.0
 TARGET_WALL_S = {"full": 600.0, "quick": 60.0}
+TARGET_CURVED_MEDIAN = 1.10  # issue 4: stop-time ratio on the curved corpus
+TARGET_CURVED_P95 = 1.25
+TARGET_P99_ISSUE4_US = 50.0
 
 _EVALUATOR: Evaluator | None = None
 _CASES: list[BenchCase] = []
@@ -173,6 +176,67 @@ def targets(
     return rows
 
 
+def issue4_targets(
+    records: list[dict[str, Any]], timing_summary: dict[str, dict[str, Any]]
+) -> list[dict[str, Any]]:
+    """Issue 4's acceptance on the corpus: stop time on curves and lines, compute per step."""
+    rows: list[dict[str, Any]] = []
+    corpus = [r for r in records if r["set"] == "corpus"]
+    curved = [
+        r["stop_steps"] / r["lower_bound"]
+        for r in corpus
+        if r["method"] == "ali" and r["family"] != "line" and r["lower_bound"] > 0
+    ]
+    if curved:
+        median, p95 = float(np.median(curved)), float(np.percentile(curved, 95))
+        rows.append(
+            {
+                "target": f"`ali`: stop-time ratio median <= {TARGET_CURVED_MEDIAN:g} on the "
+                "curved corpus",
+                "measured": f"{median:.4f} ({len(curved)} stops)",
+                "pass": median <= TARGET_CURVED_MEDIAN,
+            }
+        )
+        rows.append(
+            {
+                "target": f"`ali`: stop-time ratio p95 <= {TARGET_CURVED_P95:g} on the curved "
+                "corpus",
+                "measured": f"{p95:.4f}",
+                "pass": p95 <= TARGET_CURVED_P95,
+            }
+        )
+    paper = {
+        r["case"]: r["stop_steps"]
+        for r in corpus
+        if r["method"] == "ali-paper" and r["family"] == "line"
+    }
+    paired = [
+        (r["stop_steps"], paper[r["case"]])
+        for r in corpus
+        if r["method"] == "ali" and r["family"] == "line" and r["case"] in paper
+    ]
+    if paired:
+        slower = sum(a > b for a, b in paired)
+        rows.append(
+            {
+                "target": "`ali`: no slower than `ali-paper` on straight lines (stop by stop)",
+                "measured": f"{slower} of {len(paired)} line stops slower",
+                "pass": slower == 0,
+            }
+        )
+    if "ali" in timing_summary:
+        t = timing_summary["ali"]
+        rows.append(
+            {
+                "target": f"`ali`: per-step p99 <= {TARGET_P99_ISSUE4_US:g} µs while braking, 6 "
+                "axes (worst case reported)",
+                "measured": f"{t['p99_us']:.2f} µs, worst {t['max_us']:.0f} µs",
+                "pass": t["p99_us"] <= TARGET_P99_ISSUE4_US,
+            }
+        )
+    return rows
+
+
 FUZZ_SWEEP = Path(__file__).resolve().parent / "results" / "fuzz-1e6.json"
 """Summary of the recorded long fuzz sweep (``python -m benchmarks.fuzz --json ...``)."""
 FUZZ_RECHECK = Path(__file__).resolve().parent / "results" / "fuzz-100k-session4.json"
@@ -296,6 +360,14 @@ def write_markdown(path: Path, data: dict[str, Any], methods: Sequence[str]) -> 
         [
             [t["target"], t["measured"], "pass" if t["pass"] else "**FAIL**"]
             for t in data["targets"]
+        ],
+    )
+    lines += ["", "## Acceptance of issue 4 (robust ALI), on the corpus", ""]
+    lines += report.table(
+        ["target", "measured", "result"],
+        [
+            [t["target"], t["measured"], "pass" if t["pass"] else "**FAIL**"]
+            for t in data.get("targets_issue4", [])
         ],
     )
     for case_set, title in (("corpus", "Corpus"), ("scenario", "KR 16-2 scenarios")):
@@ -483,13 +555,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         "by_family": by_family,
         "timing": {"stops": len(timing_cases), "per_method": timing_summary},
         "targets": targets(summary, line_summary, timing_summary, wall, mode),
+        "targets_issue4": issue4_targets(records, timing_summary),
         "plots": plot_files,
         "scenario_records": by_set.get("scenario", []),
     }
     (out / "results.json").write_text(json.dumps(data, indent=1, default=_json) + "\n")
     write_markdown(out / "RESULTS.md", data, methods)
     print(f"wrote {out / 'RESULTS.md'} in {wall:.0f} s")
-    for target in data["targets"]:
+    for target in data["targets"] + data["targets_issue4"]:
         print(
             ("pass " if target["pass"] else "FAIL ") + target["target"] + ": " + target["measured"]
         )

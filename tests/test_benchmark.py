@@ -42,6 +42,7 @@ def test_benchmark_runs_end_to_end(tmp_path):
     assert "ali" in data["timing"]["per_method"]
     text = (tmp_path / "RESULTS.md").read_text()
     assert "## Targets (issue 5)" in text and "Issue 4, first measure" in text
+    assert "## Acceptance of issue 4" in text and data["targets_issue4"]
     assert (tmp_path / "stop_time_ratio.png").stat().st_size > 0
     assert (tmp_path / "path_deviation.png").stat().st_size > 0
 
