@@ -24,6 +24,18 @@ DEFAULT_MARGIN = 1e-7
 _REAL_TYPES = (int, float, np.integer, np.floating)  # what a sample's entries may be
 _new_tuple = tuple.__new__
 _FLOAT64 = np.dtype(np.float64)
+# Enum members as module globals: looking one up on its class costs about 150 ns, several
+# times per control cycle
+_S_BRAKING = StepStatus.BRAKING
+_S_FOLLOWING = StepStatus.FOLLOWING
+_S_INFEASIBLE = StepStatus.INFEASIBLE
+_S_INVALID_SAMPLE = StepStatus.INVALID_SAMPLE
+_S_OFF_PATH = StepStatus.OFF_PATH
+_S_PATH_END = StepStatus.PATH_END
+_S_STOPPED = StepStatus.STOPPED
+_BRAKING = StopperState.BRAKING
+_FOLLOWING = StopperState.FOLLOWING
+_STOPPED = StopperState.STOPPED
 
 
 class Stopper:
@@ -141,7 +153,7 @@ class Stopper:
     def reset(self) -> None:
         """Forget every sample and return to following."""
         self._path = DesiredPath(self._n)
-        self._state = StopperState.FOLLOWING
+        self._state = _FOLLOWING
         self._trigger_pending = False
         self._q1: list[float] = []
         self._q2: list[float] = []
@@ -153,7 +165,7 @@ class Stopper:
 
     def trigger(self) -> None:
         """Request a stop: the next :meth:`update` is the first braking step."""
-        if self._state is StopperState.FOLLOWING:
+        if self._state is _FOLLOWING:
             self._trigger_pending = True
 
     def revise_path(self, start_index: int, samples: Any) -> None:
@@ -182,13 +194,13 @@ class Stopper:
             raise InvalidInputError(f"start_index must be an integer, got {start_index!r}")
         start = int(start_index)
         newest = self._path.newest
-        if self._state is not StopperState.BRAKING or math.isnan(self._s):
+        if self._state is not _BRAKING or math.isnan(self._s):
             lowest = newest + 1
             why = (
                 "while following"
-                if self._state is StopperState.FOLLOWING
+                if self._state is _FOLLOWING
                 else "once stopped"
-                if self._state is StopperState.STOPPED
+                if self._state is _STOPPED
                 else "with DPI"
             )
             raise InvalidInputError(
@@ -242,9 +254,9 @@ class Stopper:
                     f"the first sample must be finite with shape ({self._n},), got {q_d_k!r}"
                 )
             sample = self._predicted_sample()
-            if self._state is StopperState.FOLLOWING:
+            if self._state is _FOLLOWING:
                 self._trigger_pending = True
-        elif self._state is StopperState.BRAKING and (
+        elif self._state is _BRAKING and (
             self._path_end is not None or sample == self._path.samples[-1]
         ):
             sample = self._check_path_end(sample)
@@ -255,30 +267,28 @@ class Stopper:
             self._q1 = self._q2 = self._q3 = sample
         if self._trigger_pending:
             self._trigger_pending = False
-            self._state = StopperState.BRAKING
+            self._state = _BRAKING
             self._s = float(k - 1) if k > 0 else 0.0
             self._path_end = None
             self._method.reset()
-        if self._state is StopperState.FOLLOWING:
+        if self._state is _FOLLOWING:
             q = sample
             self._s = float(k)
-            info = StepInfo(k, float(k), StepStatus.FOLLOWING)
+            info = StepInfo(k, float(k), _S_FOLLOWING)
             self._path.forget_before(k - KEEP_BEHIND)
-        elif self._state is StopperState.STOPPED:
+        elif self._state is _STOPPED:
             q = self._q1
-            info = StepInfo(k, self._s, StepStatus.STOPPED)
+            info = StepInfo(k, self._s, _S_STOPPED)
         else:
             q, info = self._brake(k)
         if invalid:
             info = StepInfo(
-                k, info.s, StepStatus.INVALID_SAMPLE, info.active, info.iterations, info.feasible
+                k, info.s, _S_INVALID_SAMPLE, info.active, info.iterations, info.feasible
             )
-        elif self._path_end is not None and info.status is not StepStatus.FOLLOWING:
+        elif self._path_end is not None and info.status is not _S_FOLLOWING:
             end_q, direction = self._path_end[1], self._path_end[2]
             if sum((a - b) * d for a, b, d in zip(q, end_q, direction)) > 0.0:
-                info = StepInfo(
-                    k, info.s, StepStatus.PATH_END, info.active, info.iterations, info.feasible
-                )
+                info = StepInfo(k, info.s, _S_PATH_END, info.active, info.iterations, info.feasible)
         self._q3, self._q2, self._q1 = self._q2, self._q1, q
         self._last = info
         return np.array(q)
@@ -299,7 +309,7 @@ class Stopper:
         :class:`InvalidInputError` on a non-finite row or when not following (it is meant for
         offline use, not the control loop).
         """
-        if self._state is not StopperState.FOLLOWING or self._trigger_pending:
+        if self._state is not _FOLLOWING or self._trigger_pending:
             raise InvalidInputError(
                 f"follow() needs the stopper to be following, it is {self._state.value}"
                 + (" with a trigger pending" if self._trigger_pending else "")
@@ -318,7 +328,7 @@ class Stopper:
         self._path.extend_tail(tail, rows.shape[0])
         k = self._path.newest
         self._s = float(k)
-        self._last = StepInfo(k, float(k), StepStatus.FOLLOWING)
+        self._last = StepInfo(k, float(k), _S_FOLLOWING)
 
     # ----------------------------------------------------------------------------------------
     # internals
@@ -432,14 +442,14 @@ class Stopper:
         if keep - path.offset >= TRIM_SLACK:
             path.forget_before(keep)
         if not feasible:
-            status = StepStatus.INFEASIBLE
+            status = _S_INFEASIBLE
         elif not on_path:
-            status = StepStatus.OFF_PATH
+            status = _S_OFF_PATH
         else:
-            status = StepStatus.BRAKING
+            status = _S_BRAKING
         if q == q1 and q1 == q2:
-            self._state = StopperState.STOPPED
+            self._state = _STOPPED
             if feasible:
-                status = StepStatus.STOPPED
+                status = _S_STOPPED
         # StepInfo(...) without its Python-level __new__ (the hot path of a braking cycle)
         return q, _new_tuple(StepInfo, (k, s, status, active, iterations, feasible))
