@@ -2788,8 +2788,8 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         Py_INCREF(dict);
     }
     state = Py_BuildValue(
-        "(i(diiiNiLdNddddididididiidiidd)NNNLiLNNNiiiLi)", 1, self->final_share, self->capacity_window,
-        self->newton_steps, self->search_points,
+        "(i(diiiNiLdNddddididididiidiidd)NNNLiLNNNiiiLi)", 1, self->final_share,
+        self->capacity_window, self->newton_steps, self->search_points,
         tuple_of(self->plan_jerk_factors, self->n_factors), self->plan_max_steps,
         self->replan_every, self->reach_margin, tuple_of(self->fractions, self->n_fractions),
         self->join_share, self->reach_floor, self->arrival_credit, self->beyond_reserve,
@@ -2797,8 +2797,7 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         self->rest_margin, self->plan_factors_skipped, self->line_share,
         self->line_newton_steps, self->line_alignment, self->rescue_halvings, self->viable_depth,
         self->viable_margin, self->wide_search, self->viable_cubic_depth,
-        self->straight_reach_floor,
-        self->straight_arrival_credit,
+        self->straight_reach_floor, self->straight_arrival_credit,
         self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
         tuple_of(self->capacities, self->capacities ? self->n_capacities : 0),
         self->plan ? tuple_of(self->plan + self->plan_start, self->plan_len - self->plan_start)

@@ -13,12 +13,12 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-__all__ = ["DesiredPath", "KEEP_BEHIND", "TRIM_SLACK"]
+__all__ = ["DesiredPath", "KEEP_BEHIND"]
 
 KEEP_BEHIND = 4
 """Samples kept before ``floor(s)``: context for curves through the samples."""
 
-TRIM_SLACK = 256  # drop old samples in batches of at least this many
+_TRIM_SLACK = 256  # drop old samples in batches of at least this many
 
 
 class DesiredPath:
@@ -89,7 +89,7 @@ class DesiredPath:
     def forget_before(self, m: int) -> None:
         """Allow samples older than ``m`` to be dropped (done in batches)."""
         excess = m - self.offset
-        if excess >= TRIM_SLACK:
+        if excess >= _TRIM_SLACK:
             del self.samples[:excess]
             self.offset = m
 

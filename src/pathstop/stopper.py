@@ -13,7 +13,7 @@ from pathstop.final_stop import reduced_acceleration_limits
 from pathstop.limits import Limits
 from pathstop.methods import METHODS, make_method
 from pathstop.methods.base import StepLimits, velocity_and_acceleration
-from pathstop.path import KEEP_BEHIND, TRIM_SLACK, DesiredPath
+from pathstop.path import KEEP_BEHIND, DesiredPath
 from pathstop.status import StepInfo, StepStatus, StopperState
 
 __all__ = ["Stopper", "DEFAULT_MARGIN"]
@@ -256,13 +256,10 @@ class Stopper:
             sample = self._predicted_sample()
             if self._state is _FOLLOWING:
                 self._trigger_pending = True
-        elif self._state is _BRAKING and (
-            self._path_end is not None or sample == self._path.samples[-1]
-        ):
+        elif self._state is _BRAKING:
             sample = self._check_path_end(sample)
-        path = self._path
-        path.append(sample)
-        k = path.offset + len(path.samples) - 1  # path.newest
+        self._path.append(sample)
+        k = self._path.newest
         if k == 0:
             self._q1 = self._q2 = self._q3 = sample
         if self._trigger_pending:
@@ -437,10 +434,7 @@ class Stopper:
             )
         q, s, active, iterations, feasible, on_path = outcome
         self._s = s
-        path = self._path
-        keep = (k if s != s else math.floor(s)) - KEEP_BEHIND  # nan: k
-        if keep - path.offset >= TRIM_SLACK:
-            path.forget_before(keep)
+        self._path.forget_before((k if s != s else math.floor(s)) - KEEP_BEHIND)  # nan: k
         if not feasible:
             status = _S_INFEASIBLE
         elif not on_path:
