@@ -55,16 +55,22 @@ def test_linearising_the_joint_ramp_again_keeps_stops_at_the_end_of_a_line_on_th
     # continuation alone brakes the slowest axis into a dead end, which it leaves per axis (off
     # the path, with a rebound)
     # (the desired comes to rest there, so by default these keep the ramp in s: rest_margin 0
-    # lets the joint-space ramp run them, as before rest_margin existed)
+    # lets the joint-space ramp run them, as before rest_margin existed; since session 12 the
+    # exact line stop runs these 2-step stops from their first step, so the ramp is measured
+    # with the line stop's end rule of before, line_samples_after 1)
     for seed in (702, 1150, 1355):
         params = draw_case(seed, "short")
-        with patch.object(Ali, "rest_margin", 0.0):
+        with patch.multiple(Ali, rest_margin=0.0, line_samples_after=1):
             with patch.object(Ali, "joint_newton_steps", 0):
                 once = run_case(params)
             again = run_case(params)
         assert once.status == "off_path" and once.rebound, seed
         assert again.status == "stopped" and not again.failures, (seed, again.failures)
         assert again.limits_ok and again.stop_steps <= once.stop_steps
+        with patch.multiple(Ali, rest_margin=0.0, joint_newton_steps=0):
+            line_stop = run_case(params)
+        assert line_stop.status == "stopped" and not line_stop.failures, seed
+        assert line_stop.stop_steps == again.stop_steps
 
 
 def test_on_lines_the_joint_space_ramp_is_at_the_bound_and_never_over_a_limit():
@@ -125,6 +131,33 @@ def test_the_exact_line_stop_runs_to_the_end_once_it_runs():
         result = pathstop.simulate_stop(q[: trigger + 400], trigger, limits, "ali")
         assert result.status is pathstop.StopStatus.STOPPED, trigger
         assert result.check().limits.ok
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        "line/2118917626/slowing-down@184",  # corpus seed 0
+        "line/3500155050/slowing-down@286",  # corpus seed 0
+        "line/1707675476/start+3@3",  # corpus seed 1: the line stop runs from the first step
+    ],
+)
+def test_the_line_stop_runs_as_soon_as_the_sample_after_its_end_is_received(name):
+    # the curve up to a received sample is final: the line stop need not wait for one more
+    # sample (line_samples_after 1, until session 12), and these stops are then as fast as
+    # ali-paper's instead of a step slower
+    _, seed, phase = name.split("/")
+    case = next(c for c in corpus.line_cases(int(seed)) if c.name == name)
+    assert phase.endswith(f"@{case.trigger}")
+    paper = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali-paper")
+    steps = {}
+    for after in (0, 1):
+        with patch.object(Ali, "line_samples_after", after):
+            result = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
+        assert result.status is pathstop.StopStatus.STOPPED, after
+        assert result.check().limits.ok, after
+        steps[after] = result.stop_steps
+    assert Ali.line_samples_after == 0
+    assert steps == {0: paper.stop_steps, 1: paper.stop_steps + 1}
 
 
 def test_a_line_stop_that_starts_runs_every_later_step_and_ends_before_its_end_sample(
@@ -190,13 +223,15 @@ def test_one_axis_programs_turning_back_after_the_trigger_stop_on_the_path():
     # 100,000-case full fuzz sweep: with the joint-space ramp a one-axis line ending within two
     # samples ran onto the curve's overshoot of its end (PATH_END), and a one-axis reversal and
     # a corner program ran into dead ends (off the path)
-    # (rest_margin was measured with the checks of session 10; the four-step check of the
-    # defaults since session 11 keeps 20291378 on the path without it too)
+    # (rest_margin was measured with the checks and the line stop of session 10; the four-step
+    # check of the defaults since session 11 keeps 20291378 on the path without it too, and so
+    # does, with session 10's checks, the line stop of session 12)
     session10 = {
         "arrival_credit": 0.0,
         "reach_floor": 2.0,
         "viable_depth": 2,
         "viable_cubic_depth": 0,
+        "line_samples_after": 1,
     }
     for seed, needs_margin in ((20291378, True), (20285409, False), (20329888, False)):
         params = draw_case(seed, "full")

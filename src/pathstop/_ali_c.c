@@ -612,6 +612,8 @@ typedef struct {
     double line_share;
     int line_newton_steps;
     double line_alignment;
+    int line_samples_after; /* received samples on the line after the one the stop ends before */
+    int line_stop_at_rest;  /* the line stop also where the desired comes to rest */
     /* state (the attributes of Ali) */
     SegCache cache;
     int has_hist; /* _s_hist is not None */
@@ -2128,14 +2130,15 @@ joint_floor(AliCore *self, const PathView *p, double sigma_lin, const double *sl
 }
 
 /* Ali._line_stop_fits: each axis' own final stop (eqs. (7)-(10), line_share of its jerk limit)
-   ends before a received sample m, the curve is straight to sample m + 1 and the command's
+   ends before a received sample m, the curve is straight to sample m + line_samples_after and
+   the command's
    velocity and acceleration point along it: 1, else 0; -1 with an exception set */
 static int
 line_stop_fits(AliCore *self, const PathView *p, double s1, const double *q1, const double *v1,
                const double *a1, const Lim *lim)
 {
     Py_ssize_t n = p->n, i;
-    long long k = p->newest, m, last, first, end = self->line_end;
+    long long k = p->newest, m, last, first, end = self->line_end, after = self->line_samples_after;
     double travel[n], sample[n], unit[n], room[n], norm = 0.0, ratio = -INFINITY, kd, kd1;
     int r, pass, positive;
     self->line_end = -1; /* set again to m below if the line stop runs */
@@ -2160,7 +2163,7 @@ line_stop_fits(AliCore *self, const PathView *p, double s1, const double *q1, co
         return -1;
     }
     first += 1;
-    if (first + 1 > k) {
+    if (first + after > k) {
         return 0;
     }
     if (end >= first) {
@@ -2173,7 +2176,7 @@ line_stop_fits(AliCore *self, const PathView *p, double s1, const double *q1, co
     for (i = 0; i < n; i++) {
         room[i] = -INFINITY;
     }
-    for (m = first; m < k; m++) {
+    for (m = first; m < k + 1 - after; m++) {
         if (read_sample(p, m, sample) < 0) {
             return -1;
         }
@@ -2214,10 +2217,10 @@ line_stop_fits(AliCore *self, const PathView *p, double s1, const double *q1, co
         }
         travel[i] = sign * distance * (1.0 + 1e-9);
     }
-    /* the first received sample beyond every axis' rest, with the one after it received (so
-       that once the line stop runs, it runs to the end: m only comes closer) */
+    /* the first received sample beyond every axis' rest (with line_samples_after more): the
+       curve up to it is final, so once the line stop runs, it runs to the end */
     for (m = first;; m++) {
-        if (m + 1 > k) {
+        if (m + after > k) {
             return 0;
         }
         if (read_sample(p, m, sample) < 0) {
@@ -2236,7 +2239,7 @@ line_stop_fits(AliCore *self, const PathView *p, double s1, const double *q1, co
         }
     }
 stays_straight: /* Ali._line_stays_straight */
-    last = m + 1;
+    last = m + after;
     r = straight(self, p, s1, last);
     if (r <= 0) {
         return r;
@@ -2382,7 +2385,8 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
         double s_ramp;
         jerk_final = py_max2(jerk_final, 1e-12 * acc_s);
         s_ramp = sigma1 - reduced_acceleration_limit(sigma1, alpha1, acc_s, jerk_final);
-        if (self->joint_ramp && self->line_share > 0.0) {
+        if ((self->joint_ramp || (self->line_stop_at_rest && self->straight_start)) &&
+            self->line_share > 0.0) {
             line = line_stop_fits(self, p, s1, q1, v1, a1, lim);
             if (line < 0) {
                 return NULL;
@@ -2788,7 +2792,7 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         Py_INCREF(dict);
     }
     state = Py_BuildValue(
-        "(i(diiiNiLdNddddididididiidiidd)NNNLiLNNNiiiLi)", 1, self->final_share,
+        "(i(diiiNiLdNddddididididiidiiddii)NNNLiLNNNiiiLi)", 1, self->final_share,
         self->capacity_window, self->newton_steps, self->search_points,
         tuple_of(self->plan_jerk_factors, self->n_factors), self->plan_max_steps,
         self->replan_every, self->reach_margin, tuple_of(self->fractions, self->n_fractions),
@@ -2797,8 +2801,8 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         self->rest_margin, self->plan_factors_skipped, self->line_share,
         self->line_newton_steps, self->line_alignment, self->rescue_halvings, self->viable_depth,
         self->viable_margin, self->wide_search, self->viable_cubic_depth,
-        self->straight_reach_floor, self->straight_arrival_credit,
-        self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
+        self->straight_reach_floor, self->straight_arrival_credit, self->line_samples_after,
+        self->line_stop_at_rest, self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
         tuple_of(self->capacities, self->capacities ? self->n_capacities : 0),
         self->plan ? tuple_of(self->plan + self->plan_start, self->plan_len - self->plan_start)
                    : PyTuple_New(0),
@@ -2966,6 +2970,8 @@ AliCore_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     self->line_share = 0.9999;
     self->line_newton_steps = 4;
     self->line_alignment = 1e-6;
+    self->line_samples_after = 0;
+    self->line_stop_at_rest = 0;
     self->plan_revision = -1;
     self->line_end = -1;
     return (PyObject *)self;
@@ -3007,7 +3013,8 @@ read_float_tuple(PyObject *seq, double **out, int *count, const char *what)
            reach_floor, arrival_credit, beyond_reserve, rescue_points, straight_tolerance,
            joint_newton_steps, rest_margin, plan_factors_skipped, line_share,
            line_newton_steps, line_alignment, rescue_halvings, viable_depth, viable_margin,
-           wide_search, viable_cubic_depth, straight_reach_floor, straight_arrival_credit) */
+           wide_search, viable_cubic_depth, straight_reach_floor, straight_arrival_credit,
+           line_samples_after, line_stop_at_rest) */
 static int
 AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
 {
@@ -3020,17 +3027,17 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                             "line_share", "line_newton_steps", "line_alignment",
                             "rescue_halvings", "viable_depth", "viable_margin", "wide_search",
                             "viable_cubic_depth", "straight_reach_floor",
-                            "straight_arrival_credit",
-                            NULL};
+                            "straight_arrival_credit", "line_samples_after",
+                            "line_stop_at_rest", NULL};
     double final_share, reach_margin, join_share, reach_floor, arrival_credit, beyond_reserve;
     double straight_tolerance, rest_margin, line_share, line_alignment, viable_margin;
     double straight_reach_floor, straight_arrival_credit;
     int capacity_window, newton_steps, search_points, plan_max_steps, rescue_points;
     int joint_newton_steps, plan_factors_skipped, line_newton_steps, rescue_halvings, viable_depth;
-    int wide_search, viable_cubic_depth;
+    int wide_search, viable_cubic_depth, line_samples_after, line_stop_at_rest;
     long long replan_every;
     PyObject *factors, *fractions;
-    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddididididiidpidd", names, &final_share,
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddididididiidpiddip", names, &final_share,
                                      &capacity_window, &newton_steps, &search_points, &factors,
                                      &plan_max_steps, &replan_every, &reach_margin, &fractions,
                                      &join_share, &reach_floor, &arrival_credit,
@@ -3039,20 +3046,21 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                                      &plan_factors_skipped, &line_share, &line_newton_steps,
                                      &line_alignment, &rescue_halvings, &viable_depth,
                                      &viable_margin, &wide_search, &viable_cubic_depth,
-                                     &straight_reach_floor, &straight_arrival_credit)) {
+                                     &straight_reach_floor, &straight_arrival_credit,
+                                     &line_samples_after, &line_stop_at_rest)) {
         return -1;
     }
     if (capacity_window < 1 || newton_steps < 0 || search_points < 0 || plan_max_steps < 0 ||
         replan_every < 1 || rescue_points < 0 || joint_newton_steps < 0 ||
         plan_factors_skipped < 0 || line_newton_steps < 0 || rescue_halvings < 0 ||
         viable_depth < 0 || viable_depth > MAX_VIABLE_DEPTH || viable_cubic_depth < 0 ||
-        viable_cubic_depth > MAX_VIABLE_DEPTH) {
+        viable_cubic_depth > MAX_VIABLE_DEPTH || line_samples_after < 0) {
         PyErr_SetString(PyExc_ValueError,
                         "capacity_window and replan_every must be >= 1, newton_steps, "
                         "search_points, plan_max_steps, rescue_points, joint_newton_steps, "
                         "plan_factors_skipped, line_newton_steps, rescue_halvings, "
-                        "viable_depth and viable_cubic_depth >= 0, viable_depth and "
-                        "viable_cubic_depth <= 64");
+                        "viable_depth, viable_cubic_depth and line_samples_after >= 0, "
+                        "viable_depth and viable_cubic_depth <= 64");
         return -1;
     }
     if (read_float_tuple(factors, &self->plan_jerk_factors, &self->n_factors,
@@ -3087,6 +3095,8 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
     self->viable_cubic_depth = viable_cubic_depth;
     self->straight_reach_floor = straight_reach_floor;
     self->straight_arrival_credit = straight_arrival_credit;
+    self->line_samples_after = line_samples_after;
+    self->line_stop_at_rest = line_stop_at_rest;
     /* buffers sized by the tunables are made at the first step */
     PyMem_Free(self->capacities);
     PyMem_Free(self->plan);

@@ -42,6 +42,8 @@ class AliCore:
         viable_cubic_depth: int,
         straight_reach_floor: float,
         straight_arrival_credit: float,
+        line_samples_after: int,
+        line_stop_at_rest: bool,
     ) -> None: ...
     def step(
         self,

@@ -207,6 +207,13 @@ class Ali(BrakingMethod):
     line_alignment = 1e-6
     """Largest component of the command's velocity and acceleration across the line, relative to
     the one along it, for which the exact line stop is taken."""
+    line_samples_after = 0
+    """Samples that must be received, and on the line, after the one the exact line stop ends
+    before (the curve up to a received sample never changes; 1 until session 12: lines on
+    corpus seed 0 with ``rest_margin`` 0 four, not two, of 1,000 slower than ``ali-paper``)."""
+    line_stop_at_rest = False
+    """Whether the exact line stop also runs on a path straight at the trigger whose desired
+    comes to rest within the stop (``rest_margin``), once it ends on received samples."""
 
     def __init__(self) -> None:
         self._cache = SegmentCache()
@@ -416,7 +423,7 @@ class Ali(BrakingMethod):
             jerk_final = max(jerk_final, 1e-12 * acc_s)
             s_ramp = sigma1 - reduced_acceleration_limit(sigma1, alpha1, acc_s, jerk_final)
             line = (
-                self._joint_ramp
+                (self._joint_ramp or (self.line_stop_at_rest and self._straight_start))
                 and self.line_share > 0.0
                 and self._line_stop_fits(path, s1, q1, v1, a1, limits)
             )
@@ -775,11 +782,11 @@ class Ali(BrakingMethod):
 
         Every axis, stopping on its own by eqs. (7)-(10) with ``line_share`` of its jerk limit
         from its velocity and acceleration, comes to rest before a received sample ``m``; the
-        curve is straight (:meth:`_straight`) from ``floor(s1) - 3`` to sample ``m + 1``; the
-        command's velocity and acceleration point along that line (within ``line_alignment``);
-        and no axis is ahead of the profile of (7)-(10) (eq. (10) binding by more than 1e-6 of
-        its jerk). Keeps ``m`` in ``_line_end`` if so (else ``None``): while the stop runs, it
-        only comes closer.
+        curve is straight (:meth:`_straight`) from ``floor(s1) - 3`` to sample
+        ``m + line_samples_after``; the command's velocity and acceleration point along that
+        line (within ``line_alignment``); and no axis is ahead of the profile of (7)-(10) (eq.
+        (10) binding by more than 1e-6 of its jerk). Keeps ``m`` in ``_line_end`` if so (else
+        ``None``): while the stop runs, it only comes closer.
         """
         end, self._line_end = self._line_end, None
         acc_t, jerk_t = limits.acc_target, limits.jerk_target
@@ -796,8 +803,9 @@ class Ali(BrakingMethod):
                 if 0.0 < limit <= acc and abs(a) - jerk > limit + 1e-6 * jerk:
                     return False
         k = path.newest
+        after = self.line_samples_after
         first = math.floor(s1) + 1
-        if first + 1 > k:
+        if first + after > k:
             return False
         if end is not None and end >= first:
             # the line stop ran last step and ends before that sample: it only comes closer
@@ -806,7 +814,7 @@ class Ali(BrakingMethod):
         # simulation beyond it cannot fit (it is given up a relative 1e-12 past it)
         signs = [1.0 if v > 0.0 else -1.0 for v in v1]
         room = [-math.inf] * len(v1)
-        for m in range(first, k):
+        for m in range(first, k + 1 - after):
             sample = path.samples[m - path.offset]
             room = [max(r, sign * (x - y)) for r, sign, x, y in zip(room, signs, sample, q1)]
         travel = [0.0] * len(v1)  # each axis' distance to rest, with the sign of its velocity
@@ -829,11 +837,11 @@ class Ali(BrakingMethod):
             else:
                 return False
             travel[i] = sign * distance * (1.0 + 1e-9)
-        # the first received sample beyond every axis' rest, with the one after it received
-        # (so that once the line stop runs, it runs to the end: m only comes closer)
+        # the first received sample beyond every axis' rest (with line_samples_after more): the
+        # curve up to it is final, so once the line stop runs, it runs to the end
         m = first
         while True:
-            if m + 1 > k:
+            if m + after > k:
                 return False
             sample = path.samples[m - path.offset]
             if all((x - y) * d >= d * d for x, y, d in zip(sample, q1, travel) if d != 0.0):
@@ -846,7 +854,7 @@ class Ali(BrakingMethod):
         m: int,
     ) -> bool:  # fmt: skip
         """The rest of :meth:`_line_stop_fits` for a stop that ends before sample ``m``."""
-        last = m + 1
+        last = m + self.line_samples_after
         if not self._straight(path, s1, last):
             return False
         chord = [b - a for a, b in zip(q1, path.samples[last - path.offset])]

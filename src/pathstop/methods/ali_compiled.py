@@ -58,6 +58,7 @@ _INT_TUNABLES = (
     "rescue_halvings",
     "viable_depth",
     "viable_cubic_depth",
+    "line_samples_after",
 )
 _FLOAT_TUNABLES = (
     "final_share",
@@ -74,7 +75,7 @@ _FLOAT_TUNABLES = (
     "straight_reach_floor",
     "straight_arrival_credit",
 )
-_BOOL_TUNABLES = ("wide_search",)
+_BOOL_TUNABLES = ("wide_search", "line_stop_at_rest")
 MAX_VIABLE_DEPTH = 64
 """The deepest ``Ali.viable_depth`` and ``viable_cubic_depth`` the C core takes (its predicted
 samples live on the stack); a deeper one runs the Python reference."""
@@ -196,6 +197,8 @@ if COMPILED_AVAILABLE:
         "viable_cubic_depth": 0,
         "straight_reach_floor": 2.0,
         "straight_arrival_credit": 0.0,
+        "line_samples_after": 1,
+        "line_stop_at_rest": False,
     }
     """Arguments of the C core of an :class:`AliCompiled` that runs the Python reference."""
 
