@@ -106,7 +106,7 @@ def test_the_exact_line_stop_stops_every_line_as_fast_as_ali_paper():
     # step slower than ali-paper, against 5 of 60 without it
     cases = corpus.straight_lines(60, seed=4)
     paper = [pathstop.simulate_stop(c.q_desired, c.trigger, c.limits, "ali-paper") for c in cases]
-    for share, most_slower in ((0.0, 8), (0.9999, 0)):
+    for share, most_slower in ((0.0, 8), (Ali.line_share, 0)):
         with patch.object(Ali, "line_share", share):
             results = [
                 pathstop.simulate_stop(c.q_desired, c.trigger, c.limits, "ali") for c in cases

@@ -2967,7 +2967,7 @@ AliCore_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     self->joint_newton_steps = 1;
     self->rest_margin = 1.0;
     self->plan_factors_skipped = 2;
-    self->line_share = 0.9999;
+    self->line_share = 0.999999;
     self->line_newton_steps = 4;
     self->line_alignment = 1e-6;
     self->line_samples_after = 0;

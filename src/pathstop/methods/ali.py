@@ -197,11 +197,13 @@ class Ali(BrakingMethod):
     """Points of the rest of the stop (fractions of its length) where the geometry is read."""
     join_share = 0.25
     """Share of each axis' limits that a join onto a corrected path may use by itself."""
-    line_share = 0.9999
+    line_share = 0.999999
     """Share of each axis' jerk limit that the exact line stop plans with (the rest absorbs
     rounding: with the whole limit the step that holds a stop needs about 1e-7 more). 0: no
     exact line stop (before session 8: 98 of the corpus' 1,000 line stops a step slower than
-    ``ali-paper``, 7 with it)."""
+    ``ali-paper``, 7 with it). 0.9999 until session 12: since the line stop runs a step
+    earlier, that share takes a step more than the closed-form one-axis stop, which needs
+    ``1 - 1e-6`` of the jerk."""
     line_newton_steps = 4
     """Newton steps of the exact line stop, for its ``s`` and for the feasible range there."""
     line_alignment = 1e-6
