@@ -246,8 +246,17 @@ def test_one_axis_programs_turning_back_after_the_trigger_stop_on_the_path():
             assert not run_case(params).failures, seed
 
 
-CREDIT = {"arrival_credit": 0.5, "reach_floor": 1.0, "viable_depth": 4, "viable_cubic_depth": 1}
-"""The faster setting of session 10: it counts on samples arriving, and plans a shorter reach."""
+CREDIT = {
+    "arrival_credit": 0.5,
+    "reach_floor": 1.0,
+    "viable_depth": 4,
+    "viable_cubic_depth": 1,
+    "line_samples_after": 1,
+    "line_share": 0.9999,
+    "line_stop_at_rest": False,
+}
+"""The faster setting of session 10: it counts on samples arriving, and plans a shorter reach
+(with the line stop of then: since session 12 that stop keeps 20329888 on the path here)."""
 
 STRAIGHT_TURN_BACKS = (20291378, 20327864, 20329888, 20332570)
 """Clean fuzz programs (``full``) straight at the trigger whose desired turns back or comes to

@@ -614,6 +614,7 @@ typedef struct {
     double line_alignment;
     int line_samples_after; /* received samples on the line after the one the stop ends before */
     int line_stop_at_rest;  /* the line stop also where the desired comes to rest */
+    double rest_line_share; /* line_share of that line stop */
     /* state (the attributes of Ali) */
     SegCache cache;
     int has_hist; /* _s_hist is not None */
@@ -2129,6 +2130,13 @@ joint_floor(AliCore *self, const PathView *p, double sigma_lin, const double *sl
     return 0;
 }
 
+/* Ali._line_jerk_share: share of the jerk limits the exact line stop plans with */
+static double
+line_jerk_share(const AliCore *self)
+{
+    return self->joint_ramp ? self->line_share : self->rest_line_share;
+}
+
 /* Ali._line_stop_fits: each axis' own final stop (eqs. (7)-(10), line_share of its jerk limit)
    ends before a received sample m, the curve is straight to sample m + line_samples_after and
    the command's
@@ -2140,19 +2148,20 @@ line_stop_fits(AliCore *self, const PathView *p, double s1, const double *q1, co
     Py_ssize_t n = p->n, i;
     long long k = p->newest, m, last, first, end = self->line_end, after = self->line_samples_after;
     double travel[n], sample[n], unit[n], room[n], norm = 0.0, ratio = -INFINITY, kd, kd1;
+    double share = line_jerk_share(self);
     int r, pass, positive;
     self->line_end = -1; /* set again to m below if the line stop runs */
     /* on the profile of (7)-(10): no axis' deceleration more than its jerk over (9), where (10)
        would hold it back */
     for (i = 0; i < n; i++) {
-        ratio = py_max2(ratio, py_div(fabs(v1[i]), self->line_share * lim->jerk_t[i]));
+        ratio = py_max2(ratio, py_div(fabs(v1[i]), share * lim->jerk_t[i]));
     }
     if (PyErr_Occurred() || steps_for_ratio(ratio, &positive, &kd, &kd1) < 0) { /* (7), (8) */
         return -1;
     }
     if (positive) {
         for (i = 0; i < n; i++) {
-            double jerk = self->line_share * lim->jerk_t[i];
+            double jerk = share * lim->jerk_t[i];
             double limit = fabs(v1[i]) / kd1 + kd / 2.0 * jerk; /* (9) */
             if (0.0 < limit && limit <= lim->acc_t[i] && fabs(a1[i]) - jerk > limit + 1e-6 * jerk) {
                 return 0;
@@ -2192,7 +2201,7 @@ line_stop_fits(AliCore *self, const PathView *p, double s1, const double *q1, co
             continue;
         }
         sign = v > 0.0 ? 1.0 : -1.0;
-        jerk = self->line_share * lim->jerk_t[i];
+        jerk = share * lim->jerk_t[i];
         speed = fabs(v);
         acc = sign * a1[i];
         for (step = 0; step < self->plan_max_steps; step++) {
@@ -2397,7 +2406,7 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
             double reduced[n], jerk[n];
             Py_ssize_t i;
             for (i = 0; i < n; i++) {
-                jerk[i] = self->line_share * lim->jerk_t[i];
+                jerk[i] = line_jerk_share(self) * lim->jerk_t[i];
             }
             if (reduced_acceleration_limits(v1, a1, lim->acc_t, jerk, n, reduced) < 0 ||
                 joint_floor(self, p, sigma_lin, slope, q_lin, s1, s_top, q1, v1, reduced,
@@ -2792,7 +2801,7 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         Py_INCREF(dict);
     }
     state = Py_BuildValue(
-        "(i(diiiNiLdNddddididididiidiiddii)NNNLiLNNNiiiLi)", 1, self->final_share,
+        "(i(diiiNiLdNddddididididiidiiddiid)NNNLiLNNNiiiLi)", 1, self->final_share,
         self->capacity_window, self->newton_steps, self->search_points,
         tuple_of(self->plan_jerk_factors, self->n_factors), self->plan_max_steps,
         self->replan_every, self->reach_margin, tuple_of(self->fractions, self->n_fractions),
@@ -2802,7 +2811,7 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         self->line_newton_steps, self->line_alignment, self->rescue_halvings, self->viable_depth,
         self->viable_margin, self->wide_search, self->viable_cubic_depth,
         self->straight_reach_floor, self->straight_arrival_credit, self->line_samples_after,
-        self->line_stop_at_rest, self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
+        self->line_stop_at_rest, self->rest_line_share, self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
         tuple_of(self->capacities, self->capacities ? self->n_capacities : 0),
         self->plan ? tuple_of(self->plan + self->plan_start, self->plan_len - self->plan_start)
                    : PyTuple_New(0),
@@ -2971,7 +2980,8 @@ AliCore_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     self->line_newton_steps = 4;
     self->line_alignment = 1e-6;
     self->line_samples_after = 0;
-    self->line_stop_at_rest = 0;
+    self->line_stop_at_rest = 1;
+    self->rest_line_share = 0.9999;
     self->plan_revision = -1;
     self->line_end = -1;
     return (PyObject *)self;
@@ -3014,7 +3024,7 @@ read_float_tuple(PyObject *seq, double **out, int *count, const char *what)
            joint_newton_steps, rest_margin, plan_factors_skipped, line_share,
            line_newton_steps, line_alignment, rescue_halvings, viable_depth, viable_margin,
            wide_search, viable_cubic_depth, straight_reach_floor, straight_arrival_credit,
-           line_samples_after, line_stop_at_rest) */
+           line_samples_after, line_stop_at_rest, rest_line_share) */
 static int
 AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
 {
@@ -3028,16 +3038,16 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                             "rescue_halvings", "viable_depth", "viable_margin", "wide_search",
                             "viable_cubic_depth", "straight_reach_floor",
                             "straight_arrival_credit", "line_samples_after",
-                            "line_stop_at_rest", NULL};
+                            "line_stop_at_rest", "rest_line_share", NULL};
     double final_share, reach_margin, join_share, reach_floor, arrival_credit, beyond_reserve;
     double straight_tolerance, rest_margin, line_share, line_alignment, viable_margin;
-    double straight_reach_floor, straight_arrival_credit;
+    double straight_reach_floor, straight_arrival_credit, rest_line_share;
     int capacity_window, newton_steps, search_points, plan_max_steps, rescue_points;
     int joint_newton_steps, plan_factors_skipped, line_newton_steps, rescue_halvings, viable_depth;
     int wide_search, viable_cubic_depth, line_samples_after, line_stop_at_rest;
     long long replan_every;
     PyObject *factors, *fractions;
-    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddididididiidpiddip", names, &final_share,
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddididididiidpiddipd", names, &final_share,
                                      &capacity_window, &newton_steps, &search_points, &factors,
                                      &plan_max_steps, &replan_every, &reach_margin, &fractions,
                                      &join_share, &reach_floor, &arrival_credit,
@@ -3047,7 +3057,8 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                                      &line_alignment, &rescue_halvings, &viable_depth,
                                      &viable_margin, &wide_search, &viable_cubic_depth,
                                      &straight_reach_floor, &straight_arrival_credit,
-                                     &line_samples_after, &line_stop_at_rest)) {
+                                     &line_samples_after, &line_stop_at_rest,
+                                     &rest_line_share)) {
         return -1;
     }
     if (capacity_window < 1 || newton_steps < 0 || search_points < 0 || plan_max_steps < 0 ||
@@ -3097,6 +3108,7 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
     self->straight_arrival_credit = straight_arrival_credit;
     self->line_samples_after = line_samples_after;
     self->line_stop_at_rest = line_stop_at_rest;
+    self->rest_line_share = rest_line_share;
     /* buffers sized by the tunables are made at the first step */
     PyMem_Free(self->capacities);
     PyMem_Free(self->plan);

@@ -44,6 +44,7 @@ class AliCore:
         straight_arrival_credit: float,
         line_samples_after: int,
         line_stop_at_rest: bool,
+        rest_line_share: float,
     ) -> None: ...
     def step(
         self,

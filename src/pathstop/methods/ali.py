@@ -213,9 +213,16 @@ class Ali(BrakingMethod):
     """Samples that must be received, and on the line, after the one the exact line stop ends
     before (the curve up to a received sample never changes; 1 until session 12: lines on
     corpus seed 0 with ``rest_margin`` 0 four, not two, of 1,000 slower than ``ali-paper``)."""
-    line_stop_at_rest = False
+    line_stop_at_rest = True
     """Whether the exact line stop also runs on a path straight at the trigger whose desired
-    comes to rest within the stop (``rest_margin``), once it ends on received samples."""
+    comes to rest within the stop (``rest_margin``), once it ends on received samples (False
+    until session 12: in the 100,000-case fuzz sweep 5 more clean stops failed, 4 rebounds and
+    the ``PATH_END`` of ``full`` 20307873)."""
+    rest_line_share = 0.9999
+    """``line_share`` of that line stop: its stop ends next to where the desired comes to rest
+    (with ``line_share``, 0.99999 and more, the clean fuzz program ``full`` 20329888, whose
+    desired rests one sample after the trigger, has no step within the limits at its second
+    step)."""
 
     def __init__(self) -> None:
         self._cache = SegmentCache()
@@ -250,6 +257,10 @@ class Ali(BrakingMethod):
         self._joint_ramp = False
         self._straight_start = False
         self._line_end = None
+
+    def _line_jerk_share(self) -> float:
+        """Share of the jerk limits the exact line stop plans with."""
+        return self.line_share if self._joint_ramp else self.rest_line_share
 
     # -- the curve -------------------------------------------------------------------------
 
@@ -431,8 +442,9 @@ class Ali(BrakingMethod):
             )
             if line:
                 # (3.) the exact line stop: each axis' own final stop, (7)-(10) with kappa of (8)
+                share = self._line_jerk_share()
                 reduced = reduced_acceleration_limits(
-                    v1, a1, limits.acc_target, [self.line_share * j for j in limits.jerk_target]
+                    v1, a1, limits.acc_target, [share * j for j in limits.jerk_target]
                 )
                 sigma_acc = self._joint_floor(
                     path, sigma_lin, slope, q_lin, s1, s_top, q1, v1, reduced,
@@ -795,7 +807,8 @@ class Ali(BrakingMethod):
         # on the profile of (7)-(10): no axis' deceleration is more than its jerk over (9),
         # where (10) would hold it back (after an onset with the whole jerk, the ramp with
         # line_share of it would lag behind and need more than the limit at the end)
-        jerks = [self.line_share * j for j in jerk_t]
+        share = self._line_jerk_share()
+        jerks = [share * j for j in jerk_t]
         ratios = [abs(v) / j for v, j in zip(v1, jerks)]
         widest = ratios.index(max(ratios))
         kappa = final_stop_steps(v1[widest], jerks[widest])  # (7), (8)
@@ -825,7 +838,7 @@ class Ali(BrakingMethod):
                 continue
             sign = signs[i]
             most = room[i] * (1.0 + 1e-12)
-            jerk = self.line_share * jerk_t[i]
+            jerk = jerks[i]
             speed, acc, distance = abs(v), sign * a1[i], 0.0
             for _ in range(self.plan_max_steps):
                 decel = reduced_acceleration_limit(speed, acc, acc_t[i], jerk)  # (7)-(10)

@@ -74,6 +74,7 @@ _FLOAT_TUNABLES = (
     "viable_margin",
     "straight_reach_floor",
     "straight_arrival_credit",
+    "rest_line_share",
 )
 _BOOL_TUNABLES = ("wide_search", "line_stop_at_rest")
 MAX_VIABLE_DEPTH = 64
@@ -199,6 +200,7 @@ if COMPILED_AVAILABLE:
         "straight_arrival_credit": 0.0,
         "line_samples_after": 1,
         "line_stop_at_rest": False,
+        "rest_line_share": 0.0,
     }
     """Arguments of the C core of an :class:`AliCompiled` that runs the Python reference."""
 
