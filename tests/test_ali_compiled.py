@@ -392,6 +392,8 @@ def test_a_stopper_reused_across_stops_and_resets(lockstep):
         {"viable_cubic_depth": 2},
         {"viable_cubic_depth": 5, "viable_depth": 1},
         {"arrival_credit": 0.5, "straight_reach_floor": 1.0, "straight_arrival_credit": 0.25},
+        {"line_samples_after": 1, "line_stop_at_rest": False},
+        {"line_samples_after": 3, "rest_line_share": 0.5, "rest_margin": 4.0},
     ],
     ids=lambda changes: ",".join(changes),
 )
@@ -404,7 +406,13 @@ def test_tunables_of_ali_apply_to_the_compiled_class(changes, lockstep):
 
 
 @pytest.mark.parametrize(
-    "changes", [{"line_alignment": 1e-6}, {"line_share": 0.9, "line_newton_steps": 1}]
+    "changes",
+    [
+        {"line_alignment": 1e-6},
+        {"line_share": 0.9, "line_newton_steps": 1},
+        {"line_samples_after": 1, "line_share": 0.9999, "line_stop_at_rest": False},
+        {"rest_line_share": 0.99, "rest_margin": 4.0},
+    ],
 )
 def test_the_exact_line_stop_step_for_step(changes, lockstep):
     with patch.multiple(Ali, **changes):

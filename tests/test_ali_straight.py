@@ -160,6 +160,40 @@ def test_the_line_stop_runs_as_soon_as_the_sample_after_its_end_is_received(name
     assert steps == {0: paper.stop_steps, 1: paper.stop_steps + 1}
 
 
+def test_where_the_desired_comes_to_rest_the_line_stop_runs_once_it_fits():
+    # corpus seed 0: slowing-down lines whose desired comes to rest within the stop keep the ramp
+    # in s (rest_margin), 3-4 steps slower than ali-paper until the line stop also ran there
+    for name, before, now in (
+        ("line/2720427543/slowing-down@117", 10, 8),
+        ("line/3797367295/slowing-down@156", 14, 11),
+    ):
+        case = next(c for c in corpus.line_cases(int(name.split("/")[1])) if c.name == name)
+        paper = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali-paper")
+        steps = {}
+        for at_rest in (False, True):
+            with patch.object(Ali, "line_stop_at_rest", at_rest):
+                result = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
+            assert result.status is pathstop.StopStatus.STOPPED, (name, at_rest)
+            assert result.check().limits.ok, (name, at_rest)
+            steps[at_rest] = result.stop_steps
+        assert steps == {False: before, True: now}, name
+        assert now >= paper.stop_steps
+
+
+def test_the_line_stop_where_the_desired_comes_to_rest_keeps_a_larger_jerk_share():
+    # clean fuzz program full 20329888: 4 axes, the desired rests one sample after the trigger;
+    # with the straight paths' line_share the line stop leaves no step within the limits for
+    # the second step, with rest_line_share it stops in 2 steps on the path
+    params = draw_case(20329888, "full")
+    assert Ali.rest_line_share < Ali.line_share
+    outcome = run_case(params)
+    assert outcome.status == "stopped" and not outcome.failures, outcome.failures
+    assert outcome.stop_steps == 2
+    with patch.object(Ali, "rest_line_share", Ali.line_share):
+        tight = run_case(params)
+    assert tight.status == "off_path", tight.status
+
+
 def test_a_line_stop_that_starts_runs_every_later_step_and_ends_before_its_end_sample(
     monkeypatch,
 ):

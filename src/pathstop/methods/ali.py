@@ -23,10 +23,11 @@ parameter ``s(k)`` that never decreases -- and changes how ``s(k)`` is chosen:
    trigger (and the desired does not come to rest within the stop, where it might turn back),
    no axis also brakes harder than its own final stop, eqs. (7)-(10) per axis in joint space,
    and the unreceived path gets no reserve: on a line the desired timing cannot matter. Once
-   the rest of such a stop lies on received samples of the line, the step is exactly each
-   axis' own final stop (``line_share`` of its jerk limit, ``kappa`` of (8) for every axis, as
-   ``ali-paper`` on a line), solved on the curve by Newton steps, with neither the ramp in
-   ``s`` nor a look-ahead plan braking it less.
+   the rest of such a stop lies on received samples of the line (up to the sample it ends
+   before; also where the desired comes to rest), the step is exactly each axis' own final
+   stop (``line_share`` of its jerk limit, ``kappa`` of (8) for every axis, as ``ali-paper``
+   on a line), solved on the curve by Newton steps, with neither the ramp in ``s`` nor a
+   look-ahead plan braking it less.
 4. **Exact check.** The chosen ``s`` is checked on the exact backward differences of the
    positions on the curve. If it fails, Newton steps on the linearised feasible range, then a
    search, find the nearest feasible ``s``; if none exists the least bad one is taken and
