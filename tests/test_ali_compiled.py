@@ -394,6 +394,7 @@ def test_a_stopper_reused_across_stops_and_resets(lockstep):
         {"arrival_credit": 0.5, "straight_reach_floor": 1.0, "straight_arrival_credit": 0.25},
         {"line_samples_after": 1, "line_stop_at_rest": False},
         {"line_samples_after": 3, "rest_line_share": 0.5, "rest_margin": 4.0},
+        {"joint_final_share": 0.9},
     ],
     ids=lambda changes: ",".join(changes),
 )

@@ -144,20 +144,37 @@ def test_the_exact_line_stop_runs_to_the_end_once_it_runs():
 def test_the_line_stop_runs_as_soon_as_the_sample_after_its_end_is_received(name):
     # the curve up to a received sample is final: the line stop need not wait for one more
     # sample (line_samples_after 1, until session 12), and these stops are then as fast as
-    # ali-paper's instead of a step slower
+    # ali-paper's instead of a step slower (measured with the joint-space ramp of then,
+    # joint_final_share 0.9: with 0.99 the first two are as fast either way)
     _, seed, phase = name.split("/")
     case = next(c for c in corpus.line_cases(int(seed)) if c.name == name)
     assert phase.endswith(f"@{case.trigger}")
     paper = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali-paper")
     steps = {}
     for after in (0, 1):
-        with patch.object(Ali, "line_samples_after", after):
+        with patch.multiple(Ali, line_samples_after=after, joint_final_share=0.9):
             result = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
         assert result.status is pathstop.StopStatus.STOPPED, after
         assert result.check().limits.ok, after
         steps[after] = result.stop_steps
     assert Ali.line_samples_after == 0
     assert steps == {0: paper.stop_steps, 1: paper.stop_steps + 1}
+
+
+def test_the_joint_space_ramp_starts_its_ramp_down_late_enough_for_the_line_stop():
+    # corpus seed 0: with final_share 0.9 the joint-space ramp started its ramp-down at step 8,
+    # before the line stop fitted at step 9, and the stop took a step more than ali-paper's
+    name = "line/2100181339/slowing-down@269"
+    case = next(c for c in corpus.line_cases(2100181339) if c.name == name)
+    paper = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali-paper")
+    steps = {}
+    for share in (0.9, Ali.joint_final_share):
+        with patch.object(Ali, "joint_final_share", share):
+            result = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
+        assert result.status is pathstop.StopStatus.STOPPED, share
+        assert result.check().limits.ok, share
+        steps[share] = result.stop_steps
+    assert steps == {0.9: paper.stop_steps + 1, Ali.joint_final_share: paper.stop_steps}
 
 
 def test_where_the_desired_comes_to_rest_the_line_stop_runs_once_it_fits():
@@ -266,6 +283,7 @@ def test_one_axis_programs_turning_back_after_the_trigger_stop_on_the_path():
         "viable_depth": 2,
         "viable_cubic_depth": 0,
         "line_samples_after": 1,
+        "joint_final_share": 0.9,
     }
     for seed, needs_margin in ((20291378, True), (20285409, False), (20329888, False)):
         params = draw_case(seed, "full")

@@ -615,6 +615,7 @@ typedef struct {
     int line_samples_after; /* received samples on the line after the one the stop ends before */
     int line_stop_at_rest;  /* the line stop also where the desired comes to rest */
     double rest_line_share; /* line_share of that line stop */
+    double joint_final_share; /* final_share of the joint-space ramp of straight paths */
     /* state (the attributes of Ali) */
     SegCache cache;
     int has_hist; /* _s_hist is not None */
@@ -2420,7 +2421,7 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
             Py_ssize_t i;
             for (i = 0; i < n; i++) {
                 reduced[i] = reduced_acceleration_limit(v1[i], a1[i], lim->acc_t[i],
-                                                        self->final_share * lim->jerk_t[i]);
+                                                        self->joint_final_share * lim->jerk_t[i]);
             }
             if (joint_floor(self, p, sigma_lin, slope, q_lin, s1, s_top, q1, v1, reduced,
                             self->joint_newton_steps, &joint) < 0) {
@@ -2801,7 +2802,7 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         Py_INCREF(dict);
     }
     state = Py_BuildValue(
-        "(i(diiiNiLdNddddididididiidiiddiid)NNNLiLNNNiiiLi)", 1, self->final_share,
+        "(i(diiiNiLdNddddididididiidiiddiidd)NNNLiLNNNiiiLi)", 1, self->final_share,
         self->capacity_window, self->newton_steps, self->search_points,
         tuple_of(self->plan_jerk_factors, self->n_factors), self->plan_max_steps,
         self->replan_every, self->reach_margin, tuple_of(self->fractions, self->n_fractions),
@@ -2811,7 +2812,7 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         self->line_newton_steps, self->line_alignment, self->rescue_halvings, self->viable_depth,
         self->viable_margin, self->wide_search, self->viable_cubic_depth,
         self->straight_reach_floor, self->straight_arrival_credit, self->line_samples_after,
-        self->line_stop_at_rest, self->rest_line_share, self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
+        self->line_stop_at_rest, self->rest_line_share, self->joint_final_share, self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
         tuple_of(self->capacities, self->capacities ? self->n_capacities : 0),
         self->plan ? tuple_of(self->plan + self->plan_start, self->plan_len - self->plan_start)
                    : PyTuple_New(0),
@@ -2982,6 +2983,7 @@ AliCore_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     self->line_samples_after = 0;
     self->line_stop_at_rest = 1;
     self->rest_line_share = 0.9999;
+    self->joint_final_share = 0.99;
     self->plan_revision = -1;
     self->line_end = -1;
     return (PyObject *)self;
@@ -3024,7 +3026,7 @@ read_float_tuple(PyObject *seq, double **out, int *count, const char *what)
            joint_newton_steps, rest_margin, plan_factors_skipped, line_share,
            line_newton_steps, line_alignment, rescue_halvings, viable_depth, viable_margin,
            wide_search, viable_cubic_depth, straight_reach_floor, straight_arrival_credit,
-           line_samples_after, line_stop_at_rest, rest_line_share) */
+           line_samples_after, line_stop_at_rest, rest_line_share, joint_final_share) */
 static int
 AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
 {
@@ -3038,16 +3040,17 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                             "rescue_halvings", "viable_depth", "viable_margin", "wide_search",
                             "viable_cubic_depth", "straight_reach_floor",
                             "straight_arrival_credit", "line_samples_after",
-                            "line_stop_at_rest", "rest_line_share", NULL};
+                            "line_stop_at_rest", "rest_line_share", "joint_final_share",
+                            NULL};
     double final_share, reach_margin, join_share, reach_floor, arrival_credit, beyond_reserve;
     double straight_tolerance, rest_margin, line_share, line_alignment, viable_margin;
-    double straight_reach_floor, straight_arrival_credit, rest_line_share;
+    double straight_reach_floor, straight_arrival_credit, rest_line_share, joint_final_share;
     int capacity_window, newton_steps, search_points, plan_max_steps, rescue_points;
     int joint_newton_steps, plan_factors_skipped, line_newton_steps, rescue_halvings, viable_depth;
     int wide_search, viable_cubic_depth, line_samples_after, line_stop_at_rest;
     long long replan_every;
     PyObject *factors, *fractions;
-    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddididididiidpiddipd", names, &final_share,
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddididididiidpiddipdd", names, &final_share,
                                      &capacity_window, &newton_steps, &search_points, &factors,
                                      &plan_max_steps, &replan_every, &reach_margin, &fractions,
                                      &join_share, &reach_floor, &arrival_credit,
@@ -3058,7 +3061,7 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                                      &viable_margin, &wide_search, &viable_cubic_depth,
                                      &straight_reach_floor, &straight_arrival_credit,
                                      &line_samples_after, &line_stop_at_rest,
-                                     &rest_line_share)) {
+                                     &rest_line_share, &joint_final_share)) {
         return -1;
     }
     if (capacity_window < 1 || newton_steps < 0 || search_points < 0 || plan_max_steps < 0 ||
@@ -3109,6 +3112,7 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
     self->line_samples_after = line_samples_after;
     self->line_stop_at_rest = line_stop_at_rest;
     self->rest_line_share = rest_line_share;
+    self->joint_final_share = joint_final_share;
     /* buffers sized by the tunables are made at the first step */
     PyMem_Free(self->capacities);
     PyMem_Free(self->plan);

@@ -45,6 +45,7 @@ class AliCore:
         line_samples_after: int,
         line_stop_at_rest: bool,
         rest_line_share: float,
+        joint_final_share: float,
     ) -> None: ...
     def step(
         self,

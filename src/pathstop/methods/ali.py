@@ -187,6 +187,10 @@ class Ali(BrakingMethod):
     """Largest distance of the received curve from a line at the trigger, relative to its chord
     per sample, for which the final ramp is planned per axis in joint space (negative: never;
     then lines stop 2 % slower, see ``docs/robust-ali.md``)."""
+    joint_final_share = 0.99
+    """``final_share`` of the joint-space ramp of straight paths (``final_share`` 0.9 until session
+    12: it starts the ramp-down before the exact line stop fits, and on corpus seeds 0 and 1
+    one and two more line stops were a step slower than ``ali-paper``)."""
     joint_newton_steps = 1
     """Linearisations of the joint-space ramp again where it put ``s`` (0: the linearisation at
     the zero-jerk continuation alone, which brakes too hard where the desired timing slows
@@ -455,7 +459,7 @@ class Ali(BrakingMethod):
                 # and no axis braking harder than its own final stop, (7)-(10) in joint space
                 jerk_t = limits.jerk_target
                 reduced = [
-                    reduced_acceleration_limit(v, a, acc, self.final_share * jerk)
+                    reduced_acceleration_limit(v, a, acc, self.joint_final_share * jerk)
                     for v, a, acc, jerk in zip(v1, a1, limits.acc_target, jerk_t)
                 ]
                 joint = self._joint_floor(

@@ -75,6 +75,7 @@ _FLOAT_TUNABLES = (
     "straight_reach_floor",
     "straight_arrival_credit",
     "rest_line_share",
+    "joint_final_share",
 )
 _BOOL_TUNABLES = ("wide_search", "line_stop_at_rest")
 MAX_VIABLE_DEPTH = 64
@@ -201,6 +202,7 @@ if COMPILED_AVAILABLE:
         "line_samples_after": 1,
         "line_stop_at_rest": False,
         "rest_line_share": 0.0,
+        "joint_final_share": 0.9,
     }
     """Arguments of the C core of an :class:`AliCompiled` that runs the Python reference."""
 
