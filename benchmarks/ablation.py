@@ -110,6 +110,15 @@ VARIANTS: dict[str, Callable[[], AbstractContextManager[object]]] = {
     "joint-space ramp also where the desired may turn back (rest_margin 0)": (
         lambda: patch.object(Ali, "rest_margin", 0.0)
     ),
+    "the line stop waits for one more sample (line_samples_after 1, before session 12)": (
+        lambda: patch.object(Ali, "line_samples_after", 1)
+    ),
+    "no line stop where the desired comes to rest (line_stop_at_rest False, before session 12)": (
+        lambda: patch.object(Ali, "line_stop_at_rest", False)
+    ),
+    "joint-space ramp with final_share (joint_final_share 0.9, before session 12)": (
+        lambda: patch.object(Ali, "joint_final_share", 0.9)
+    ),
     "a better checked plan sought every second step (replan_every 2, as before)": (
         lambda: patch.object(Ali, "replan_every", 2)
     ),
