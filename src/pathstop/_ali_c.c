@@ -2140,14 +2140,14 @@ line_jerk_share(const AliCore *self)
 
 /* Ali._line_stop_fits: each axis' own final stop (eqs. (7)-(10), line_share of its jerk limit)
    ends before a received sample m, the curve is straight to sample m + line_samples_after and
-   the command's
-   velocity and acceleration point along it: 1, else 0; -1 with an exception set */
+   the command's velocity and acceleration point along it: 1, else 0; -1 with an exception set */
 static int
 line_stop_fits(AliCore *self, const PathView *p, double s1, const double *q1, const double *v1,
                const double *a1, const Lim *lim)
 {
     Py_ssize_t n = p->n, i;
-    long long k = p->newest, m, last, first, end = self->line_end, after = self->line_samples_after;
+    long long k = p->newest, m, last, first, end = self->line_end;
+    long long after = self->line_samples_after;
     double travel[n], sample[n], unit[n], room[n], norm = 0.0, ratio = -INFINITY, kd, kd1;
     double share = line_jerk_share(self);
     int r, pass, positive;
@@ -2404,10 +2404,10 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
         }
         if (line) {
             /* (3.) the exact line stop: each axis' own final stop, (7)-(10) with kappa of (8) */
-            double reduced[n], jerk[n];
+            double reduced[n], jerk[n], share = line_jerk_share(self);
             Py_ssize_t i;
             for (i = 0; i < n; i++) {
-                jerk[i] = line_jerk_share(self) * lim->jerk_t[i];
+                jerk[i] = share * lim->jerk_t[i];
             }
             if (reduced_acceleration_limits(v1, a1, lim->acc_t, jerk, n, reduced) < 0 ||
                 joint_floor(self, p, sigma_lin, slope, q_lin, s1, s_top, q1, v1, reduced,
@@ -2812,7 +2812,8 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         self->line_newton_steps, self->line_alignment, self->rescue_halvings, self->viable_depth,
         self->viable_margin, self->wide_search, self->viable_cubic_depth,
         self->straight_reach_floor, self->straight_arrival_credit, self->line_samples_after,
-        self->line_stop_at_rest, self->rest_line_share, self->joint_final_share, self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
+        self->line_stop_at_rest, self->rest_line_share, self->joint_final_share,
+        self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
         tuple_of(self->capacities, self->capacities ? self->n_capacities : 0),
         self->plan ? tuple_of(self->plan + self->plan_start, self->plan_len - self->plan_start)
                    : PyTuple_New(0),
@@ -3050,9 +3051,10 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
     int wide_search, viable_cubic_depth, line_samples_after, line_stop_at_rest;
     long long replan_every;
     PyObject *factors, *fractions;
-    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddididididiidpiddipdd", names, &final_share,
-                                     &capacity_window, &newton_steps, &search_points, &factors,
-                                     &plan_max_steps, &replan_every, &reach_margin, &fractions,
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddididididiidpiddipdd", names,
+                                     &final_share, &capacity_window, &newton_steps,
+                                     &search_points, &factors, &plan_max_steps, &replan_every,
+                                     &reach_margin, &fractions,
                                      &join_share, &reach_floor, &arrival_credit,
                                      &beyond_reserve, &rescue_points, &straight_tolerance,
                                      &joint_newton_steps, &rest_margin,

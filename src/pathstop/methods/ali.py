@@ -216,8 +216,9 @@ class Ali(BrakingMethod):
     the one along it, for which the exact line stop is taken."""
     line_samples_after = 0
     """Samples that must be received, and on the line, after the one the exact line stop ends
-    before (the curve up to a received sample never changes; 1 until session 12: lines on
-    corpus seed 0 with ``rest_margin`` 0 four, not two, of 1,000 slower than ``ali-paper``)."""
+    before (the curve up to a received sample never changes; 1 until session 12: with the other
+    defaults of that change, 7 instead of 5 of corpus seed 0's 1,000 line stops slower than
+    ``ali-paper``)."""
     line_stop_at_rest = True
     """Whether the exact line stop also runs on a path straight at the trigger whose desired
     comes to rest within the stop (``rest_margin``), once it ends on received samples (False
