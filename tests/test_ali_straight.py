@@ -23,6 +23,11 @@ def _path(rows: np.ndarray) -> DesiredPath:
     return path
 
 
+def _line_case(name: str) -> corpus.Case:
+    """The corpus line stop ``line/SEED/phase@trigger``, rebuilt from its trajectory seed."""
+    return next(c for c in corpus.line_cases(int(name.split("/")[1])) if c.name == name)
+
+
 def _straight(rows: np.ndarray, tolerance: float = 1e-9) -> bool:
     method = Ali()
     method.straight_tolerance = tolerance
@@ -146,9 +151,8 @@ def test_the_line_stop_runs_as_soon_as_the_sample_after_its_end_is_received(name
     # sample (line_samples_after 1, until session 12), and these stops are then as fast as
     # ali-paper's instead of a step slower (measured with the joint-space ramp of then,
     # joint_final_share 0.9: with 0.99 the first two are as fast either way)
-    _, seed, phase = name.split("/")
-    case = next(c for c in corpus.line_cases(int(seed)) if c.name == name)
-    assert phase.endswith(f"@{case.trigger}")
+    case = _line_case(name)
+    assert name.endswith(f"@{case.trigger}")
     paper = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali-paper")
     steps = {}
     for after in (0, 1):
@@ -165,7 +169,7 @@ def test_the_joint_space_ramp_starts_its_ramp_down_late_enough_for_the_line_stop
     # corpus seed 0: with final_share 0.9 the joint-space ramp started its ramp-down at step 8,
     # before the line stop fitted at step 9, and the stop took a step more than ali-paper's
     name = "line/2100181339/slowing-down@269"
-    case = next(c for c in corpus.line_cases(2100181339) if c.name == name)
+    case = _line_case(name)
     paper = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali-paper")
     steps = {}
     for share in (0.9, Ali.joint_final_share):
@@ -184,7 +188,7 @@ def test_where_the_desired_comes_to_rest_the_line_stop_runs_once_it_fits():
         ("line/2720427543/slowing-down@117", 10, 8),
         ("line/3797367295/slowing-down@156", 14, 11),
     ):
-        case = next(c for c in corpus.line_cases(int(name.split("/")[1])) if c.name == name)
+        case = _line_case(name)
         paper = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali-paper")
         steps = {}
         for at_rest in (False, True):
