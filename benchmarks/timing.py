@@ -1,7 +1,12 @@
 """Per-step compute time of every method, measured in one process with ``perf_counter_ns``.
 
-pathstop: the time of ``Stopper.update`` for each braking step (following is skipped with
-``Stopper.follow``). Classic scaling: ``ClassicScaling.update`` likewise. Ruckig: the time of the
+pathstop: the time of ``Stopper.update`` for each braking step. The path up to
+``_FOLLOW_CYCLES`` before the trigger is fed with ``Stopper.follow``, the last cycles before it
+with ``update`` (untimed), and each cycle's sample is read as the control loop receives it, one
+row at a time: nothing but the stopper runs between two timed calls. (Until session 13 the
+harness built a list of 20,000 row views right before the trigger; that flushed the caches
+before the first braking step and alone raised `ali`'s p99 from about 25 to 55 µs here.)
+Classic scaling: ``ClassicScaling.update`` likewise. Ruckig: the time of the
 raw ``otg.update(inp, out)`` call per cycle of a 6-DoF stop, twice: as Ruckig's online loop runs
 it (it plans once and then samples its stored trajectory), and with ``otg.reset()`` before every
 cycle so that every update plans the stop anew from the current state ("recompute"), which is
@@ -22,18 +27,25 @@ from benchmarks.cases import BenchCase
 from pathstop.baselines import ClassicScaling, RuckigStop
 
 _MAX_EXTRA = 20_000
+# following cycles run through ``update`` before the trigger, as in the control loop
+_FOLLOW_CYCLES = 50
 
 
 def _time_online(stopper: Any, case: BenchCase) -> list[int]:
     q = case.q_desired
-    n = q.shape[0]
-    stopper.follow(q[: case.trigger])
+    n, trigger = q.shape[0], case.trigger
+    first_followed = max(trigger - _FOLLOW_CYCLES, 0)
+    if first_followed > 0:
+        stopper.follow(q[:first_followed])
+    for k in range(first_followed, trigger):
+        stopper.update(q[k])
     stopper.trigger()
-    rows = [q[min(k, n - 1)] for k in range(case.trigger, n + _MAX_EXTRA)]
+    last = q[n - 1]
     samples = []
     clock = time.perf_counter_ns
     stopped = pathstop.StopperState.STOPPED
-    for row in rows:
+    for k in range(trigger, n + _MAX_EXTRA):
+        row = q[k] if k < n else last
         begin = clock()
         stopper.update(row)
         end = clock()

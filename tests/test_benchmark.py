@@ -101,3 +101,18 @@ def test_benchmark_without_ruckig_says_so_and_runs_the_rest(tmp_path, monkeypatc
     assert not any("ruckig" in m for m in data["methods"])
     assert any("Ruckig is not installed" in note for note in data["notes"])
     assert "classic" in data["summary"]["corpus"]
+
+
+def test_timing_harness_times_every_braking_step_and_nothing_else():
+    from benchmarks import timing
+
+    corpus = [c for c in bench_cases.corpus_cases(60, 0) if c.q_desired.shape[1] == 6]
+    triggers = set()
+    for case in corpus[:6]:
+        timed = timing._time_online(pathstop.Stopper(case.limits, method="ali"), case)
+        offline = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, method="ali")
+        # one sample per cycle from the trigger to the cycle that reaches standstill
+        assert len(timed) == offline.stop_index - case.trigger + 1
+        assert all(t > 0 for t in timed)
+        triggers.add(case.trigger > timing._FOLLOW_CYCLES)
+    assert triggers == {True, False}  # both the follow() shortcut and update()-only histories
