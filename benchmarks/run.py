@@ -426,7 +426,9 @@ def write_markdown(path: Path, data: dict[str, Any], methods: Sequence[str]) -> 
         "",
         f"{data['timing']['stops']} six-axis corpus stops, every braking step timed with "
         "`time.perf_counter_ns` in one process (garbage collector on, as in a real loop). "
-        "pathstop and classic: the `update` call of the online object. Ruckig: the raw "
+        "pathstop and classic: the `update` call of the online object, run as in a control "
+        "loop (the last 50 cycles before the trigger through `update`, then one sample row "
+        "per cycle, nothing else between two timed calls). Ruckig: the raw "
         "`otg.update(inp, out)` call; *online loop* is Ruckig's normal use (it plans once and "
         "then samples), *recompute* calls `otg.reset()` before each cycle so that every update "
         "plans the stop anew from the current state, as each pathstop step does. The machine is "
