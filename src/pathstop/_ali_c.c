@@ -616,6 +616,8 @@ typedef struct {
     int line_stop_at_rest;  /* the line stop also where the desired comes to rest */
     double rest_line_share; /* line_share of that line stop */
     double joint_final_share; /* final_share of the joint-space ramp of straight paths */
+    double rest_stop_share;   /* the joint-space ramp where the desired comes to rest: its share */
+    int rest_stop_recheck;    /* ... also from a later step on */
     /* state (the attributes of Ali) */
     SegCache cache;
     int has_hist; /* _s_hist is not None */
@@ -2046,6 +2048,88 @@ straight(AliCore *self, const PathView *p, double s1, long long last)
     return PyErr_Occurred() ? -1 : 1;
 }
 
+/* _own_stop_distance: distance to rest of one axis' stop by (7)-(10) from speed > 0 and acc
+   (inf after more than most steps) */
+static double
+own_stop_distance(double speed, double acc, double abar, double jbar, int most)
+{
+    double distance = 0.0;
+    int step;
+    for (step = 0; step < most; step++) {
+        double decel = reduced_acceleration_limit(speed, acc, abar, jbar); /* (7)-(10) */
+        double speed_next = py_max2(speed + py_max2(-decel, acc - jbar), 0.0); /* (13), (14) */
+        acc = speed_next - speed;
+        speed = speed_next;
+        distance += speed;
+        if (speed == 0.0) {
+            return distance;
+        }
+    }
+    return INFINITY;
+}
+
+/* _least_distance_to_turn: the least distance an axis at speed > 0 and acc travels before its
+   velocity changes sign, its jerk within jbar and no acceleration limit */
+static double
+least_distance_to_turn(double speed, double acc, double jbar, int most)
+{
+    double distance = 0.0;
+    int step;
+    for (step = 0; step < most; step++) {
+        acc -= jbar;
+        speed += acc;
+        if (speed <= 0.0) {
+            return distance;
+        }
+        distance += speed;
+    }
+    return INFINITY;
+}
+
+/* Ali._stop_ends_before_rest: every axis' own stop ends within rest_stop_share of the least
+   distance the desired travels before it could turn back; -1 on an error */
+static int
+stop_ends_before_rest(AliCore *self, const PathView *p, const double *q1, const double *v1,
+                      const double *a1, const Lim *lim)
+{
+    Py_ssize_t n = p->n, i;
+    long long k = p->newest;
+    double q_k[n], q_k1[n], q_k2[n];
+    double share = self->rest_stop_share;
+    if (share <= 0.0) {
+        return 0;
+    }
+    if (k - 2 < p->offset) {
+        return 0;
+    }
+    if (read_sample(p, k, q_k) < 0 || read_sample(p, k - 1, q_k1) < 0 ||
+        read_sample(p, k - 2, q_k2) < 0) {
+        return -1;
+    }
+    for (i = 0; i < n; i++) {
+        double v = v1[i], sign, v_d, a_d, ours, desired;
+        if (v == 0.0) {
+            continue;
+        }
+        sign = v > 0.0 ? 1.0 : -1.0;
+        v_d = sign * (q_k[i] - q_k1[i]);
+        a_d = v_d - sign * (q_k1[i] - q_k2[i]);
+        if (v_d <= 0.0) {
+            return 0;
+        }
+        ours = own_stop_distance(fabs(v), sign * a1[i], lim->acc_t[i],
+                                 self->joint_final_share * lim->jerk_t[i], self->plan_max_steps);
+        desired = least_distance_to_turn(v_d, a_d, lim->jerk_c[i], self->plan_max_steps);
+        if (PyErr_Occurred()) {
+            return -1;
+        }
+        if (!(ours <= share * (sign * (q_k[i] - q1[i]) + desired))) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
 /* Ali._comes_to_rest: the desired trajectory, slowing along its line as at the newest sample,
    comes to rest within rest_margin times the samples a per-axis stop would pass (or the curve's
    slope there no longer points along the command's velocity); -1 on an error */
@@ -2328,9 +2412,29 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
             if (rest < 0) {
                 return NULL;
             }
+            if (rest) {
+                rest = !stop_ends_before_rest(self, p, q1, v1, a1, lim);
+                if (PyErr_Occurred()) {
+                    return NULL;
+                }
+            }
             r = !rest;
         }
         self->joint_ramp = r;
+    }
+    else if (self->straight_start && !self->joint_ramp && self->rest_stop_recheck) {
+        /* the desired can no longer turn back before each axis' own stop ends */
+        int r = stop_ends_before_rest(self, p, q1, v1, a1, lim);
+        if (r < 0) {
+            return NULL;
+        }
+        if (r) {
+            r = straight(self, p, s1, p->newest);
+            if (r < 0) {
+                return NULL;
+            }
+            self->joint_ramp = r;
+        }
     }
     if (!self->has_revision) {
         self->has_revision = 1;
@@ -2802,7 +2906,7 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         Py_INCREF(dict);
     }
     state = Py_BuildValue(
-        "(i(diiiNiLdNddddididididiidiiddiidd)NNNLiLNNNiiiLi)", 1, self->final_share,
+        "(i(diiiNiLdNddddididididiidiiddiidddi)NNNLiLNNNiiiLi)", 1, self->final_share,
         self->capacity_window, self->newton_steps, self->search_points,
         tuple_of(self->plan_jerk_factors, self->n_factors), self->plan_max_steps,
         self->replan_every, self->reach_margin, tuple_of(self->fractions, self->n_fractions),
@@ -2813,6 +2917,7 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         self->viable_margin, self->wide_search, self->viable_cubic_depth,
         self->straight_reach_floor, self->straight_arrival_credit, self->line_samples_after,
         self->line_stop_at_rest, self->rest_line_share, self->joint_final_share,
+        self->rest_stop_share, self->rest_stop_recheck,
         self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
         tuple_of(self->capacities, self->capacities ? self->n_capacities : 0),
         self->plan ? tuple_of(self->plan + self->plan_start, self->plan_len - self->plan_start)
@@ -2985,6 +3090,8 @@ AliCore_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     self->line_stop_at_rest = 1;
     self->rest_line_share = 0.9999;
     self->joint_final_share = 0.99;
+    self->rest_stop_share = 0.0;
+    self->rest_stop_recheck = 0;
     self->plan_revision = -1;
     self->line_end = -1;
     return (PyObject *)self;
@@ -3027,7 +3134,8 @@ read_float_tuple(PyObject *seq, double **out, int *count, const char *what)
            joint_newton_steps, rest_margin, plan_factors_skipped, line_share,
            line_newton_steps, line_alignment, rescue_halvings, viable_depth, viable_margin,
            wide_search, viable_cubic_depth, straight_reach_floor, straight_arrival_credit,
-           line_samples_after, line_stop_at_rest, rest_line_share, joint_final_share) */
+           line_samples_after, line_stop_at_rest, rest_line_share, joint_final_share,
+           rest_stop_share, rest_stop_recheck) */
 static int
 AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
 {
@@ -3042,16 +3150,17 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                             "viable_cubic_depth", "straight_reach_floor",
                             "straight_arrival_credit", "line_samples_after",
                             "line_stop_at_rest", "rest_line_share", "joint_final_share",
-                            NULL};
+                            "rest_stop_share", "rest_stop_recheck", NULL};
     double final_share, reach_margin, join_share, reach_floor, arrival_credit, beyond_reserve;
     double straight_tolerance, rest_margin, line_share, line_alignment, viable_margin;
     double straight_reach_floor, straight_arrival_credit, rest_line_share, joint_final_share;
+    double rest_stop_share;
     int capacity_window, newton_steps, search_points, plan_max_steps, rescue_points;
     int joint_newton_steps, plan_factors_skipped, line_newton_steps, rescue_halvings, viable_depth;
-    int wide_search, viable_cubic_depth, line_samples_after, line_stop_at_rest;
+    int wide_search, viable_cubic_depth, line_samples_after, line_stop_at_rest, rest_stop_recheck;
     long long replan_every;
     PyObject *factors, *fractions;
-    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddididididiidpiddipdd", names,
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddididididiidpiddipdddp", names,
                                      &final_share, &capacity_window, &newton_steps,
                                      &search_points, &factors, &plan_max_steps, &replan_every,
                                      &reach_margin, &fractions,
@@ -3063,7 +3172,8 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                                      &viable_margin, &wide_search, &viable_cubic_depth,
                                      &straight_reach_floor, &straight_arrival_credit,
                                      &line_samples_after, &line_stop_at_rest,
-                                     &rest_line_share, &joint_final_share)) {
+                                     &rest_line_share, &joint_final_share, &rest_stop_share,
+                                     &rest_stop_recheck)) {
         return -1;
     }
     if (capacity_window < 1 || newton_steps < 0 || search_points < 0 || plan_max_steps < 0 ||
@@ -3115,6 +3225,8 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
     self->line_stop_at_rest = line_stop_at_rest;
     self->rest_line_share = rest_line_share;
     self->joint_final_share = joint_final_share;
+    self->rest_stop_share = rest_stop_share;
+    self->rest_stop_recheck = rest_stop_recheck;
     /* buffers sized by the tunables are made at the first step */
     PyMem_Free(self->capacities);
     PyMem_Free(self->plan);

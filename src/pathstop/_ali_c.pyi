@@ -46,6 +46,8 @@ class AliCore:
         line_stop_at_rest: bool,
         rest_line_share: float,
         joint_final_share: float,
+        rest_stop_share: float,
+        rest_stop_recheck: bool,
     ) -> None: ...
     def step(
         self,

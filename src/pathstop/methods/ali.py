@@ -188,6 +188,11 @@ class Ali(BrakingMethod):
     per sample, for which the final ramp is planned per axis in joint space (negative: never;
     then lines stop 2 % slower, see ``docs/robust-ali.md``)."""
     joint_final_share = 0.99
+    rest_stop_share = 0.0
+    rest_stop_recheck = False
+    """Where the desired comes to rest within the stop, the joint-space ramp still runs if each
+    axis' own stop ends within this share of the least distance the desired needs to come to
+    rest (0: never)."""
     """``final_share`` of the joint-space ramp of straight paths (``final_share`` 0.9 until session
     12: it starts the ramp-down before the exact line stop fits, and on corpus seeds 0 and 1
     one and two more line stops were a step slower than ``ali-paper``)."""
@@ -395,7 +400,19 @@ class Ali(BrakingMethod):
         if self._steps == 1 and self.straight_tolerance >= 0.0:
             straight = self._straight(path, s1)
             self._straight_start = straight
-            self._joint_ramp = straight and not self._comes_to_rest(path, v1, limits)
+            self._joint_ramp = straight and (
+                not self._comes_to_rest(path, v1, limits)
+                or self._stop_ends_before_rest(path, q1, v1, a1, limits)
+            )
+        elif (
+            self._straight_start
+            and not self._joint_ramp
+            and self.rest_stop_recheck
+            and self._stop_ends_before_rest(path, q1, v1, a1, limits)
+            and self._straight(path, s1)
+        ):
+            # the desired can no longer turn back before each axis' own stop ends
+            self._joint_ramp = True
         if self._revision is None:
             self._revision = path.revision
         elif path.revision != self._revision:
@@ -736,6 +753,42 @@ class Ali(BrakingMethod):
 
         for row in rows():
             if _along_across(row, unit)[1] > tolerance:
+                return False
+        return True
+
+    def _stop_ends_before_rest(
+        self, path: DesiredPath, q1: list[float], v1: list[float], a1: list[float],
+        limits: StepLimits,
+    ) -> bool:  # fmt: skip
+        """True if every axis' own stop ends before the desired could come to rest.
+
+        Each moving axis stops on its own by (7)-(10) with ``joint_final_share`` of its jerk.
+        The desired, from its velocity and acceleration at the newest sample, cannot turn back
+        before it has travelled the distance of braking with its whole jerk and no acceleration
+        limit until its velocity changes sign. A stop that ends within ``rest_stop_share`` of
+        that point stays on the line the desired travels, whatever it does later.
+        """
+        share = self.rest_stop_share
+        if share <= 0.0:
+            return False
+        k = path.newest
+        if k - 2 < path.offset:
+            return False
+        q_k, q_k1, q_k2 = path.sample(k), path.sample(k - 1), path.sample(k - 2)
+        for i, v in enumerate(v1):
+            if v == 0.0:
+                continue
+            sign = 1.0 if v > 0.0 else -1.0
+            v_d = sign * (q_k[i] - q_k1[i])
+            a_d = v_d - sign * (q_k1[i] - q_k2[i])
+            if v_d <= 0.0:
+                return False
+            ours = _own_stop_distance(
+                abs(v), sign * a1[i], limits.acc_target[i],
+                self.joint_final_share * limits.jerk_target[i], self.plan_max_steps,
+            )  # fmt: skip
+            desired = _least_distance_to_turn(v_d, a_d, limits.jerk_check[i], self.plan_max_steps)
+            if not ours <= share * (sign * (q_k[i] - q1[i]) + desired):
                 return False
         return True
 
@@ -1211,3 +1264,35 @@ class Ali(BrakingMethod):
                     previous[side] = s
         _, s_best, q_best = best
         return s_best, list(q_best), False, iterations
+
+
+def _own_stop_distance(speed: float, acc: float, abar: float, jbar: float, most: int) -> float:
+    """Distance to rest of one axis' stop by (7)-(10) from ``speed > 0`` and ``acc``.
+
+    ``inf`` if it takes more than ``most`` steps.
+    """
+    distance = 0.0
+    for _ in range(most):
+        decel = reduced_acceleration_limit(speed, acc, abar, jbar)  # (7)-(10)
+        speed_next = max(speed + max(-decel, acc - jbar), 0.0)  # (13), (14)
+        acc, speed = speed_next - speed, speed_next
+        distance += speed
+        if speed == 0.0:
+            return distance
+    return math.inf
+
+
+def _least_distance_to_turn(speed: float, acc: float, jbar: float, most: int) -> float:
+    """Least distance an axis at ``speed > 0`` and ``acc`` travels before its velocity turns.
+
+    Braking with its whole jerk ``jbar`` and no acceleration limit, until the velocity changes
+    sign; ``inf`` if that takes more than ``most`` steps.
+    """
+    distance = 0.0
+    for _ in range(most):
+        acc -= jbar
+        speed += acc
+        if speed <= 0.0:
+            return distance
+        distance += speed
+    return math.inf

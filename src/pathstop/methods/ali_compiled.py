@@ -76,8 +76,9 @@ _FLOAT_TUNABLES = (
     "straight_arrival_credit",
     "rest_line_share",
     "joint_final_share",
+    "rest_stop_share",
 )
-_BOOL_TUNABLES = ("wide_search", "line_stop_at_rest")
+_BOOL_TUNABLES = ("wide_search", "line_stop_at_rest", "rest_stop_recheck")
 MAX_VIABLE_DEPTH = 64
 """The deepest ``Ali.viable_depth`` and ``viable_cubic_depth`` the C core takes (its predicted
 samples live on the stack); a deeper one runs the Python reference."""
@@ -86,6 +87,7 @@ samples live on the stack); a deeper one runs the Python reference."""
 _REFERENCE_NAMES = (
     (_curve, ("segment", "tangent", "curvature", "SegmentCache")),
     (_ali, ("SegmentCache", "reduced_acceleration_limit", "axis_stop_velocities")),
+    (_ali, ("_own_stop_distance", "_least_distance_to_turn")),
     (_ali, ("can_keep_limits", "math", "StepOutcome", "ActiveConstraint")),
     (_final_stop, ("_steps_for_ratio", "reduced_acceleration_limit")),
     (_axis_stop, ("_axis_velocity", "_ramp_down_loss", "axis_stop_velocities")),
@@ -203,6 +205,8 @@ if COMPILED_AVAILABLE:
         "line_stop_at_rest": False,
         "rest_line_share": 0.0,
         "joint_final_share": 0.9,
+        "rest_stop_share": 0.0,
+        "rest_stop_recheck": False,
     }
     """Arguments of the C core of an :class:`AliCompiled` that runs the Python reference."""
 
