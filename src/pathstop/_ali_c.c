@@ -644,6 +644,7 @@ typedef struct {
     int axis_stop;
     int joint_ramp; /* the path was straight at the trigger: final ramp per axis */
     int straight_start; /* the received path was one line at the trigger */
+    int rest_start;     /* ... and its desired came to rest within the stop */
     long long line_end; /* the sample the running line stop ends before; -1: none */
     /* ActiveConstraint objects by axis and kind, made once */
     PyObject **active;
@@ -2219,7 +2220,7 @@ joint_floor(AliCore *self, const PathView *p, double sigma_lin, const double *sl
 static double
 line_jerk_share(const AliCore *self)
 {
-    return self->joint_ramp ? self->line_share : self->rest_line_share;
+    return self->rest_start ? self->rest_line_share : self->line_share;
 }
 
 /* Ali._line_stop_fits: each axis' own final stop (eqs. (7)-(10), line_share of its jerk limit)
@@ -2407,11 +2408,13 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
         }
         straight_ahead = r;
         self->straight_start = r;
+        self->rest_start = 0;
         if (r) {
             int rest = comes_to_rest(self, p, v1, lim);
             if (rest < 0) {
                 return NULL;
             }
+            self->rest_start = rest;
             if (rest) {
                 rest = !stop_ends_before_rest(self, p, q1, v1, a1, lim);
                 if (PyErr_Occurred()) {
@@ -2828,6 +2831,7 @@ AliCore_reset(AliCore *self, PyObject *Py_UNUSED(ignored))
     self->axis_stop = 0;
     self->joint_ramp = 0;
     self->straight_start = 0;
+    self->rest_start = 0;
     self->line_end = -1;
     Py_RETURN_NONE;
 }
@@ -2906,7 +2910,7 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         Py_INCREF(dict);
     }
     state = Py_BuildValue(
-        "(i(diiiNiLdNddddididididiidiiddiidddi)NNNLiLNNNiiiLi)", 1, self->final_share,
+        "(i(diiiNiLdNddddididididiidiiddiidddi)NNNLiLNNNiiiLii)", 1, self->final_share,
         self->capacity_window, self->newton_steps, self->search_points,
         tuple_of(self->plan_jerk_factors, self->n_factors), self->plan_max_steps,
         self->replan_every, self->reach_margin, tuple_of(self->fractions, self->n_fractions),
@@ -2928,7 +2932,7 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         self->has_old ? Py_BuildValue("(OLn)", self->old_samples, self->old_offset, self->old_n)
                       : Py_NewRef(Py_None),
         self->join_off_path, self->axis_stop, self->joint_ramp, self->line_end,
-        self->straight_start);
+        self->straight_start, self->rest_start);
     if (state == NULL) {
         Py_DECREF(dict);
         return NULL;
@@ -2957,14 +2961,15 @@ AliCore_setstate(AliCore *self, PyObject *arg)
 {
     PyObject *dict, *state, *tunables, *hist, *caps, *plan, *revision, *join, *old;
     int version, plan_left_path, join_off_path, axis_stop, joint_ramp, straight_start;
+    int rest_start;
     long long plan_revision, steps, line_end;
     Py_ssize_t count;
     PyObject *init_args, *r;
     if (!PyArg_ParseTuple(arg, "OO!", &dict, &PyTuple_Type, &state) ||
-        !PyArg_ParseTuple(state, "iO!OOOLpLOOOpppLp", &version, &PyTuple_Type, &tunables, &hist,
+        !PyArg_ParseTuple(state, "iO!OOOLpLOOOpppLpp", &version, &PyTuple_Type, &tunables, &hist,
                           &caps, &plan, &plan_revision, &plan_left_path, &steps, &revision,
                           &join, &old, &join_off_path, &axis_stop, &joint_ramp, &line_end,
-                          &straight_start)) {
+                          &straight_start, &rest_start)) {
         return NULL;
     }
     if (version != 1) {
@@ -3045,6 +3050,7 @@ AliCore_setstate(AliCore *self, PyObject *arg)
     self->joint_ramp = joint_ramp;
     self->line_end = line_end;
     self->straight_start = straight_start;
+    self->rest_start = rest_start;
     Py_RETURN_NONE;
 }
 

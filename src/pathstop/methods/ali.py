@@ -188,14 +188,18 @@ class Ali(BrakingMethod):
     per sample, for which the final ramp is planned per axis in joint space (negative: never;
     then lines stop 2 % slower, see ``docs/robust-ali.md``)."""
     joint_final_share = 0.99
-    rest_stop_share = 0.0
-    rest_stop_recheck = False
-    """Where the desired comes to rest within the stop, the joint-space ramp still runs if each
-    axis' own stop ends within this share of the least distance the desired needs to come to
-    rest (0: never)."""
     """``final_share`` of the joint-space ramp of straight paths (``final_share`` 0.9 until session
     12: it starts the ramp-down before the exact line stop fits, and on corpus seeds 0 and 1
     one and two more line stops were a step slower than ``ali-paper``)."""
+    rest_stop_share = 0.0
+    """Where the desired comes to rest within the stop (``rest_margin``), the joint-space ramp
+    of straight paths runs all the same once each axis' own stop (``joint_final_share`` of its
+    jerk) ends within this share of the least distance the desired needs before it can turn
+    back: braking with its whole jerk and no acceleration limit from its velocity and
+    acceleration at the newest sample. 0: never."""
+    rest_stop_recheck = False
+    """Whether that test is made again at each later step (a desired that keeps moving forward
+    moves that point ahead), not only at the first."""
     joint_newton_steps = 1
     """Linearisations of the joint-space ramp again where it put ``s`` (0: the linearisation at
     the zero-jerk continuation alone, which brakes too hard where the desired timing slows
@@ -230,7 +234,8 @@ class Ali(BrakingMethod):
     until session 12: in the 100,000-case fuzz sweep 5 more clean stops failed, 4 rebounds and
     the ``PATH_END`` of ``full`` 20307873)."""
     rest_line_share = 0.9999
-    """``line_share`` of that line stop: its stop ends next to where the desired comes to rest
+    """``line_share`` of the line stop where the desired comes to rest within the stop (with
+    either ramp): its stop ends next to where the desired comes to rest
     (with ``line_share``, 0.99999 and more, the clean fuzz program ``full`` 20329888, whose
     desired rests one sample after the trigger, has no step within the limits at its second
     step)."""
@@ -250,6 +255,7 @@ class Ali(BrakingMethod):
         self._axis_stop = False  # left the path: every axis brakes on its own
         self._joint_ramp = False  # the path was straight at the trigger: final ramp per axis
         self._straight_start = False  # the received path was one line at the trigger
+        self._rest_start = False  # ... and its desired came to rest within the stop
         self._line_end: int | None = None  # the sample the running line stop ends before
 
     def reset(self) -> None:
@@ -267,11 +273,12 @@ class Ali(BrakingMethod):
         self._axis_stop = False
         self._joint_ramp = False
         self._straight_start = False
+        self._rest_start = False
         self._line_end = None
 
     def _line_jerk_share(self) -> float:
         """Share of the jerk limits the exact line stop plans with."""
-        return self.line_share if self._joint_ramp else self.rest_line_share
+        return self.rest_line_share if self._rest_start else self.line_share
 
     # -- the curve -------------------------------------------------------------------------
 
@@ -400,9 +407,9 @@ class Ali(BrakingMethod):
         if self._steps == 1 and self.straight_tolerance >= 0.0:
             straight = self._straight(path, s1)
             self._straight_start = straight
+            self._rest_start = straight and self._comes_to_rest(path, v1, limits)
             self._joint_ramp = straight and (
-                not self._comes_to_rest(path, v1, limits)
-                or self._stop_ends_before_rest(path, q1, v1, a1, limits)
+                not self._rest_start or self._stop_ends_before_rest(path, q1, v1, a1, limits)
             )
         elif (
             self._straight_start
