@@ -395,8 +395,8 @@ def test_a_stopper_reused_across_stops_and_resets(lockstep):
         {"line_samples_after": 1, "line_stop_at_rest": False},
         {"line_samples_after": 3, "rest_line_share": 0.5, "rest_margin": 4.0},
         {"joint_final_share": 0.9},
-        {"rest_stop_share": 1.0, "rest_stop_recheck": True},
-        {"rest_stop_share": 0.5, "rest_margin": 4.0},
+        {"rest_stop_share": 0.0, "rest_stop_recheck": False},
+        {"rest_stop_share": 0.5, "rest_margin": 4.0, "rest_newton_steps": 1},
     ],
     ids=lambda changes: ",".join(changes),
 )
@@ -416,8 +416,9 @@ def test_tunables_of_ali_apply_to_the_compiled_class(changes, lockstep):
         {"line_samples_after": 1, "line_share": 0.9999, "line_stop_at_rest": False},
         {"rest_line_share": 0.99, "rest_margin": 4.0},
         # the joint-space ramp where the desired comes to rest, from the first and a later step
-        {"rest_stop_share": 1.0, "rest_stop_recheck": True, "rest_margin": 4.0},
-        {"rest_stop_share": 2.0, "rest_stop_recheck": True, "rest_margin": 4.0},
+        {"rest_margin": 4.0},
+        {"rest_stop_share": 2.0, "rest_margin": 4.0, "rest_newton_steps": 0},
+        {"rest_stop_recheck": False, "rest_margin": 4.0, "rest_newton_steps": 9},
     ],
 )
 def test_the_exact_line_stop_step_for_step(changes, lockstep):

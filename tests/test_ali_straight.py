@@ -192,13 +192,80 @@ def test_where_the_desired_comes_to_rest_the_line_stop_runs_once_it_fits():
         paper = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali-paper")
         steps = {}
         for at_rest in (False, True):
-            with patch.object(Ali, "line_stop_at_rest", at_rest):
+            # (measured before session 13's joint-space ramp there, rest_stop_share 0)
+            with patch.multiple(Ali, line_stop_at_rest=at_rest, rest_stop_share=0.0):
                 result = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
             assert result.status is pathstop.StopStatus.STOPPED, (name, at_rest)
             assert result.check().limits.ok, (name, at_rest)
             steps[at_rest] = result.stop_steps
         assert steps == {False: before, True: now}, name
         assert now >= paper.stop_steps
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        "line/2720427543/slowing-down@117",  # corpus seed 0
+        "line/2454611994/slowing-down@152",  # corpus seed 0
+        "line/3797367295/slowing-down@156",  # corpus seed 0
+    ],
+)
+def test_the_joint_space_ramp_runs_once_the_desired_can_no_longer_turn_back_first(name):
+    # the desired comes to rest within these stops: the ramp in s braked less than each axis
+    # may, and the stops took a step more than ali-paper's. At the first step each axis' own
+    # stop would end 6-12 % beyond the least distance the desired needs to turn back; one
+    # sample later it ends before it, and the joint-space ramp takes over
+    case = _line_case(name)
+    paper = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali-paper")
+    assert paper.stop_steps == pathstop.lower_bound_steps(case.q_desired, case.trigger, case.limits)
+    steps = {}
+    for share, recheck in ((0.0, False), (Ali.rest_stop_share, False), (Ali.rest_stop_share, True)):
+        with patch.multiple(Ali, rest_stop_share=share, rest_stop_recheck=recheck):
+            result = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
+        assert result.status is pathstop.StopStatus.STOPPED, (share, recheck)
+        assert result.check().limits.ok, (share, recheck)
+        steps[share, recheck] = result.stop_steps
+    assert Ali.rest_stop_recheck
+    assert steps == {
+        (0.0, False): paper.stop_steps + 1,
+        (Ali.rest_stop_share, False): paper.stop_steps + 1,  # not at the first step
+        (Ali.rest_stop_share, True): paper.stop_steps,
+    }
+
+
+def test_a_desired_within_its_jerk_limit_turns_back_no_sooner_than_the_least_distance():
+    # _least_distance_to_turn: braking with the whole jerk from the start gives every later
+    # velocity its least value, so no jerk sequence within the limit turns back sooner
+    from pathstop.methods.ali import _least_distance_to_turn
+
+    assert _least_distance_to_turn(10.0, 0.0, 1.0, 100) == 9.0 + 7.0 + 4.0
+    assert _least_distance_to_turn(1.0, -2.0, 1.0, 100) == 0.0
+    assert _least_distance_to_turn(1.0, 0.0, 0.0, 100) == np.inf
+    rng = np.random.default_rng(7)
+    for _ in range(2000):
+        speed, jbar = rng.uniform(0.1, 10.0), rng.uniform(0.01, 1.0)
+        acc = rng.uniform(-3.0, 3.0) * jbar
+        least = _least_distance_to_turn(speed, acc, jbar, 10_000)
+        v, a, distance = speed, acc, 0.0
+        for _ in range(10_000):
+            a += jbar * rng.choice([-1.0, rng.uniform(-1.0, 1.0), 1.0], p=[0.5, 0.3, 0.2])
+            v += a
+            if v <= 0.0:
+                break
+            distance += v
+        assert distance >= least * (1.0 - 1e-12), (speed, acc, jbar)
+
+
+def test_where_the_desired_turns_back_soon_the_joint_space_ramp_keeps_out():
+    # clean fuzz programs (full) straight at the trigger whose desired turns back within the
+    # stop: with the joint-space ramp from the first step (rest_margin 0) they leave the path;
+    # each axis' own stop never ends before the desired could turn back, so the ramp in s keeps
+    # them on it
+    for seed in (20331943, 20345793, 20348048):
+        params = draw_case(seed, "full")
+        assert run_case(params).status == "stopped", seed
+        with patch.object(Ali, "rest_margin", 0.0):
+            assert run_case(params).status == "off_path", seed
 
 
 def test_the_line_stop_where_the_desired_comes_to_rest_keeps_a_larger_jerk_share():
@@ -326,11 +393,19 @@ rest within a step or two of it; with that setting everywhere, they left the pat
         ({"straight_reach_floor": 1.0}, {20291378, 20327864, 20329888}),
         ({"straight_arrival_credit": 0.5}, {20291378, 20327864, 20329888}),
         ({"straight_reach_floor": 1.0, "straight_arrival_credit": 0.5}, set(STRAIGHT_TURN_BACKS)),
+        # since session 13 the joint-space ramp takes 20329888 (and 20332570) where each axis'
+        # own stop ends before the desired can turn back: on the path with either setting
+        ({"straight_reach_floor": 1.0, "rest_stop_share": 1.0}, {20291378, 20327864}),
+        (
+            {"straight_reach_floor": 1.0, "straight_arrival_credit": 0.5, "rest_stop_share": 1.0},
+            {20291378, 20327864},
+        ),
     ],
 )
 def test_a_path_straight_at_the_trigger_keeps_its_own_reach_floor_and_credit(straight, off_path):
     off = set()
-    with patch.multiple(Ali, **{**CREDIT, **straight}):
+    # (measured without the joint-space ramp where the desired comes to rest, but where given)
+    with patch.multiple(Ali, **{**CREDIT, "rest_stop_share": 0.0, **straight}):
         for seed in STRAIGHT_TURN_BACKS:
             outcome = run_case(draw_case(seed, "full"))
             assert outcome.kind == "clean" and outcome.failures.keys() <= {"clean_stop"}, seed

@@ -618,6 +618,7 @@ typedef struct {
     double joint_final_share; /* final_share of the joint-space ramp of straight paths */
     double rest_stop_share;   /* the joint-space ramp where the desired comes to rest: its share */
     int rest_stop_recheck;    /* ... also from a later step on */
+    int rest_newton_steps;    /* joint_newton_steps where the desired comes to rest */
     /* state (the attributes of Ali) */
     SegCache cache;
     int has_hist; /* _s_hist is not None */
@@ -2050,20 +2051,24 @@ straight(AliCore *self, const PathView *p, double s1, long long last)
 }
 
 /* _own_stop_distance: distance to rest of one axis' stop by (7)-(10) from speed > 0 and acc
-   (inf after more than most steps) */
+   (inf after more than most steps, or where it is no stop within jbar) */
 static double
 own_stop_distance(double speed, double acc, double abar, double jbar, int most)
 {
-    double distance = 0.0;
+    double distance = 0.0, most_jerk = jbar * (1.0 + 1e-6);
     int step;
     for (step = 0; step < most; step++) {
         double decel = reduced_acceleration_limit(speed, acc, abar, jbar); /* (7)-(10) */
         double speed_next = py_max2(speed + py_max2(-decel, acc - jbar), 0.0); /* (13), (14) */
-        acc = speed_next - speed;
+        double acc_next = speed_next - speed;
+        if (acc_next - acc > most_jerk) {
+            return INFINITY; /* ahead of the profile: no stop within the jerk */
+        }
+        acc = acc_next;
         speed = speed_next;
         distance += speed;
         if (speed == 0.0) {
-            return distance;
+            return -acc <= most_jerk ? distance : INFINITY;
         }
     }
     return INFINITY;
@@ -2531,7 +2536,9 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
                                                         self->joint_final_share * lim->jerk_t[i]);
             }
             if (joint_floor(self, p, sigma_lin, slope, q_lin, s1, s_top, q1, v1, reduced,
-                            self->joint_newton_steps, &joint) < 0) {
+                            self->rest_start ? self->rest_newton_steps
+                                             : self->joint_newton_steps,
+                            &joint) < 0) {
                 return NULL;
             }
             sigma_acc = py_max2(joint, s_ramp);
@@ -2910,7 +2917,7 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         Py_INCREF(dict);
     }
     state = Py_BuildValue(
-        "(i(diiiNiLdNddddididididiidiiddiidddi)NNNLiLNNNiiiLii)", 1, self->final_share,
+        "(i(diiiNiLdNddddididididiidiiddiidddii)NNNLiLNNNiiiLii)", 1, self->final_share,
         self->capacity_window, self->newton_steps, self->search_points,
         tuple_of(self->plan_jerk_factors, self->n_factors), self->plan_max_steps,
         self->replan_every, self->reach_margin, tuple_of(self->fractions, self->n_fractions),
@@ -2921,7 +2928,7 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         self->viable_margin, self->wide_search, self->viable_cubic_depth,
         self->straight_reach_floor, self->straight_arrival_credit, self->line_samples_after,
         self->line_stop_at_rest, self->rest_line_share, self->joint_final_share,
-        self->rest_stop_share, self->rest_stop_recheck,
+        self->rest_stop_share, self->rest_stop_recheck, self->rest_newton_steps,
         self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
         tuple_of(self->capacities, self->capacities ? self->n_capacities : 0),
         self->plan ? tuple_of(self->plan + self->plan_start, self->plan_len - self->plan_start)
@@ -3096,8 +3103,9 @@ AliCore_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     self->line_stop_at_rest = 1;
     self->rest_line_share = 0.9999;
     self->joint_final_share = 0.99;
-    self->rest_stop_share = 0.0;
-    self->rest_stop_recheck = 0;
+    self->rest_stop_share = 1.0;
+    self->rest_stop_recheck = 1;
+    self->rest_newton_steps = 4;
     self->plan_revision = -1;
     self->line_end = -1;
     return (PyObject *)self;
@@ -3141,7 +3149,7 @@ read_float_tuple(PyObject *seq, double **out, int *count, const char *what)
            line_newton_steps, line_alignment, rescue_halvings, viable_depth, viable_margin,
            wide_search, viable_cubic_depth, straight_reach_floor, straight_arrival_credit,
            line_samples_after, line_stop_at_rest, rest_line_share, joint_final_share,
-           rest_stop_share, rest_stop_recheck) */
+           rest_stop_share, rest_stop_recheck, rest_newton_steps) */
 static int
 AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
 {
@@ -3156,7 +3164,8 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                             "viable_cubic_depth", "straight_reach_floor",
                             "straight_arrival_credit", "line_samples_after",
                             "line_stop_at_rest", "rest_line_share", "joint_final_share",
-                            "rest_stop_share", "rest_stop_recheck", NULL};
+                            "rest_stop_share", "rest_stop_recheck", "rest_newton_steps",
+                            NULL};
     double final_share, reach_margin, join_share, reach_floor, arrival_credit, beyond_reserve;
     double straight_tolerance, rest_margin, line_share, line_alignment, viable_margin;
     double straight_reach_floor, straight_arrival_credit, rest_line_share, joint_final_share;
@@ -3164,9 +3173,10 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
     int capacity_window, newton_steps, search_points, plan_max_steps, rescue_points;
     int joint_newton_steps, plan_factors_skipped, line_newton_steps, rescue_halvings, viable_depth;
     int wide_search, viable_cubic_depth, line_samples_after, line_stop_at_rest, rest_stop_recheck;
+    int rest_newton_steps;
     long long replan_every;
     PyObject *factors, *fractions;
-    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddididididiidpiddipdddp", names,
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddididididiidpiddipdddpi", names,
                                      &final_share, &capacity_window, &newton_steps,
                                      &search_points, &factors, &plan_max_steps, &replan_every,
                                      &reach_margin, &fractions,
@@ -3179,19 +3189,21 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                                      &straight_reach_floor, &straight_arrival_credit,
                                      &line_samples_after, &line_stop_at_rest,
                                      &rest_line_share, &joint_final_share, &rest_stop_share,
-                                     &rest_stop_recheck)) {
+                                     &rest_stop_recheck, &rest_newton_steps)) {
         return -1;
     }
     if (capacity_window < 1 || newton_steps < 0 || search_points < 0 || plan_max_steps < 0 ||
         replan_every < 1 || rescue_points < 0 || joint_newton_steps < 0 ||
         plan_factors_skipped < 0 || line_newton_steps < 0 || rescue_halvings < 0 ||
         viable_depth < 0 || viable_depth > MAX_VIABLE_DEPTH || viable_cubic_depth < 0 ||
-        viable_cubic_depth > MAX_VIABLE_DEPTH || line_samples_after < 0) {
+        viable_cubic_depth > MAX_VIABLE_DEPTH || line_samples_after < 0 ||
+        rest_newton_steps < 0) {
         PyErr_SetString(PyExc_ValueError,
                         "capacity_window and replan_every must be >= 1, newton_steps, "
                         "search_points, plan_max_steps, rescue_points, joint_newton_steps, "
                         "plan_factors_skipped, line_newton_steps, rescue_halvings, "
-                        "viable_depth, viable_cubic_depth and line_samples_after >= 0, "
+                        "viable_depth, viable_cubic_depth, line_samples_after and "
+                        "rest_newton_steps >= 0, "
                         "viable_depth and viable_cubic_depth <= 64");
         return -1;
     }
@@ -3233,6 +3245,7 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
     self->joint_final_share = joint_final_share;
     self->rest_stop_share = rest_stop_share;
     self->rest_stop_recheck = rest_stop_recheck;
+    self->rest_newton_steps = rest_newton_steps;
     /* buffers sized by the tunables are made at the first step */
     PyMem_Free(self->capacities);
     PyMem_Free(self->plan);

@@ -48,6 +48,7 @@ class AliCore:
         joint_final_share: float,
         rest_stop_share: float,
         rest_stop_recheck: bool,
+        rest_newton_steps: int,
     ) -> None: ...
     def step(
         self,

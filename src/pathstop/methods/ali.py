@@ -191,19 +191,25 @@ class Ali(BrakingMethod):
     """``final_share`` of the joint-space ramp of straight paths (``final_share`` 0.9 until session
     12: it starts the ramp-down before the exact line stop fits, and on corpus seeds 0 and 1
     one and two more line stops were a step slower than ``ali-paper``)."""
-    rest_stop_share = 0.0
+    rest_stop_share = 1.0
     """Where the desired comes to rest within the stop (``rest_margin``), the joint-space ramp
     of straight paths runs all the same once each axis' own stop (``joint_final_share`` of its
     jerk) ends within this share of the least distance the desired needs before it can turn
     back: braking with its whole jerk and no acceleration limit from its velocity and
-    acceleration at the newest sample. 0: never."""
-    rest_stop_recheck = False
+    acceleration at the newest sample. 0: never (until session 13: 4, 3, 5, 6, 5 of corpus
+    seeds 0-4's 1,000 line stops slower than ``ali-paper``, 1, 1, 2, 2, 3 with it)."""
+    rest_stop_recheck = True
     """Whether that test is made again at each later step (a desired that keeps moving forward
-    moves that point ahead), not only at the first."""
+    moves that point ahead), not only at the first (at the first step alone, the three line
+    stops of corpus seed 0 it makes as fast as ``ali-paper``'s stay a step slower)."""
     joint_newton_steps = 1
     """Linearisations of the joint-space ramp again where it put ``s`` (0: the linearisation at
     the zero-jerk continuation alone, which brakes too hard where the desired timing slows
     within the step and sends stops at the end of a line off the path)."""
+    rest_newton_steps = 4
+    """``joint_newton_steps`` of the joint-space ramp where the desired comes to rest within the
+    stop (``rest_stop_share``): its timing slows most within a step there (with 1, the clean
+    fuzz program ``full`` 20285409 rebounds with session 10's checks)."""
     rest_margin = 1.0
     """A straight path whose desired trajectory comes to rest within this many times the samples
     a per-axis stop passes keeps the ramp in ``s`` (it may turn back there)."""
@@ -489,7 +495,7 @@ class Ali(BrakingMethod):
                 ]
                 joint = self._joint_floor(
                     path, sigma_lin, slope, q_lin, s1, s_top, q1, v1, reduced,
-                    self.joint_newton_steps,
+                    self.rest_newton_steps if self._rest_start else self.joint_newton_steps,
                 )  # fmt: skip
                 sigma_acc = max(joint, s_ramp)
             else:
@@ -1276,16 +1282,22 @@ class Ali(BrakingMethod):
 def _own_stop_distance(speed: float, acc: float, abar: float, jbar: float, most: int) -> float:
     """Distance to rest of one axis' stop by (7)-(10) from ``speed > 0`` and ``acc``.
 
-    ``inf`` if it takes more than ``most`` steps.
+    ``inf`` if it takes more than ``most`` steps, or if it is no stop within ``jbar``: where the
+    axis is ahead of the profile of (7)-(10), the deceleration left at standstill is more than
+    the jerk can take back (by more than 1e-6 of it).
     """
     distance = 0.0
+    most_jerk = jbar * (1.0 + 1e-6)
     for _ in range(most):
         decel = reduced_acceleration_limit(speed, acc, abar, jbar)  # (7)-(10)
         speed_next = max(speed + max(-decel, acc - jbar), 0.0)  # (13), (14)
-        acc, speed = speed_next - speed, speed_next
+        acc_next = speed_next - speed
+        if acc_next - acc > most_jerk:
+            return math.inf
+        acc, speed = acc_next, speed_next
         distance += speed
         if speed == 0.0:
-            return distance
+            return distance if -acc <= most_jerk else math.inf
     return math.inf
 
 

@@ -59,6 +59,7 @@ _INT_TUNABLES = (
     "viable_depth",
     "viable_cubic_depth",
     "line_samples_after",
+    "rest_newton_steps",
 )
 _FLOAT_TUNABLES = (
     "final_share",
@@ -207,6 +208,7 @@ if COMPILED_AVAILABLE:
         "joint_final_share": 0.9,
         "rest_stop_share": 0.0,
         "rest_stop_recheck": False,
+        "rest_newton_steps": 0,
     }
     """Arguments of the C core of an :class:`AliCompiled` that runs the Python reference."""
 
