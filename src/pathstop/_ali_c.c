@@ -2296,8 +2296,9 @@ line_stop_fits(AliCore *self, const PathView *p, double s1, const double *q1, co
         speed = fabs(v);
         acc = sign * a1[i];
         for (step = 0; step < self->plan_max_steps; step++) {
-            double decel = reduced_acceleration_limit(speed, acc, lim->acc_t[i], jerk); /* (7)-(10) */
-            double speed_next = py_max2(speed + py_max2(-decel, acc - jerk), 0.0); /* (13), (14) */
+            /* (7)-(10), then (13), (14) */
+            double decel = reduced_acceleration_limit(speed, acc, lim->acc_t[i], jerk);
+            double speed_next = py_max2(speed + py_max2(-decel, acc - jerk), 0.0);
             acc = speed_next - speed;
             speed = speed_next;
             distance += speed;
