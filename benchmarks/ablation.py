@@ -119,6 +119,9 @@ VARIANTS: dict[str, Callable[[], AbstractContextManager[object]]] = {
     "joint-space ramp with final_share (joint_final_share 0.9, before session 12)": (
         lambda: patch.object(Ali, "joint_final_share", 0.9)
     ),
+    "no joint-space ramp where the desired comes to rest (rest_stop_share 0, before session 13)": (
+        lambda: patch.object(Ali, "rest_stop_share", 0.0)
+    ),
     "a better checked plan sought every second step (replan_every 2, as before)": (
         lambda: patch.object(Ali, "replan_every", 2)
     ),
@@ -131,19 +134,27 @@ VARIANTS: dict[str, Callable[[], AbstractContextManager[object]]] = {
 def run(n_cases: int, seed: int) -> str:
     cases = corpus.generate(n_cases, seed=seed)
     bounds = [lower_bound_steps(c.q_desired, c.trigger, c.limits) for c in cases]
+    # the paper's ALI on the straight lines, stop by stop (issue 4: ali no slower there)
+    paper = {
+        i: pathstop.simulate_stop(c.q_desired, c.trigger, c.limits, method="ali-paper").stop_steps
+        for i, c in enumerate(cases)
+        if c.family == "line"
+    }
     rows = []
     for name, make in VARIANTS.items():
         with make():
             violating, worst, ratios, infeasible, off_path = 0, 1.0, [], 0, 0
             lines: list[float] = []
             curved: list[float] = []
+            slower_lines = 0
             compiled = pathstop.methods.make_method("ali")
             implementation = "C" if getattr(compiled, "compiled", False) else "Python"
             start = time.perf_counter()
-            for case, bound in zip(cases, bounds):
+            for i, (case, bound) in enumerate(zip(cases, bounds)):
                 result = pathstop.simulate_stop(
                     case.q_desired, case.trigger, case.limits, method="ali"
                 )
+                slower_lines += i in paper and result.stop_steps > paper[i]
                 report = result.check().limits
                 violating += not report.ok
                 worst = max(worst, report.worst_ratio)
@@ -157,7 +168,7 @@ def run(n_cases: int, seed: int) -> str:
         rows.append(
             f"| {name} | {violating} | {worst:.3g} | {infeasible} | {off_path} | "
             f"{np.median(r):.3f} | {np.percentile(r, 95):.3f} | {np.percentile(curved, 95):.3f} | "
-            f"{np.median(lines):.3f} | "
+            f"{np.median(lines):.3f} | {slower_lines} of {len(paper)} | "
             f"{1e3 * seconds / len(cases):.2f} ({implementation}) |"
         )
     header = (
@@ -167,8 +178,9 @@ def run(n_cases: int, seed: int) -> str:
         f"with other work (times are indicative; C: the compiled core, Python: the reference, "
         f"which runs where a variant replaces one of its functions).\n\n"
         "| variant | violating stops | worst ratio | infeasible steps | stops off the path "
-        "| stop-time ratio median | p95 | p95 on curves | median on lines | ms per stop |\n"
-        "|---|---|---|---|---|---|---|---|---|---|\n"
+        "| stop-time ratio median | p95 | p95 on curves | median on lines "
+        "| lines slower than `ali-paper` | ms per stop |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|\n"
     )
     return header + "\n".join(rows) + "\n"
 
