@@ -2125,7 +2125,11 @@ stop_ends_before_rest(AliCore *self, const PathView *p, const double *q1, const 
         }
         ours = own_stop_distance(fabs(v), sign * a1[i], lim->acc_t[i],
                                  self->joint_final_share * lim->jerk_t[i], self->plan_max_steps);
-        desired = least_distance_to_turn(v_d, a_d, lim->jerk_c[i], self->plan_max_steps);
+        /* the desired's jerk: at least the limit itself for any margin, with the tolerance of
+           a limit check (jerk_c / jerk_t = (1 - m) / (1 - 2 m) >= 1 / (1 - m)) */
+        desired = least_distance_to_turn(
+            v_d, a_d, lim->jerk_c[i] * py_div(lim->jerk_c[i], lim->jerk_t[i]) * (1.0 + 1e-6),
+            self->plan_max_steps);
         if (PyErr_Occurred()) {
             return -1;
         }

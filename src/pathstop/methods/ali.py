@@ -773,13 +773,15 @@ class Ali(BrakingMethod):
         self, path: DesiredPath, q1: list[float], v1: list[float], a1: list[float],
         limits: StepLimits,
     ) -> bool:  # fmt: skip
-        """True if every axis' own stop ends before the desired could come to rest.
+        """True if every axis' own stop ends before the desired could turn back.
 
         Each moving axis stops on its own by (7)-(10) with ``joint_final_share`` of its jerk.
         The desired, from its velocity and acceleration at the newest sample, cannot turn back
         before it has travelled the distance of braking with its whole jerk and no acceleration
         limit until its velocity changes sign. A stop that ends within ``rest_stop_share`` of
-        that point stays on the line the desired travels, whatever it does later.
+        that point stays on the line the desired travels, whatever it does later. The desired's
+        jerk is taken as ``jerk_check * (jerk_check / jerk_target) * (1 + 1e-6)``: at least
+        the limit itself, for any ``margin``, with the tolerance of a limit check.
         """
         share = self.rest_stop_share
         if share <= 0.0:
@@ -800,7 +802,9 @@ class Ali(BrakingMethod):
                 abs(v), sign * a1[i], limits.acc_target[i],
                 self.joint_final_share * limits.jerk_target[i], self.plan_max_steps,
             )  # fmt: skip
-            desired = _least_distance_to_turn(v_d, a_d, limits.jerk_check[i], self.plan_max_steps)
+            jerk_c = limits.jerk_check[i]
+            jerk_d = jerk_c * (jerk_c / limits.jerk_target[i]) * (1.0 + 1e-6)
+            desired = _least_distance_to_turn(v_d, a_d, jerk_d, self.plan_max_steps)
             if not ours <= share * (sign * (q_k[i] - q1[i]) + desired):
                 return False
         return True
