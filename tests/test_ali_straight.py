@@ -256,6 +256,40 @@ def test_a_desired_within_its_jerk_limit_turns_back_no_sooner_than_the_least_dis
         assert distance >= least * (1.0 - 1e-12), (speed, acc, jbar)
 
 
+@pytest.mark.parametrize("margin", [0.0, 1e-7, 1e-3])
+def test_the_turn_back_bound_takes_at_least_the_jerk_limit_itself(margin, monkeypatch):
+    # the desired may use each jerk limit (with the 1e-6 tolerance of a check), whatever margin
+    # the stopper keeps inside it: the bound's jerk is never below that
+    from pathstop.methods import ali as ali_module
+
+    jbar, abar = [2.0e-6, 5.0e-6], [1e-4, 2e-4]
+    limits = StepLimits(
+        [a * (1 - 2 * margin) for a in abar],
+        [j * (1 - 2 * margin) for j in jbar],
+        [a * (1 - margin) for a in abar],
+        [j * (1 - margin) for j in jbar],
+        True,
+    )
+    seen = []
+    least = ali_module._least_distance_to_turn
+
+    def spy(speed: float, acc: float, jerk: float, most: int) -> float:
+        seen.append(jerk)
+        return least(speed, acc, jerk, most)
+
+    monkeypatch.setattr(ali_module, "_least_distance_to_turn", spy)
+    t = np.arange(8.0)
+    rows = np.outer(1e-3 * t - 1e-5 * t**2, [1.0, 2.0])  # one line, slowing down
+    method = Ali()
+    v1 = list(rows[-2] - rows[-3])
+    a1 = list((rows[-2] - rows[-3]) - (rows[-3] - rows[-4]))
+    method._stop_ends_before_rest(_path(rows), list(rows[-2]), v1, a1, limits)
+    assert seen  # axis by axis, until one axis' stop does not fit
+    for jerk, limit in zip(seen, jbar):
+        assert jerk >= limit * (1 + 1e-6)
+        assert jerk <= limit * (1 + 1e-6) * (1 + 1e-5)
+
+
 def test_where_the_desired_turns_back_soon_the_joint_space_ramp_keeps_out():
     # clean fuzz programs (full) straight at the trigger whose desired turns back within the
     # stop: with the joint-space ramp from the first step (rest_margin 0) they leave the path;
