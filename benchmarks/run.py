@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import gc
 import importlib.metadata
 import json
 import multiprocessing
@@ -425,7 +426,9 @@ def write_markdown(path: Path, data: dict[str, Any], methods: Sequence[str]) -> 
         "## Per-step compute time",
         "",
         f"{data['timing']['stops']} six-axis corpus stops, every braking step timed with "
-        "`time.perf_counter_ns` in one process (garbage collector on, as in a real loop). "
+        "`time.perf_counter_ns` in one process (garbage collector on, as in a real loop; the "
+        "records of the benchmark's own stops are kept out of its passes with `gc.freeze()`, "
+        "since a control loop's heap does not hold them). "
         "pathstop and classic: the `update` call of the online object, run as in a control "
         "loop (the last 50 cycles before the trigger through `update`, then one sample row "
         "per cycle, nothing else between two timed calls). Ruckig: the raw "
@@ -512,7 +515,11 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     timing_cases = [c for c in corpus if c.q_desired.shape[1] == 6][:n_timing]
     load_average = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    # the records of every stop above are no part of a control loop's heap: keep them out of
+    # the garbage collector's passes while the steps are timed (the collector stays on)
+    gc.freeze()
     timing_summary = timing.measure(timing_cases, methods, with_ruckig)
+    gc.unfreeze()
     print(f"timing done in {time.perf_counter() - evaluated:.0f} s")
 
     by_set = report.group(records, lambda r: r["set"])

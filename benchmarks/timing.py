@@ -6,7 +6,10 @@ with ``update`` (untimed), and each cycle's sample is read as the control loop r
 row at a time: nothing but the stopper runs between two timed calls. (Until session 13 the
 harness built a list of 20,000 row views right before the trigger; that flushed the caches
 before the first braking step and alone raised `ali`'s p99 from about 25 to 55 µs here.)
-Classic scaling: ``ClassicScaling.update`` likewise. Ruckig: the time of the
+Classic scaling: ``ClassicScaling.update`` likewise. ``benchmarks.run`` calls :func:`measure` with
+its own records frozen out of the garbage collector's passes (``gc.freeze``): in session 13 the
+collector scanning the 5,000 stop records of the benchmark raised `ali`'s p99 from about 20 to
+25 µs. Ruckig: the time of the
 raw ``otg.update(inp, out)`` call per cycle of a 6-DoF stop, twice: as Ruckig's online loop runs
 it (it plans once and then samples its stored trajectory), and with ``otg.reset()`` before every
 cycle so that every update plans the stop anew from the current state ("recompute"), which is
