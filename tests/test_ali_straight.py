@@ -28,6 +28,21 @@ def _line_case(name: str) -> corpus.Case:
     return next(c for c in corpus.line_cases(int(name.split("/")[1])) if c.name == name)
 
 
+def _ali_steps(case: corpus.Case, **changes: object) -> int:
+    """Stop steps of ``ali`` on ``case`` with the ``Ali`` tunables ``changes``; the stop must
+    reach standstill on the path and within the limits."""
+    with patch.multiple(Ali, **changes):
+        result = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
+    assert result.status is pathstop.StopStatus.STOPPED, (case.name, changes)
+    assert result.check().limits.ok, (case.name, changes)
+    return result.stop_steps
+
+
+def _paper_steps(case: corpus.Case) -> int:
+    """Stop steps of ``ali-paper`` on ``case``."""
+    return pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali-paper").stop_steps
+
+
 def _straight(rows: np.ndarray, tolerance: float = 1e-9) -> bool:
     method = Ali()
     method.straight_tolerance = tolerance
@@ -153,16 +168,12 @@ def test_the_line_stop_runs_as_soon_as_the_sample_after_its_end_is_received(name
     # joint_final_share 0.9: with 0.99 the first two are as fast either way)
     case = _line_case(name)
     assert name.endswith(f"@{case.trigger}")
-    paper = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali-paper")
-    steps = {}
-    for after in (0, 1):
-        with patch.multiple(Ali, line_samples_after=after, joint_final_share=0.9):
-            result = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
-        assert result.status is pathstop.StopStatus.STOPPED, after
-        assert result.check().limits.ok, after
-        steps[after] = result.stop_steps
+    paper = _paper_steps(case)
+    steps = {
+        after: _ali_steps(case, line_samples_after=after, joint_final_share=0.9) for after in (0, 1)
+    }
     assert Ali.line_samples_after == 0
-    assert steps == {0: paper.stop_steps, 1: paper.stop_steps + 1}
+    assert steps == {0: paper, 1: paper + 1}
 
 
 def test_the_joint_space_ramp_starts_its_ramp_down_late_enough_for_the_line_stop():
@@ -170,15 +181,11 @@ def test_the_joint_space_ramp_starts_its_ramp_down_late_enough_for_the_line_stop
     # before the line stop fitted at step 9, and the stop took a step more than ali-paper's
     name = "line/2100181339/slowing-down@269"
     case = _line_case(name)
-    paper = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali-paper")
-    steps = {}
-    for share in (0.9, Ali.joint_final_share):
-        with patch.object(Ali, "joint_final_share", share):
-            result = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
-        assert result.status is pathstop.StopStatus.STOPPED, share
-        assert result.check().limits.ok, share
-        steps[share] = result.stop_steps
-    assert steps == {0.9: paper.stop_steps + 1, Ali.joint_final_share: paper.stop_steps}
+    paper = _paper_steps(case)
+    steps = {
+        share: _ali_steps(case, joint_final_share=share) for share in (0.9, Ali.joint_final_share)
+    }
+    assert steps == {0.9: paper + 1, Ali.joint_final_share: paper}
 
 
 def test_where_the_desired_comes_to_rest_the_line_stop_runs_once_it_fits():
@@ -189,17 +196,13 @@ def test_where_the_desired_comes_to_rest_the_line_stop_runs_once_it_fits():
         ("line/3797367295/slowing-down@156", 14, 11),
     ):
         case = _line_case(name)
-        paper = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali-paper")
-        steps = {}
-        for at_rest in (False, True):
-            # (measured before session 13's joint-space ramp there, rest_stop_share 0)
-            with patch.multiple(Ali, line_stop_at_rest=at_rest, rest_stop_share=0.0):
-                result = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
-            assert result.status is pathstop.StopStatus.STOPPED, (name, at_rest)
-            assert result.check().limits.ok, (name, at_rest)
-            steps[at_rest] = result.stop_steps
+        # (measured before session 13's joint-space ramp there, rest_stop_share 0)
+        steps = {
+            at_rest: _ali_steps(case, line_stop_at_rest=at_rest, rest_stop_share=0.0)
+            for at_rest in (False, True)
+        }
         assert steps == {False: before, True: now}, name
-        assert now >= paper.stop_steps
+        assert now >= _paper_steps(case)
 
 
 @pytest.mark.parametrize(
@@ -216,20 +219,18 @@ def test_the_joint_space_ramp_runs_once_the_desired_can_no_longer_turn_back_firs
     # stop would end 6-12 % beyond the least distance the desired needs to turn back; one
     # sample later it ends before it, and the joint-space ramp takes over
     case = _line_case(name)
-    paper = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali-paper")
-    assert paper.stop_steps == pathstop.lower_bound_steps(case.q_desired, case.trigger, case.limits)
-    steps = {}
-    for share, recheck in ((0.0, False), (Ali.rest_stop_share, False), (Ali.rest_stop_share, True)):
-        with patch.multiple(Ali, rest_stop_share=share, rest_stop_recheck=recheck):
-            result = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
-        assert result.status is pathstop.StopStatus.STOPPED, (share, recheck)
-        assert result.check().limits.ok, (share, recheck)
-        steps[share, recheck] = result.stop_steps
+    paper = _paper_steps(case)
+    assert paper == pathstop.lower_bound_steps(case.q_desired, case.trigger, case.limits)
+    settings = ((0.0, False), (Ali.rest_stop_share, False), (Ali.rest_stop_share, True))
+    steps = {
+        (share, recheck): _ali_steps(case, rest_stop_share=share, rest_stop_recheck=recheck)
+        for share, recheck in settings
+    }
     assert Ali.rest_stop_recheck
     assert steps == {
-        (0.0, False): paper.stop_steps + 1,
-        (Ali.rest_stop_share, False): paper.stop_steps + 1,  # not at the first step
-        (Ali.rest_stop_share, True): paper.stop_steps,
+        (0.0, False): paper + 1,
+        (Ali.rest_stop_share, False): paper + 1,  # not at the first step
+        (Ali.rest_stop_share, True): paper,
     }
 
 
