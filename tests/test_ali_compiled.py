@@ -397,6 +397,7 @@ def test_a_stopper_reused_across_stops_and_resets(lockstep):
         {"joint_final_share": 0.9},
         {"rest_stop_share": 0.0, "rest_stop_recheck": False},
         {"rest_stop_share": 0.5, "rest_margin": 4.0, "rest_newton_steps": 1},
+        {"rest_onset_ramp": False},
     ],
     ids=lambda changes: ",".join(changes),
 )
@@ -419,6 +420,9 @@ def test_tunables_of_ali_apply_to_the_compiled_class(changes, lockstep):
         {"rest_margin": 4.0},
         {"rest_stop_share": 2.0, "rest_margin": 4.0, "rest_newton_steps": 0},
         {"rest_stop_recheck": False, "rest_margin": 4.0, "rest_newton_steps": 9},
+        # ... and its onset steps before that
+        {"rest_onset_ramp": False, "rest_margin": 4.0},
+        {"rest_stop_recheck": False, "rest_margin": 4.0, "joint_final_share": 0.9},
     ],
 )
 def test_the_exact_line_stop_step_for_step(changes, lockstep):

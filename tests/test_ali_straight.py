@@ -221,9 +221,12 @@ def test_the_joint_space_ramp_runs_once_the_desired_can_no_longer_turn_back_firs
     case = _line_case(name)
     paper = _paper_steps(case)
     assert paper == pathstop.lower_bound_steps(case.q_desired, case.trigger, case.limits)
+    # (measured before the onset steps of the ramp, rest_onset_ramp False)
     settings = ((0.0, False), (Ali.rest_stop_share, False), (Ali.rest_stop_share, True))
     steps = {
-        (share, recheck): _ali_steps(case, rest_stop_share=share, rest_stop_recheck=recheck)
+        (share, recheck): _ali_steps(
+            case, rest_stop_share=share, rest_stop_recheck=recheck, rest_onset_ramp=False
+        )
         for share, recheck in settings
     }
     assert Ali.rest_stop_recheck
@@ -232,6 +235,57 @@ def test_the_joint_space_ramp_runs_once_the_desired_can_no_longer_turn_back_firs
         (Ali.rest_stop_share, False): paper + 1,  # not at the first step
         (Ali.rest_stop_share, True): paper,
     }
+    assert _ali_steps(case, rest_onset_ramp=True) == paper
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        "line/2578740782/slowing-down@255",  # corpus seed 1
+        "line/2279665034/slowing-down@112",  # corpus seed 2
+        "line/3010676861/slowing-down@137",  # corpus seed 3
+    ],
+)
+def test_the_joint_space_ramp_runs_while_each_axis_braking_still_builds_up(name):
+    # the desired comes to rest within these stops, and at the first step (seed 1: the first
+    # three) each axis' own stop would end beyond the least distance the desired needs to turn
+    # back. But each axis' own stop still builds up its deceleration there, and each axis could
+    # still halt before that point: the onset steps of the joint-space ramp brake as hard as
+    # ali-paper's, where the ramp in s braked less and the stop took a step more
+    case = _line_case(name)
+    paper = _paper_steps(case)
+    assert paper == pathstop.lower_bound_steps(case.q_desired, case.trigger, case.limits)
+    assert Ali.rest_onset_ramp
+    steps = {onset: _ali_steps(case, rest_onset_ramp=onset) for onset in (False, True)}
+    assert steps == {False: paper + 1, True: paper}
+
+
+def test_past_its_onset_the_joint_space_ramp_waits_for_the_desired():
+    # clean fuzz programs whose desired turns back within the stop (see the test below): the
+    # onset steps keep them on the path. Run the joint-space ramp wherever each axis could
+    # still halt before the desired could turn back, also where its own stop eases its
+    # deceleration, and two of them leave the path: a ramp-down cannot take a turn back
+    for seed in (20345793, 20348048):
+        params = draw_case(seed, "full")
+        assert run_case(params).status == "stopped", seed
+        with patch.object(Ali, "_onset_brakes_first", lambda self, v1, a1, limits: True):
+            assert run_case(params).status == "off_path", seed
+
+
+def test_each_axis_own_stop_builds_up_its_braking_until_its_ramp_down():
+    acc, jerk = 1e-3, 2e-4  # rad/step^2, rad/step^3
+    limits = StepLimits([acc] * 2, [jerk] * 2, [acc] * 2, [jerk] * 2, True)
+    builds = Ali()._onset_brakes_first
+    # at speed, no deceleration yet: each axis' own stop brakes harder this step, either sign
+    assert builds([0.05, -0.05], [0.0, 0.0], limits)
+    # at the acceleration limit with speed left: it holds it (an axis at rest does not count)
+    assert builds([0.05, 0.0], [-acc, 0.0], limits)
+    # near the end of its stop, braking hard: its ramp-down eases the deceleration, either sign
+    # (1e-3 rad/step at -6e-4 rad/step^2: (7)-(10) allow 5.3e-4)
+    assert not builds([1e-3, 0.05], [-3.0 * jerk, 0.0], limits)
+    assert not builds([0.05, -1e-3], [0.0, 3.0 * jerk], limits)
+    with patch.object(Ali, "rest_onset_ramp", False):
+        assert not builds([0.05, -0.05], [0.0, 0.0], limits)
 
 
 def test_a_desired_within_its_jerk_limit_turns_back_no_sooner_than_the_least_distance():
@@ -242,6 +296,8 @@ def test_a_desired_within_its_jerk_limit_turns_back_no_sooner_than_the_least_dis
     assert _least_distance_to_turn(10.0, 0.0, 1.0, 100) == 9.0 + 7.0 + 4.0
     assert _least_distance_to_turn(1.0, -2.0, 1.0, 100) == 0.0
     assert _least_distance_to_turn(1.0, 0.0, 0.0, 100) == np.inf
+    # within an acceleration limit of 2 as well
+    assert _least_distance_to_turn(10.0, 0.0, 1.0, 100, 2.0) == 9.0 + 7.0 + 5.0 + 3.0 + 1.0
     rng = np.random.default_rng(7)
     for _ in range(2000):
         speed, jbar = rng.uniform(0.1, 10.0), rng.uniform(0.01, 1.0)

@@ -619,6 +619,7 @@ typedef struct {
     double rest_stop_share;   /* the joint-space ramp where the desired comes to rest: its share */
     int rest_stop_recheck;    /* ... also from a later step on */
     int rest_newton_steps;    /* joint_newton_steps where the desired comes to rest */
+    int rest_onset_ramp;      /* ... the joint-space ramp while each axis' own braking builds */
     /* state (the attributes of Ali) */
     SegCache cache;
     int has_hist; /* _s_hist is not None */
@@ -2075,14 +2076,15 @@ own_stop_distance(double speed, double acc, double abar, double jbar, int most)
 }
 
 /* _least_distance_to_turn: the least distance an axis at speed > 0 and acc travels before its
-   velocity changes sign, its jerk within jbar and no acceleration limit */
+   velocity changes sign, its jerk within jbar and its acceleration within abar (INFINITY:
+   none) */
 static double
-least_distance_to_turn(double speed, double acc, double jbar, int most)
+least_distance_to_turn(double speed, double acc, double jbar, int most, double abar)
 {
     double distance = 0.0;
     int step;
     for (step = 0; step < most; step++) {
-        acc -= jbar;
+        acc = py_max2(acc - jbar, -abar);
         speed += acc;
         if (speed <= 0.0) {
             return distance;
@@ -2092,19 +2094,16 @@ least_distance_to_turn(double speed, double acc, double jbar, int most)
     return INFINITY;
 }
 
-/* Ali._stop_ends_before_rest: every axis' own stop ends within rest_stop_share of the least
-   distance the desired travels before it could turn back; -1 on an error */
+/* Ali._rooms_to_turn: each moving axis' distance along its velocity to where the desired
+   could turn back (room[i]; sign[i] 0 for an axis at rest); 0 if fewer than three samples are
+   received or the desired no longer moves along some axis' velocity, -1 on an error */
 static int
-stop_ends_before_rest(AliCore *self, const PathView *p, const double *q1, const double *v1,
-                      const double *a1, const Lim *lim)
+rooms_to_turn(AliCore *self, const PathView *p, const double *q1, const double *v1,
+              const Lim *lim, double *sign, double *room)
 {
     Py_ssize_t n = p->n, i;
     long long k = p->newest;
     double q_k[n], q_k1[n], q_k2[n];
-    double share = self->rest_stop_share;
-    if (share <= 0.0) {
-        return 0;
-    }
     if (k - 2 < p->offset) {
         return 0;
     }
@@ -2113,27 +2112,111 @@ stop_ends_before_rest(AliCore *self, const PathView *p, const double *q1, const 
         return -1;
     }
     for (i = 0; i < n; i++) {
-        double v = v1[i], sign, v_d, a_d, ours, desired;
+        double v = v1[i], v_d, a_d, desired;
+        sign[i] = 0.0;
         if (v == 0.0) {
             continue;
         }
-        sign = v > 0.0 ? 1.0 : -1.0;
-        v_d = sign * (q_k[i] - q_k1[i]);
-        a_d = v_d - sign * (q_k1[i] - q_k2[i]);
+        sign[i] = v > 0.0 ? 1.0 : -1.0;
+        v_d = sign[i] * (q_k[i] - q_k1[i]);
+        a_d = v_d - sign[i] * (q_k1[i] - q_k2[i]);
         if (v_d <= 0.0) {
             return 0;
         }
-        ours = own_stop_distance(fabs(v), sign * a1[i], lim->acc_t[i],
-                                 self->joint_final_share * lim->jerk_t[i], self->plan_max_steps);
         /* the desired's jerk: at least the limit itself for any margin, with the tolerance of
            a limit check (jerk_c / jerk_t = (1 - m) / (1 - 2 m) >= 1 / (1 - m)) */
         desired = least_distance_to_turn(
             v_d, a_d, lim->jerk_c[i] * py_div(lim->jerk_c[i], lim->jerk_t[i]) * (1.0 + 1e-6),
-            self->plan_max_steps);
+            self->plan_max_steps, INFINITY);
         if (PyErr_Occurred()) {
             return -1;
         }
-        if (!(ours <= share * (sign * (q_k[i] - q1[i]) + desired))) {
+        room[i] = sign[i] * (q_k[i] - q1[i]) + desired;
+    }
+    return 1;
+}
+
+/* Ali._stop_ends_before_rest: every axis' own stop ends within rest_stop_share of the least
+   distance the desired travels before it could turn back; -1 on an error */
+static int
+stop_ends_before_rest(AliCore *self, const PathView *p, const double *q1, const double *v1,
+                      const double *a1, const Lim *lim)
+{
+    Py_ssize_t n = p->n, i;
+    double sign[n], room[n];
+    double share = self->rest_stop_share;
+    int r;
+    if (share <= 0.0) {
+        return 0;
+    }
+    r = rooms_to_turn(self, p, q1, v1, lim, sign, room);
+    if (r <= 0) {
+        return r;
+    }
+    for (i = 0; i < n; i++) {
+        double ours;
+        if (sign[i] == 0.0) {
+            continue;
+        }
+        ours = own_stop_distance(fabs(v1[i]), sign[i] * a1[i], lim->acc_t[i],
+                                 self->joint_final_share * lim->jerk_t[i], self->plan_max_steps);
+        if (!(ours <= share * room[i])) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* Ali._halts_before_rest: every axis could bring its velocity to zero, with its whole jerk
+   within its acceleration limit, within rest_stop_share of that distance; -1 on an error */
+static int
+halts_before_rest(AliCore *self, const PathView *p, const double *q1, const double *v1,
+                  const double *a1, const Lim *lim)
+{
+    Py_ssize_t n = p->n, i;
+    double sign[n], room[n];
+    double share = self->rest_stop_share;
+    int r;
+    if (share <= 0.0) {
+        return 0;
+    }
+    r = rooms_to_turn(self, p, q1, v1, lim, sign, room);
+    if (r <= 0) {
+        return r;
+    }
+    for (i = 0; i < n; i++) {
+        double ours;
+        if (sign[i] == 0.0) {
+            continue;
+        }
+        ours = least_distance_to_turn(fabs(v1[i]), sign[i] * a1[i], lim->jerk_t[i],
+                                      self->plan_max_steps, lim->acc_t[i]);
+        if (!(ours <= share * room[i])) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* Ali._onset_brakes_first: no moving axis' own stop, (7)-(10) with joint_final_share of its
+   jerk, eases its deceleration this step */
+static int
+onset_brakes_first(const AliCore *self, Py_ssize_t n, const double *v1, const double *a1,
+                   const Lim *lim)
+{
+    Py_ssize_t i;
+    if (!self->rest_onset_ramp) {
+        return 0;
+    }
+    for (i = 0; i < n; i++) {
+        double along, decel;
+        if (v1[i] == 0.0) {
+            continue;
+        }
+        along = v1[i] > 0.0 ? a1[i] : -a1[i];
+        decel = reduced_acceleration_limit(fabs(v1[i]), along, lim->acc_t[i],
+                                           self->joint_final_share * lim->jerk_t[i]);
+        if (-decel > along) {
             return 0;
         }
     }
@@ -2391,6 +2474,8 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
     Py_ssize_t active_axis;
     int active_jerk, feasible, on_path, plan_valid;
     int straight_ahead = 0; /* the received path from s1 on is one line (tested when needed) */
+    int onset = 0; /* the joint-space ramp runs this step only: its braking still builds up */
+    int ramp;
     int line = 0;           /* the exact line stop of (3.) runs this step */
     long iterations;
 
@@ -2434,9 +2519,14 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
             r = !rest;
         }
         self->joint_ramp = r;
+        if (straight_ahead && !r && onset_brakes_first(self, n, v1, a1, lim)) {
+            onset = halts_before_rest(self, p, q1, v1, a1, lim);
+            if (onset < 0) {
+                return NULL;
+            }
+        }
     }
     else if (self->straight_start && !self->joint_ramp && self->rest_stop_recheck) {
-        /* the desired can no longer turn back before each axis' own stop ends */
         int r = stop_ends_before_rest(self, p, q1, v1, a1, lim);
         if (r < 0) {
             return NULL;
@@ -2446,9 +2536,20 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
             if (r < 0) {
                 return NULL;
             }
+            /* the desired can no longer turn back before each axis' own stop ends */
             self->joint_ramp = r;
         }
+        if (!self->joint_ramp && onset_brakes_first(self, n, v1, a1, lim)) {
+            onset = halts_before_rest(self, p, q1, v1, a1, lim);
+            if (onset > 0) {
+                onset = straight(self, p, s1, p->newest);
+            }
+            if (onset < 0) {
+                return NULL;
+            }
+        }
     }
+    ramp = self->joint_ramp || onset; /* the joint-space ramp runs this step */
     if (!self->has_revision) {
         self->has_revision = 1;
         self->revision = p->revision;
@@ -2495,15 +2596,15 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
     /* (3.) the final stop of Section II-B on the scalar s */
     /* (on a path straight at the trigger, with no reserve for the unreceived path: its timing
        cannot matter to the joint-space ramp below) */
-    if (self->joint_ramp && self->steps > 1) {
+    if (ramp && self->steps > 1) {
         straight_ahead = straight(self, p, s1, p->newest); /* still straight ahead? */
         if (straight_ahead < 0) {
             return NULL;
         }
     }
     if (final_jerk(self, p, jerk_up, sigma1, acc_s, s1, s_top,
-                   self->joint_ramp ? 0.0 : self->beyond_reserve,
-                   self->joint_ramp && straight_ahead, lim, &jerk_final) < 0) {
+                   ramp ? 0.0 : self->beyond_reserve, ramp && straight_ahead, lim,
+                   &jerk_final) < 0) {
         return NULL;
     }
     sigma_acc = sigma1 - acc_s;
@@ -2512,7 +2613,7 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
         double s_ramp;
         jerk_final = py_max2(jerk_final, 1e-12 * acc_s);
         s_ramp = sigma1 - reduced_acceleration_limit(sigma1, alpha1, acc_s, jerk_final);
-        if ((self->joint_ramp || (self->line_stop_at_rest && self->straight_start)) &&
+        if ((ramp || (self->line_stop_at_rest && self->straight_start)) &&
             self->line_share > 0.0) {
             line = line_stop_fits(self, p, s1, q1, v1, a1, lim);
             if (line < 0) {
@@ -2532,7 +2633,7 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
                 return NULL;
             }
         }
-        else if (self->joint_ramp) {
+        else if (ramp) {
             /* and no axis braking harder than its own final stop, (7)-(10) in joint space */
             double reduced[n], joint;
             Py_ssize_t i;
@@ -2922,7 +3023,7 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         Py_INCREF(dict);
     }
     state = Py_BuildValue(
-        "(i(diiiNiLdNddddididididiidiiddiidddii)NNNLiLNNNiiiLii)", 1, self->final_share,
+        "(i(diiiNiLdNddddididididiidiiddiidddiii)NNNLiLNNNiiiLii)", 1, self->final_share,
         self->capacity_window, self->newton_steps, self->search_points,
         tuple_of(self->plan_jerk_factors, self->n_factors), self->plan_max_steps,
         self->replan_every, self->reach_margin, tuple_of(self->fractions, self->n_fractions),
@@ -2934,7 +3035,7 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         self->straight_reach_floor, self->straight_arrival_credit, self->line_samples_after,
         self->line_stop_at_rest, self->rest_line_share, self->joint_final_share,
         self->rest_stop_share, self->rest_stop_recheck, self->rest_newton_steps,
-        self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
+        self->rest_onset_ramp, self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
         tuple_of(self->capacities, self->capacities ? self->n_capacities : 0),
         self->plan ? tuple_of(self->plan + self->plan_start, self->plan_len - self->plan_start)
                    : PyTuple_New(0),
@@ -3111,6 +3212,7 @@ AliCore_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     self->rest_stop_share = 1.0;
     self->rest_stop_recheck = 1;
     self->rest_newton_steps = 4;
+    self->rest_onset_ramp = 1;
     self->plan_revision = -1;
     self->line_end = -1;
     return (PyObject *)self;
@@ -3154,7 +3256,7 @@ read_float_tuple(PyObject *seq, double **out, int *count, const char *what)
            line_newton_steps, line_alignment, rescue_halvings, viable_depth, viable_margin,
            wide_search, viable_cubic_depth, straight_reach_floor, straight_arrival_credit,
            line_samples_after, line_stop_at_rest, rest_line_share, joint_final_share,
-           rest_stop_share, rest_stop_recheck, rest_newton_steps) */
+           rest_stop_share, rest_stop_recheck, rest_newton_steps, rest_onset_ramp) */
 static int
 AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
 {
@@ -3170,7 +3272,7 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                             "straight_arrival_credit", "line_samples_after",
                             "line_stop_at_rest", "rest_line_share", "joint_final_share",
                             "rest_stop_share", "rest_stop_recheck", "rest_newton_steps",
-                            NULL};
+                            "rest_onset_ramp", NULL};
     double final_share, reach_margin, join_share, reach_floor, arrival_credit, beyond_reserve;
     double straight_tolerance, rest_margin, line_share, line_alignment, viable_margin;
     double straight_reach_floor, straight_arrival_credit, rest_line_share, joint_final_share;
@@ -3178,10 +3280,10 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
     int capacity_window, newton_steps, search_points, plan_max_steps, rescue_points;
     int joint_newton_steps, plan_factors_skipped, line_newton_steps, rescue_halvings, viable_depth;
     int wide_search, viable_cubic_depth, line_samples_after, line_stop_at_rest, rest_stop_recheck;
-    int rest_newton_steps;
+    int rest_newton_steps, rest_onset_ramp;
     long long replan_every;
     PyObject *factors, *fractions;
-    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddididididiidpiddipdddpi", names,
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddididididiidpiddipdddpip", names,
                                      &final_share, &capacity_window, &newton_steps,
                                      &search_points, &factors, &plan_max_steps, &replan_every,
                                      &reach_margin, &fractions,
@@ -3194,7 +3296,8 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                                      &straight_reach_floor, &straight_arrival_credit,
                                      &line_samples_after, &line_stop_at_rest,
                                      &rest_line_share, &joint_final_share, &rest_stop_share,
-                                     &rest_stop_recheck, &rest_newton_steps)) {
+                                     &rest_stop_recheck, &rest_newton_steps,
+                                     &rest_onset_ramp)) {
         return -1;
     }
     if (capacity_window < 1 || newton_steps < 0 || search_points < 0 || plan_max_steps < 0 ||
@@ -3251,6 +3354,7 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
     self->rest_stop_share = rest_stop_share;
     self->rest_stop_recheck = rest_stop_recheck;
     self->rest_newton_steps = rest_newton_steps;
+    self->rest_onset_ramp = rest_onset_ramp;
     /* buffers sized by the tunables are made at the first step */
     PyMem_Free(self->capacities);
     PyMem_Free(self->plan);

@@ -198,6 +198,13 @@ class Ali(BrakingMethod):
     back: braking with its whole jerk and no acceleration limit from its velocity and
     acceleration at the newest sample. 0: never (until session 13: 4, 3, 5, 6, 5 of corpus
     seeds 0-4's 1,000 line stops slower than ``ali-paper``, 1, 1, 2, 2, 3 with it)."""
+    rest_onset_ramp = True
+    """Where that test fails, whether the joint-space ramp still runs a step while each axis'
+    own stop builds up its deceleration (or holds it) that step, and each axis could still
+    bring its velocity to zero, braking with its whole jerk within its acceleration limit,
+    before that point. Such a step brakes only harder and sooner than the ramp in ``s``; the
+    test is made each step, and the ramp in ``s`` takes over where it fails (False: as in
+    session 13; see ``docs/robust-ali.md``)."""
     rest_stop_recheck = True
     """Whether that test is made again at each later step (a desired that keeps moving forward
     moves that point ahead), not only at the first (at the first step alone, the three line
@@ -410,6 +417,7 @@ class Ali(BrakingMethod):
         s_top = float(k)
         self._steps += 1
         straight = False  # the received path from s1 on is one line (tested when needed)
+        onset = False  # the joint-space ramp runs this step only: its braking still builds up
         if self._steps == 1 and self.straight_tolerance >= 0.0:
             straight = self._straight(path, s1)
             self._straight_start = straight
@@ -417,15 +425,19 @@ class Ali(BrakingMethod):
             self._joint_ramp = straight and (
                 not self._rest_start or self._stop_ends_before_rest(path, q1, v1, a1, limits)
             )
-        elif (
-            self._straight_start
-            and not self._joint_ramp
-            and self.rest_stop_recheck
-            and self._stop_ends_before_rest(path, q1, v1, a1, limits)
-            and self._straight(path, s1)
-        ):
-            # the desired can no longer turn back before each axis' own stop ends
-            self._joint_ramp = True
+            onset = straight and not self._joint_ramp and self._onset_brakes_first(v1, a1, limits)
+            onset = onset and self._halts_before_rest(path, q1, v1, a1, limits)
+        elif self._straight_start and not self._joint_ramp and self.rest_stop_recheck:
+            if self._stop_ends_before_rest(path, q1, v1, a1, limits) and self._straight(path, s1):
+                # the desired can no longer turn back before each axis' own stop ends
+                self._joint_ramp = True
+            else:
+                onset = (
+                    self._onset_brakes_first(v1, a1, limits)
+                    and self._halts_before_rest(path, q1, v1, a1, limits)
+                    and self._straight(path, s1)
+                )
+        ramp = self._joint_ramp or onset  # the joint-space ramp runs this step
         if self._revision is None:
             self._revision = path.revision
         elif path.revision != self._revision:
@@ -459,11 +471,11 @@ class Ali(BrakingMethod):
         # (3.) the final stop of Section II-B on the scalar s
         # (on a path straight at the trigger, with no reserve for the unreceived path: its timing
         # cannot matter to the joint-space ramp below)
-        reserve = 0.0 if self._joint_ramp else self.beyond_reserve
-        if self._joint_ramp and self._steps > 1:
+        reserve = 0.0 if ramp else self.beyond_reserve
+        if ramp and self._steps > 1:
             straight = self._straight(path, s1)  # still straight ahead?
         jerk_final = self._final_jerk(
-            path, jerk_up, sigma1, acc_s, s1, s_top, reserve, self._joint_ramp and straight, limits
+            path, jerk_up, sigma1, acc_s, s1, s_top, reserve, ramp and straight, limits
         )
         sigma_acc = sigma1 - acc_s
         line = False  # the exact line stop of (3.) runs this step
@@ -472,7 +484,7 @@ class Ali(BrakingMethod):
             jerk_final = max(jerk_final, 1e-12 * acc_s)
             s_ramp = sigma1 - reduced_acceleration_limit(sigma1, alpha1, acc_s, jerk_final)
             line = (
-                (self._joint_ramp or (self.line_stop_at_rest and self._straight_start))
+                (ramp or (self.line_stop_at_rest and self._straight_start))
                 and self.line_share > 0.0
                 and self._line_stop_fits(path, s1, q1, v1, a1, limits)
             )
@@ -486,7 +498,7 @@ class Ali(BrakingMethod):
                     path, sigma_lin, slope, q_lin, s1, s_top, q1, v1, reduced,
                     self.line_newton_steps,
                 )  # fmt: skip
-            elif self._joint_ramp:
+            elif ramp:
                 # and no axis braking harder than its own final stop, (7)-(10) in joint space
                 jerk_t = limits.jerk_target
                 reduced = [
@@ -776,20 +788,63 @@ class Ali(BrakingMethod):
         """True if every axis' own stop ends before the desired could turn back.
 
         Each moving axis stops on its own by (7)-(10) with ``joint_final_share`` of its jerk.
-        The desired, from its velocity and acceleration at the newest sample, cannot turn back
-        before it has travelled the distance of braking with its whole jerk and no acceleration
-        limit until its velocity changes sign. A stop that ends within ``rest_stop_share`` of
-        that point stays on the line the desired travels, whatever it does later. The desired's
-        jerk is taken as ``jerk_check * (jerk_check / jerk_target) * (1 + 1e-6)``: at least
-        the limit itself, for any ``margin``, with the tolerance of a limit check.
+        The desired cannot turn back before it has travelled the distance of
+        ``_rooms_to_turn``; a stop that ends within ``rest_stop_share`` of that point stays on
+        the line the desired travels, whatever it does later.
         """
         share = self.rest_stop_share
-        if share <= 0.0:
+        rooms = self._rooms_to_turn(path, q1, v1, limits) if share > 0.0 else None
+        if rooms is None:
             return False
+        for i, sign, room in rooms:
+            ours = _own_stop_distance(
+                abs(v1[i]), sign * a1[i], limits.acc_target[i],
+                self.joint_final_share * limits.jerk_target[i], self.plan_max_steps,
+            )  # fmt: skip
+            if not ours <= share * room:
+                return False
+        return True
+
+    def _halts_before_rest(
+        self, path: DesiredPath, q1: list[float], v1: list[float], a1: list[float],
+        limits: StepLimits,
+    ) -> bool:  # fmt: skip
+        """True if every axis could bring its velocity to zero before the desired could turn back.
+
+        As ``_stop_ends_before_rest``, but each moving axis brakes with its whole jerk within
+        its acceleration limit and need not end at rest: the soonest it can halt.
+        """
+        share = self.rest_stop_share
+        rooms = self._rooms_to_turn(path, q1, v1, limits) if share > 0.0 else None
+        if rooms is None:
+            return False
+        for i, sign, room in rooms:
+            ours = _least_distance_to_turn(
+                abs(v1[i]), sign * a1[i], limits.jerk_target[i], self.plan_max_steps,
+                limits.acc_target[i],
+            )  # fmt: skip
+            if not ours <= share * room:
+                return False
+        return True
+
+    def _rooms_to_turn(
+        self, path: DesiredPath, q1: list[float], v1: list[float], limits: StepLimits
+    ) -> list[tuple[int, float, float]] | None:
+        """Each moving axis' distance, along its velocity, to where the desired could turn back.
+
+        ``(axis, sign of its velocity, distance)``: from ``q1`` to the newest sample, plus the
+        least distance the desired travels from there before its velocity changes sign (braking
+        with its whole jerk and no acceleration limit, from its velocity and acceleration at the
+        newest sample). The desired's jerk is taken as ``jerk_check * (jerk_check /
+        jerk_target) * (1 + 1e-6)``: at least the limit itself, for any ``margin``, with the
+        tolerance of a limit check. None if fewer than three samples are received or the
+        desired no longer moves along some axis' velocity.
+        """
         k = path.newest
         if k - 2 < path.offset:
-            return False
+            return None
         q_k, q_k1, q_k2 = path.sample(k), path.sample(k - 1), path.sample(k - 2)
+        rooms = []
         for i, v in enumerate(v1):
             if v == 0.0:
                 continue
@@ -797,15 +852,27 @@ class Ali(BrakingMethod):
             v_d = sign * (q_k[i] - q_k1[i])
             a_d = v_d - sign * (q_k1[i] - q_k2[i])
             if v_d <= 0.0:
-                return False
-            ours = _own_stop_distance(
-                abs(v), sign * a1[i], limits.acc_target[i],
-                self.joint_final_share * limits.jerk_target[i], self.plan_max_steps,
-            )  # fmt: skip
+                return None
             jerk_c = limits.jerk_check[i]
             jerk_d = jerk_c * (jerk_c / limits.jerk_target[i]) * (1.0 + 1e-6)
             desired = _least_distance_to_turn(v_d, a_d, jerk_d, self.plan_max_steps)
-            if not ours <= share * (sign * (q_k[i] - q1[i]) + desired):
+            rooms.append((i, sign, sign * (q_k[i] - q1[i]) + desired))
+        return rooms
+
+    def _onset_brakes_first(self, v1: list[float], a1: list[float], limits: StepLimits) -> bool:
+        """True if no moving axis' own stop eases its deceleration this step.
+
+        Each axis' own stop is (7)-(10) with ``joint_final_share`` of its jerk: it builds up its
+        deceleration, or holds it at the limit, until its ramp-down.
+        """
+        if not self.rest_onset_ramp:
+            return False
+        for v, a, acc, jerk in zip(v1, a1, limits.acc_target, limits.jerk_target):
+            if v == 0.0:
+                continue
+            along = a if v > 0.0 else -a
+            decel = reduced_acceleration_limit(abs(v), along, acc, self.joint_final_share * jerk)
+            if -decel > along:
                 return False
         return True
 
@@ -1305,15 +1372,17 @@ def _own_stop_distance(speed: float, acc: float, abar: float, jbar: float, most:
     return math.inf
 
 
-def _least_distance_to_turn(speed: float, acc: float, jbar: float, most: int) -> float:
+def _least_distance_to_turn(
+    speed: float, acc: float, jbar: float, most: int, abar: float = math.inf
+) -> float:
     """Least distance an axis at ``speed > 0`` and ``acc`` travels before its velocity turns.
 
-    Braking with its whole jerk ``jbar`` and no acceleration limit, until the velocity changes
-    sign; ``inf`` if that takes more than ``most`` steps.
+    Braking with its whole jerk ``jbar`` and its acceleration limit ``abar`` (none by default),
+    until the velocity changes sign; ``inf`` if that takes more than ``most`` steps.
     """
     distance = 0.0
     for _ in range(most):
-        acc -= jbar
+        acc = max(acc - jbar, -abar)
         speed += acc
         if speed <= 0.0:
             return distance

@@ -79,7 +79,7 @@ _FLOAT_TUNABLES = (
     "joint_final_share",
     "rest_stop_share",
 )
-_BOOL_TUNABLES = ("wide_search", "line_stop_at_rest", "rest_stop_recheck")
+_BOOL_TUNABLES = ("wide_search", "line_stop_at_rest", "rest_stop_recheck", "rest_onset_ramp")
 MAX_VIABLE_DEPTH = 64
 """The deepest ``Ali.viable_depth`` and ``viable_cubic_depth`` the C core takes (its predicted
 samples live on the stack); a deeper one runs the Python reference."""
@@ -209,6 +209,7 @@ if COMPILED_AVAILABLE:
         "rest_stop_share": 0.0,
         "rest_stop_recheck": False,
         "rest_newton_steps": 0,
+        "rest_onset_ramp": False,
     }
     """Arguments of the C core of an :class:`AliCompiled` that runs the Python reference."""
 
