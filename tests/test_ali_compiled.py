@@ -423,6 +423,9 @@ def test_tunables_of_ali_apply_to_the_compiled_class(changes, lockstep):
         # ... and its onset steps before that
         {"rest_onset_ramp": False, "rest_margin": 4.0},
         {"rest_stop_recheck": False, "rest_margin": 4.0, "joint_final_share": 0.9},
+        # the feasible range of the joint-space ramp linearised again, or not
+        {"joint_range_newton_steps": 0},
+        {"joint_range_newton_steps": 1, "joint_newton_steps": 0},
     ],
 )
 def test_the_exact_line_stop_step_for_step(changes, lockstep):

@@ -165,13 +165,13 @@ def test_the_line_stop_runs_as_soon_as_the_sample_after_its_end_is_received(name
     # the curve up to a received sample is final: the line stop need not wait for one more
     # sample (line_samples_after 1, until session 12), and these stops are then as fast as
     # ali-paper's instead of a step slower (measured with the joint-space ramp of then,
-    # joint_final_share 0.9: with 0.99 the first two are as fast either way)
+    # joint_final_share 0.9 and its range linearised once: with 0.99 the first two are as fast
+    # either way, with the range linearised again the third)
     case = _line_case(name)
     assert name.endswith(f"@{case.trigger}")
     paper = _paper_steps(case)
-    steps = {
-        after: _ali_steps(case, line_samples_after=after, joint_final_share=0.9) for after in (0, 1)
-    }
+    then = {"joint_final_share": 0.9, "joint_range_newton_steps": 0}
+    steps = {after: _ali_steps(case, line_samples_after=after, **then) for after in (0, 1)}
     assert Ali.line_samples_after == 0
     assert steps == {0: paper, 1: paper + 1}
 
@@ -286,6 +286,46 @@ def test_each_axis_own_stop_builds_up_its_braking_until_its_ramp_down():
     assert not builds([0.05, -1e-3], [0.0, 3.0 * jerk], limits)
     with patch.object(Ali, "rest_onset_ramp", False):
         assert not builds([0.05, -0.05], [0.0, 0.0], limits)
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        "line/2143797940/slowing-down@914",  # corpus seed 4
+        "line/2173828887/speeding-up@9",  # corpus seed 5
+        "line/1057384552/speeding-up@15",  # corpus seed 7
+    ],
+)
+def test_the_joint_space_ramp_brakes_with_the_whole_jerk_where_s_is(name):
+    # the joint-space ramp runs from the first step on these lines; the feasible range
+    # linearised at the zero-jerk continuation alone gave its onset 0.989-0.999 of the jerk
+    # limit, and the stop took a step more than ali-paper's (the lower bound)
+    case = _line_case(name)
+    paper = _paper_steps(case)
+    assert paper == pathstop.lower_bound_steps(case.q_desired, case.trigger, case.limits)
+    assert Ali.joint_range_newton_steps > 0
+    steps = {
+        newton: _ali_steps(case, joint_range_newton_steps=newton)
+        for newton in (0, Ali.joint_range_newton_steps)
+    }
+    assert steps == {0: paper + 1, Ali.joint_range_newton_steps: paper}
+
+
+def test_a_line_near_standstill_is_straight_within_the_rounding_of_its_samples():
+    # three samples after the start the chord per sample is ~5e-7 rad, and 1e-9 of it is below
+    # the rounding of joint values near 1 rad: corpus seed 9's line/3469732347/start+3@3 was not
+    # straight at the trigger, and its ramp in s took 5 steps against ali-paper's 2
+    t = np.arange(6.0)
+    direction = np.array([-0.32, 0.49, 0.0, 0.68, 0.44, -0.06])
+    offset = np.array([1.3, -0.7, 0.2, 2.1, -1.9, 0.4])
+    start = offset + np.outer(1e-7 * t**2, direction)  # speeding up from rest along one line
+    assert _straight(start)
+    bent = start.copy()
+    bent[-1, 2] += 1e-12  # far above the rounding (~2e-14 rad here), far below any real bend
+    assert not _straight(bent)
+    assert not _straight(start, tolerance=-1.0)  # negative: never straight
+    case = _line_case("line/3469732347/start+3@3")
+    assert _paper_steps(case) == _ali_steps(case, straight_tolerance=1e-9) == 2
 
 
 def test_a_desired_within_its_jerk_limit_turns_back_no_sooner_than_the_least_distance():

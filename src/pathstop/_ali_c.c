@@ -620,6 +620,7 @@ typedef struct {
     int rest_stop_recheck;    /* ... also from a later step on */
     int rest_newton_steps;    /* joint_newton_steps where the desired comes to rest */
     int rest_onset_ramp;      /* ... the joint-space ramp while each axis' own braking builds */
+    int joint_range_newton_steps; /* the range linearised again where the joint ramp put s */
     /* state (the attributes of Ali) */
     SegCache cache;
     int has_hist; /* _s_hist is not None */
@@ -1999,6 +2000,10 @@ along_across(const double *row, const double *unit, Py_ssize_t n, double *along)
     return py_sqrt(across);
 }
 
+/* pathstop.methods.ali._ROUNDING: the rounding of the samples, relative to the largest joint
+   value, within which a sample counts as on a line */
+#define ROUNDING (64.0 * 0x1p-52)
+
 /* Ali._straight: the received curve from a few samples behind s1 to sample `last` lies on one
    line (1), or not (0); -1 with an exception set */
 static int
@@ -2006,7 +2011,7 @@ straight(AliCore *self, const PathView *p, double s1, long long last)
 {
     Py_ssize_t i, n = p->n;
     long long k = last, first, m;
-    double base[n], row[n], unit[n], norm = 0.0, tolerance;
+    double base[n], row[n], unit[n], norm = 0.0, tolerance, size = 0.0;
     if (py_floor(s1, &first) < 0) {
         return -1;
     }
@@ -2018,6 +2023,7 @@ straight(AliCore *self, const PathView *p, double s1, long long last)
         return -1;
     }
     for (i = 0; i < n; i++) {
+        size = py_max2(size, py_max2(fabs(base[i]), fabs(row[i])));
         row[i] = row[i] - base[i];
         norm += row[i] * row[i];
     }
@@ -2029,6 +2035,10 @@ straight(AliCore *self, const PathView *p, double s1, long long last)
         unit[i] = py_div(row[i], norm);
     }
     tolerance = py_div(self->straight_tolerance * norm, (double)(k - first));
+    if (tolerance >= 0.0) {
+        /* or their rounding (Ali's _ROUNDING times the largest joint value of the two) */
+        tolerance = py_max2(tolerance, ROUNDING * size);
+    }
     /* the samples between, then the slope and the bend at the last sample */
     for (m = first + 1; m <= k + 1; m++) {
         double along;
@@ -2665,11 +2675,11 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
         active_jerk = 0;
     }
     sigma = py_min2(py_max2(sigma, sigma_lin + range_lo(&shift)), sigma_lin + range_hi(&shift));
-    if (line) {
-        /* the line stop runs at the jerk limit: the range linearised at s_lin would cut it
-           short, so linearise it again where s is */
-        int m;
-        for (m = 0; m < self->line_newton_steps; m++) {
+    if (line || ramp) {
+        /* the line stop and the joint-space ramp run at the jerk limit: the range linearised
+           at s_lin would cut them short, so linearise it again where s is */
+        int m, newton_steps = line ? self->line_newton_steps : self->joint_range_newton_steps;
+        for (m = 0; m < newton_steps; m++) {
             double at = py_min2(py_max2(s1 + sigma, s1), s_top), q_at[n], g_at[n];
             Range shift_at;
             if (path_slope(self, p, at, g_at) < 0 || point(self, p, at, q_at) < 0) {
@@ -3023,7 +3033,7 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         Py_INCREF(dict);
     }
     state = Py_BuildValue(
-        "(i(diiiNiLdNddddididididiidiiddiidddiii)NNNLiLNNNiiiLii)", 1, self->final_share,
+        "(i(diiiNiLdNddddididididiidiiddiidddiiii)NNNLiLNNNiiiLii)", 1, self->final_share,
         self->capacity_window, self->newton_steps, self->search_points,
         tuple_of(self->plan_jerk_factors, self->n_factors), self->plan_max_steps,
         self->replan_every, self->reach_margin, tuple_of(self->fractions, self->n_fractions),
@@ -3035,7 +3045,7 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         self->straight_reach_floor, self->straight_arrival_credit, self->line_samples_after,
         self->line_stop_at_rest, self->rest_line_share, self->joint_final_share,
         self->rest_stop_share, self->rest_stop_recheck, self->rest_newton_steps,
-        self->rest_onset_ramp, self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
+        self->rest_onset_ramp, self->joint_range_newton_steps, self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
         tuple_of(self->capacities, self->capacities ? self->n_capacities : 0),
         self->plan ? tuple_of(self->plan + self->plan_start, self->plan_len - self->plan_start)
                    : PyTuple_New(0),
@@ -3213,6 +3223,7 @@ AliCore_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     self->rest_stop_recheck = 1;
     self->rest_newton_steps = 4;
     self->rest_onset_ramp = 1;
+    self->joint_range_newton_steps = 4;
     self->plan_revision = -1;
     self->line_end = -1;
     return (PyObject *)self;
@@ -3256,7 +3267,8 @@ read_float_tuple(PyObject *seq, double **out, int *count, const char *what)
            line_newton_steps, line_alignment, rescue_halvings, viable_depth, viable_margin,
            wide_search, viable_cubic_depth, straight_reach_floor, straight_arrival_credit,
            line_samples_after, line_stop_at_rest, rest_line_share, joint_final_share,
-           rest_stop_share, rest_stop_recheck, rest_newton_steps, rest_onset_ramp) */
+           rest_stop_share, rest_stop_recheck, rest_newton_steps, rest_onset_ramp,
+           joint_range_newton_steps) */
 static int
 AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
 {
@@ -3272,7 +3284,7 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                             "straight_arrival_credit", "line_samples_after",
                             "line_stop_at_rest", "rest_line_share", "joint_final_share",
                             "rest_stop_share", "rest_stop_recheck", "rest_newton_steps",
-                            "rest_onset_ramp", NULL};
+                            "rest_onset_ramp", "joint_range_newton_steps", NULL};
     double final_share, reach_margin, join_share, reach_floor, arrival_credit, beyond_reserve;
     double straight_tolerance, rest_margin, line_share, line_alignment, viable_margin;
     double straight_reach_floor, straight_arrival_credit, rest_line_share, joint_final_share;
@@ -3280,10 +3292,10 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
     int capacity_window, newton_steps, search_points, plan_max_steps, rescue_points;
     int joint_newton_steps, plan_factors_skipped, line_newton_steps, rescue_halvings, viable_depth;
     int wide_search, viable_cubic_depth, line_samples_after, line_stop_at_rest, rest_stop_recheck;
-    int rest_newton_steps, rest_onset_ramp;
+    int rest_newton_steps, rest_onset_ramp, joint_range_newton_steps;
     long long replan_every;
     PyObject *factors, *fractions;
-    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddididididiidpiddipdddpip", names,
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddididididiidpiddipdddpipi", names,
                                      &final_share, &capacity_window, &newton_steps,
                                      &search_points, &factors, &plan_max_steps, &replan_every,
                                      &reach_margin, &fractions,
@@ -3297,7 +3309,7 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                                      &line_samples_after, &line_stop_at_rest,
                                      &rest_line_share, &joint_final_share, &rest_stop_share,
                                      &rest_stop_recheck, &rest_newton_steps,
-                                     &rest_onset_ramp)) {
+                                     &rest_onset_ramp, &joint_range_newton_steps)) {
         return -1;
     }
     if (capacity_window < 1 || newton_steps < 0 || search_points < 0 || plan_max_steps < 0 ||
@@ -3305,13 +3317,13 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
         plan_factors_skipped < 0 || line_newton_steps < 0 || rescue_halvings < 0 ||
         viable_depth < 0 || viable_depth > MAX_VIABLE_DEPTH || viable_cubic_depth < 0 ||
         viable_cubic_depth > MAX_VIABLE_DEPTH || line_samples_after < 0 ||
-        rest_newton_steps < 0) {
+        rest_newton_steps < 0 || joint_range_newton_steps < 0) {
         PyErr_SetString(PyExc_ValueError,
                         "capacity_window and replan_every must be >= 1, newton_steps, "
                         "search_points, plan_max_steps, rescue_points, joint_newton_steps, "
                         "plan_factors_skipped, line_newton_steps, rescue_halvings, "
-                        "viable_depth, viable_cubic_depth, line_samples_after and "
-                        "rest_newton_steps >= 0, "
+                        "viable_depth, viable_cubic_depth, line_samples_after, "
+                        "rest_newton_steps and joint_range_newton_steps >= 0, "
                         "viable_depth and viable_cubic_depth <= 64");
         return -1;
     }
@@ -3355,6 +3367,7 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
     self->rest_stop_recheck = rest_stop_recheck;
     self->rest_newton_steps = rest_newton_steps;
     self->rest_onset_ramp = rest_onset_ramp;
+    self->joint_range_newton_steps = joint_range_newton_steps;
     /* buffers sized by the tunables are made at the first step */
     PyMem_Free(self->capacities);
     PyMem_Free(self->plan);

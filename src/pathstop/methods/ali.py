@@ -76,6 +76,11 @@ from pathstop.status import ActiveConstraint, ConstraintKind
 
 __all__ = ["Ali"]
 
+_ROUNDING = 64.0 * 2.0**-52
+"""Distance from a line, relative to the largest joint value, within which ``Ali._straight``
+counts a sample as on it whatever ``straight_tolerance`` asks: the rounding of the samples
+(near standstill the chord per sample is so short that ``1e-9`` of it is below their
+rounding)."""
 _ACC = ConstraintKind.ACCELERATION
 _JERK = ConstraintKind.JERK
 
@@ -217,6 +222,11 @@ class Ali(BrakingMethod):
     """``joint_newton_steps`` of the joint-space ramp where the desired comes to rest within the
     stop (``rest_stop_share``): its timing slows most within a step there (with 1, the clean
     fuzz program ``full`` 20285409 rebounds with session 10's checks)."""
+    joint_range_newton_steps = 4
+    """Linearisations of the feasible range again where the joint-space ramp put ``s``, as the
+    exact line stop does (0 until session 14: the range linearised at the zero-jerk
+    continuation alone cut the ramp's jerk to 0.989-0.999 of the limit at its onset, and 4
+    more of corpus seeds 0-9's 10,000 line stops took a step more than ``ali-paper``'s)."""
     rest_margin = 1.0
     """A straight path whose desired trajectory comes to rest within this many times the samples
     a per-axis stop passes keeps the ramp in ``s`` (it may turn back there)."""
@@ -518,10 +528,10 @@ class Ali(BrakingMethod):
         else:
             sigma, active = sigma_acc, ActiveConstraint(shift.acc_axis, _ACC)
         sigma = min(max(sigma, sigma_lin + shift.lo), sigma_lin + shift.hi)
-        if line:
-            # the line stop runs at the jerk limit: the range linearised at s_lin would cut it
-            # short, so linearise it again where s is
-            for _ in range(self.line_newton_steps):
+        if line or ramp:
+            # the line stop and the joint-space ramp run at the jerk limit: the range linearised
+            # at s_lin would cut them short, so linearise it again where s is
+            for _ in range(self.line_newton_steps if line else self.joint_range_newton_steps):
                 at = min(max(s1 + sigma, s1), s_top)
                 shift_at = self._shift_range(
                     self._slope(path, at), self._point(path, at), q1, v1, a1, limits
@@ -758,7 +768,8 @@ class Ali(BrakingMethod):
 
         Every sample from ``floor(s1) - 3`` to sample ``last`` (the newest by default), and the
         slope and the bend of the curve there, are no farther from the line through the first
-        and the last of those samples than ``straight_tolerance`` times its chord per sample.
+        and the last of those samples than ``straight_tolerance`` times its chord per sample, or
+        than their rounding (``_ROUNDING`` times the largest joint value of the two).
         """
         k = path.newest if last is None else last
         first = max(math.floor(s1) - 3, path.offset)
@@ -769,6 +780,9 @@ class Ali(BrakingMethod):
             return False
         unit = [x / norm for x in chord]
         tolerance = self.straight_tolerance * norm / (k - first)
+        if tolerance >= 0.0:
+            size = max(max(abs(x) for x in base), max(abs(x) for x in path.sample(k)))
+            tolerance = max(tolerance, _ROUNDING * size)
 
         def rows() -> Iterator[list[float]]:
             for m in range(first + 1, k):

@@ -60,6 +60,7 @@ _INT_TUNABLES = (
     "viable_cubic_depth",
     "line_samples_after",
     "rest_newton_steps",
+    "joint_range_newton_steps",
 )
 _FLOAT_TUNABLES = (
     "final_share",
@@ -210,6 +211,7 @@ if COMPILED_AVAILABLE:
         "rest_stop_recheck": False,
         "rest_newton_steps": 0,
         "rest_onset_ramp": False,
+        "joint_range_newton_steps": 0,
     }
     """Arguments of the C core of an :class:`AliCompiled` that runs the Python reference."""
 
