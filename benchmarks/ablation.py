@@ -122,6 +122,12 @@ VARIANTS: dict[str, Callable[[], AbstractContextManager[object]]] = {
     "no joint-space ramp where the desired comes to rest (rest_stop_share 0, before session 13)": (
         lambda: patch.object(Ali, "rest_stop_share", 0.0)
     ),
+    "no onset steps of that ramp (rest_onset_ramp False, before session 14)": (
+        lambda: patch.object(Ali, "rest_onset_ramp", False)
+    ),
+    "joint-space ramp's range linearised once (joint_range_newton_steps 0, before session 14)": (
+        lambda: patch.object(Ali, "joint_range_newton_steps", 0)
+    ),
     "a better checked plan sought every second step (replan_every 2, as before)": (
         lambda: patch.object(Ali, "replan_every", 2)
     ),
