@@ -43,6 +43,13 @@ def _paper_steps(case: corpus.Case) -> int:
     return pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali-paper").stop_steps
 
 
+def _optimal_paper_steps(case: corpus.Case) -> int:
+    """Stop steps of ``ali-paper`` on ``case``, which must be the per-axis lower bound."""
+    paper = _paper_steps(case)
+    assert paper == pathstop.lower_bound_steps(case.q_desired, case.trigger, case.limits)
+    return paper
+
+
 def _straight(rows: np.ndarray, tolerance: float = 1e-9) -> bool:
     method = Ali()
     method.straight_tolerance = tolerance
@@ -219,8 +226,7 @@ def test_the_joint_space_ramp_runs_once_the_desired_can_no_longer_turn_back_firs
     # stop would end 6-12 % beyond the least distance the desired needs to turn back; one
     # sample later it ends before it, and the joint-space ramp takes over
     case = _line_case(name)
-    paper = _paper_steps(case)
-    assert paper == pathstop.lower_bound_steps(case.q_desired, case.trigger, case.limits)
+    paper = _optimal_paper_steps(case)
     # (measured before the onset steps of the ramp, rest_onset_ramp False)
     settings = ((0.0, False), (Ali.rest_stop_share, False), (Ali.rest_stop_share, True))
     steps = {
@@ -253,8 +259,7 @@ def test_the_joint_space_ramp_runs_while_each_axis_braking_still_builds_up(name)
     # still halt before that point: the onset steps of the joint-space ramp brake as hard as
     # ali-paper's, where the ramp in s braked less and the stop took a step more
     case = _line_case(name)
-    paper = _paper_steps(case)
-    assert paper == pathstop.lower_bound_steps(case.q_desired, case.trigger, case.limits)
+    paper = _optimal_paper_steps(case)
     assert Ali.rest_onset_ramp
     steps = {onset: _ali_steps(case, rest_onset_ramp=onset) for onset in (False, True)}
     assert steps == {False: paper + 1, True: paper}
@@ -301,8 +306,7 @@ def test_the_joint_space_ramp_brakes_with_the_whole_jerk_where_s_is(name):
     # linearised at the zero-jerk continuation alone gave its onset 0.989-0.999 of the jerk
     # limit, and the stop took a step more than ali-paper's (the lower bound)
     case = _line_case(name)
-    paper = _paper_steps(case)
-    assert paper == pathstop.lower_bound_steps(case.q_desired, case.trigger, case.limits)
+    paper = _optimal_paper_steps(case)
     assert Ali.joint_range_newton_steps > 0
     steps = {
         newton: _ali_steps(case, joint_range_newton_steps=newton)

@@ -2146,16 +2146,17 @@ rooms_to_turn(AliCore *self, const PathView *p, const double *q1, const double *
     return 1;
 }
 
-/* Ali._stop_ends_before_rest: every axis' own stop ends within rest_stop_share of the least
-   distance the desired travels before it could turn back; -1 on an error */
+/* Ali._stop_ends_before_rest: every axis' own stop (halt: its soonest halt, braking with its
+   whole jerk within its acceleration limit) ends within rest_stop_share of the least distance
+   the desired travels before it could turn back; -1 on an error */
 static int
 stop_ends_before_rest(AliCore *self, const PathView *p, const double *q1, const double *v1,
-                      const double *a1, const Lim *lim)
+                      const double *a1, const Lim *lim, int halt)
 {
     Py_ssize_t n = p->n, i;
     double sign[n], room[n];
     double share = self->rest_stop_share;
-    int r;
+    int r, most = self->plan_max_steps;
     if (share <= 0.0) {
         return 0;
     }
@@ -2164,43 +2165,17 @@ stop_ends_before_rest(AliCore *self, const PathView *p, const double *q1, const 
         return r;
     }
     for (i = 0; i < n; i++) {
-        double ours;
+        double ours, speed = fabs(v1[i]), acc = sign[i] * a1[i];
         if (sign[i] == 0.0) {
             continue;
         }
-        ours = own_stop_distance(fabs(v1[i]), sign[i] * a1[i], lim->acc_t[i],
-                                 self->joint_final_share * lim->jerk_t[i], self->plan_max_steps);
-        if (!(ours <= share * room[i])) {
-            return 0;
+        if (halt) {
+            ours = least_distance_to_turn(speed, acc, lim->jerk_t[i], most, lim->acc_t[i]);
         }
-    }
-    return 1;
-}
-
-/* Ali._halts_before_rest: every axis could bring its velocity to zero, with its whole jerk
-   within its acceleration limit, within rest_stop_share of that distance; -1 on an error */
-static int
-halts_before_rest(AliCore *self, const PathView *p, const double *q1, const double *v1,
-                  const double *a1, const Lim *lim)
-{
-    Py_ssize_t n = p->n, i;
-    double sign[n], room[n];
-    double share = self->rest_stop_share;
-    int r;
-    if (share <= 0.0) {
-        return 0;
-    }
-    r = rooms_to_turn(self, p, q1, v1, lim, sign, room);
-    if (r <= 0) {
-        return r;
-    }
-    for (i = 0; i < n; i++) {
-        double ours;
-        if (sign[i] == 0.0) {
-            continue;
+        else {
+            ours = own_stop_distance(speed, acc, lim->acc_t[i],
+                                     self->joint_final_share * lim->jerk_t[i], most);
         }
-        ours = least_distance_to_turn(fabs(v1[i]), sign[i] * a1[i], lim->jerk_t[i],
-                                      self->plan_max_steps, lim->acc_t[i]);
         if (!(ours <= share * room[i])) {
             return 0;
         }
@@ -2521,7 +2496,7 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
             }
             self->rest_start = rest;
             if (rest) {
-                rest = !stop_ends_before_rest(self, p, q1, v1, a1, lim);
+                rest = !stop_ends_before_rest(self, p, q1, v1, a1, lim, 0);
                 if (PyErr_Occurred()) {
                     return NULL;
                 }
@@ -2530,14 +2505,14 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
         }
         self->joint_ramp = r;
         if (straight_ahead && !r && onset_brakes_first(self, n, v1, a1, lim)) {
-            onset = halts_before_rest(self, p, q1, v1, a1, lim);
+            onset = stop_ends_before_rest(self, p, q1, v1, a1, lim, 1);
             if (onset < 0) {
                 return NULL;
             }
         }
     }
     else if (self->straight_start && !self->joint_ramp && self->rest_stop_recheck) {
-        int r = stop_ends_before_rest(self, p, q1, v1, a1, lim);
+        int r = stop_ends_before_rest(self, p, q1, v1, a1, lim, 0);
         if (r < 0) {
             return NULL;
         }
@@ -2550,7 +2525,7 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
             self->joint_ramp = r;
         }
         if (!self->joint_ramp && onset_brakes_first(self, n, v1, a1, lim)) {
-            onset = halts_before_rest(self, p, q1, v1, a1, lim);
+            onset = stop_ends_before_rest(self, p, q1, v1, a1, lim, 1);
             if (onset > 0) {
                 onset = straight(self, p, s1, p->newest);
             }

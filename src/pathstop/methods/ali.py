@@ -436,7 +436,7 @@ class Ali(BrakingMethod):
                 not self._rest_start or self._stop_ends_before_rest(path, q1, v1, a1, limits)
             )
             onset = straight and not self._joint_ramp and self._onset_brakes_first(v1, a1, limits)
-            onset = onset and self._halts_before_rest(path, q1, v1, a1, limits)
+            onset = onset and self._stop_ends_before_rest(path, q1, v1, a1, limits, halt=True)
         elif self._straight_start and not self._joint_ramp and self.rest_stop_recheck:
             if self._stop_ends_before_rest(path, q1, v1, a1, limits) and self._straight(path, s1):
                 # the desired can no longer turn back before each axis' own stop ends
@@ -444,7 +444,7 @@ class Ali(BrakingMethod):
             else:
                 onset = (
                     self._onset_brakes_first(v1, a1, limits)
-                    and self._halts_before_rest(path, q1, v1, a1, limits)
+                    and self._stop_ends_before_rest(path, q1, v1, a1, limits, halt=True)
                     and self._straight(path, s1)
                 )
         ramp = self._joint_ramp or onset  # the joint-space ramp runs this step
@@ -797,46 +797,28 @@ class Ali(BrakingMethod):
 
     def _stop_ends_before_rest(
         self, path: DesiredPath, q1: list[float], v1: list[float], a1: list[float],
-        limits: StepLimits,
+        limits: StepLimits, halt: bool = False,
     ) -> bool:  # fmt: skip
         """True if every axis' own stop ends before the desired could turn back.
 
-        Each moving axis stops on its own by (7)-(10) with ``joint_final_share`` of its jerk.
-        The desired cannot turn back before it has travelled the distance of
-        ``_rooms_to_turn``; a stop that ends within ``rest_stop_share`` of that point stays on
-        the line the desired travels, whatever it does later.
+        Each moving axis stops on its own by (7)-(10) with ``joint_final_share`` of its jerk
+        (``halt``: brakes with its whole jerk within its acceleration limit until its velocity
+        is zero, the soonest it can halt). The desired cannot turn back before it has travelled
+        the distance of ``_rooms_to_turn``; a stop that ends within ``rest_stop_share`` of that
+        point stays on the line the desired travels, whatever it does later.
         """
         share = self.rest_stop_share
         rooms = self._rooms_to_turn(path, q1, v1, limits) if share > 0.0 else None
         if rooms is None:
             return False
+        acc_t, jerk_t, most = limits.acc_target, limits.jerk_target, self.plan_max_steps
         for i, sign, room in rooms:
-            ours = _own_stop_distance(
-                abs(v1[i]), sign * a1[i], limits.acc_target[i],
-                self.joint_final_share * limits.jerk_target[i], self.plan_max_steps,
-            )  # fmt: skip
-            if not ours <= share * room:
-                return False
-        return True
-
-    def _halts_before_rest(
-        self, path: DesiredPath, q1: list[float], v1: list[float], a1: list[float],
-        limits: StepLimits,
-    ) -> bool:  # fmt: skip
-        """True if every axis could bring its velocity to zero before the desired could turn back.
-
-        As ``_stop_ends_before_rest``, but each moving axis brakes with its whole jerk within
-        its acceleration limit and need not end at rest: the soonest it can halt.
-        """
-        share = self.rest_stop_share
-        rooms = self._rooms_to_turn(path, q1, v1, limits) if share > 0.0 else None
-        if rooms is None:
-            return False
-        for i, sign, room in rooms:
-            ours = _least_distance_to_turn(
-                abs(v1[i]), sign * a1[i], limits.jerk_target[i], self.plan_max_steps,
-                limits.acc_target[i],
-            )  # fmt: skip
+            speed, acc = abs(v1[i]), sign * a1[i]
+            if halt:
+                ours = _least_distance_to_turn(speed, acc, jerk_t[i], most, acc_t[i])
+            else:
+                jerk = self.joint_final_share * jerk_t[i]
+                ours = _own_stop_distance(speed, acc, acc_t[i], jerk, most)
             if not ours <= share * room:
                 return False
         return True
