@@ -244,27 +244,6 @@ def test_the_joint_space_ramp_runs_once_the_desired_can_no_longer_turn_back_firs
     assert _ali_steps(case, rest_onset_ramp=True) == paper
 
 
-@pytest.mark.parametrize(
-    "name",
-    [
-        "line/2578740782/slowing-down@255",  # corpus seed 1
-        "line/2279665034/slowing-down@112",  # corpus seed 2
-        "line/3010676861/slowing-down@137",  # corpus seed 3
-    ],
-)
-def test_the_joint_space_ramp_runs_while_each_axis_braking_still_builds_up(name):
-    # the desired comes to rest within these stops, and at the first step (seed 1: the first
-    # three) each axis' own stop would end beyond the least distance the desired needs to turn
-    # back. But each axis' own stop still builds up its deceleration there, and each axis could
-    # still halt before that point: the onset steps of the joint-space ramp brake as hard as
-    # ali-paper's, where the ramp in s braked less and the stop took a step more
-    case = _line_case(name)
-    paper = _optimal_paper_steps(case)
-    assert Ali.rest_onset_ramp
-    steps = {onset: _ali_steps(case, rest_onset_ramp=onset) for onset in (False, True)}
-    assert steps == {False: paper + 1, True: paper}
-
-
 def test_past_its_onset_the_joint_space_ramp_waits_for_the_desired():
     # clean fuzz programs whose desired turns back within the stop (see the test below): the
     # onset steps keep them on the path. Run the joint-space ramp wherever each axis could
@@ -294,25 +273,33 @@ def test_each_axis_own_stop_builds_up_its_braking_until_its_ramp_down():
 
 
 @pytest.mark.parametrize(
-    "name",
+    ("name", "tunable", "before"),
     [
-        "line/2143797940/slowing-down@914",  # corpus seed 4
-        "line/2173828887/speeding-up@9",  # corpus seed 5
-        "line/1057384552/speeding-up@15",  # corpus seed 7
+        # the desired comes to rest within these stops, and at the first step (seed 1: the
+        # first three) each axis' own stop would end beyond the least distance the desired
+        # needs to turn back. But each axis' own stop still builds up its deceleration there,
+        # and each axis could still halt before that point: the onset steps of the joint-space
+        # ramp brake as hard as ali-paper's, where the ramp in s braked less
+        ("line/2578740782/slowing-down@255", "rest_onset_ramp", False),  # corpus seed 1
+        ("line/2279665034/slowing-down@112", "rest_onset_ramp", False),  # corpus seed 2
+        ("line/3010676861/slowing-down@137", "rest_onset_ramp", False),  # corpus seed 3
+        # the joint-space ramp runs from the first step on these lines; the feasible range
+        # linearised at the zero-jerk continuation alone gave its onset 0.989-0.999 of the jerk
+        ("line/2143797940/slowing-down@914", "joint_range_newton_steps", 0),  # corpus seed 4
+        ("line/2173828887/speeding-up@9", "joint_range_newton_steps", 0),  # corpus seed 5
+        ("line/1057384552/speeding-up@15", "joint_range_newton_steps", 0),  # corpus seed 7
     ],
 )
-def test_the_joint_space_ramp_brakes_with_the_whole_jerk_where_s_is(name):
-    # the joint-space ramp runs from the first step on these lines; the feasible range
-    # linearised at the zero-jerk continuation alone gave its onset 0.989-0.999 of the jerk
-    # limit, and the stop took a step more than ali-paper's (the lower bound)
+def test_with_the_joint_space_ramp_of_session_14_these_lines_stop_time_optimally(
+    name, tunable, before
+):
+    # without the change, each took a step more than ali-paper's stop, the lower bound
     case = _line_case(name)
     paper = _optimal_paper_steps(case)
-    assert Ali.joint_range_newton_steps > 0
-    steps = {
-        newton: _ali_steps(case, joint_range_newton_steps=newton)
-        for newton in (0, Ali.joint_range_newton_steps)
-    }
-    assert steps == {0: paper + 1, Ali.joint_range_newton_steps: paper}
+    now = getattr(Ali, tunable)
+    assert now != before
+    steps = {value: _ali_steps(case, **{tunable: value}) for value in (before, now)}
+    assert steps == {before: paper + 1, now: paper}
 
 
 def test_a_line_near_standstill_is_straight_within_the_rounding_of_its_samples():
