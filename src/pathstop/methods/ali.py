@@ -209,7 +209,8 @@ class Ali(BrakingMethod):
     bring its velocity to zero, braking with its whole jerk within its acceleration limit,
     before that point. Such a step brakes only harder and sooner than the ramp in ``s``; the
     test is made each step, and the ramp in ``s`` takes over where it fails (False: as in
-    session 13; see ``docs/robust-ali.md``)."""
+    session 13, when 1, 1, 2, 2, 3 of corpus seeds 0-4's 1,000 line stops were slower than
+    ``ali-paper``; 1, 0, 0, 0, 1 with it, before ``joint_range_newton_steps``)."""
     rest_stop_recheck = True
     """Whether that test is made again at each later step (a desired that keeps moving forward
     moves that point ahead), not only at the first (at the first step alone, the three line
