@@ -89,8 +89,8 @@ VARIANTS: dict[str, Callable[[], AbstractContextManager[object]]] = {
     "no step checked on the cubic extrapolation (viable_cubic_depth 0)": (
         lambda: patch.object(Ali, "viable_cubic_depth", 0)
     ),
-    "four steps checked on the cubic extrapolation (viable_cubic_depth 4)": (
-        lambda: patch.object(Ali, "viable_cubic_depth", 4)
+    "two steps checked on the cubic extrapolation (viable_cubic_depth 2, before session 14)": (
+        lambda: patch.object(Ali, "viable_cubic_depth", 2)
     ),
     "the defaults of session 10 (arrival_credit 0, reach_floor 2, viable_depth 2, "
     "viable_cubic_depth 0)": (

@@ -232,3 +232,17 @@ def test_a_fuzz_stop_needs_two_steps_checked_on_the_cubic_extrapolation(cubic_de
         outcome = run_case(draw_case(20291368, "full"))
     assert outcome.kind == "clean" and outcome.limits_ok
     assert outcome.status == status
+
+
+def test_a_corpus_stop_needs_four_steps_checked_on_the_cubic_extrapolation():
+    # corpus seed 15 (measured at the end of session 14): with two steps on the cubic
+    # extrapolation, neither the check nor its rescue finds a viable step at the second and
+    # third braking steps, and the fourth has no s within the limits
+    name = "corner/771287210/blend-middle@418"
+    case = next(c for c in corpus.corner_cases(771287210) if c.name == name)
+    for depth, status in ((2, pathstop.StopStatus.OFF_PATH), (4, pathstop.StopStatus.STOPPED)):
+        with patch.object(Ali, "viable_cubic_depth", depth):
+            result = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
+        assert result.check().limits.ok, depth
+        assert result.status is status, depth
+    assert Ali.viable_cubic_depth == 4

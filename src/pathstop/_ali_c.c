@@ -3181,7 +3181,7 @@ AliCore_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     self->rescue_halvings = 8;
     self->viable_depth = 4;
     self->wide_search = 1;
-    self->viable_cubic_depth = 2;
+    self->viable_cubic_depth = 4;
     self->viable_margin = 0.03;
     self->straight_tolerance = 1e-9;
     self->joint_newton_steps = 1;

@@ -183,11 +183,12 @@ class Ali(BrakingMethod):
     """Share of each limit kept free in the steps that check looks ahead: the chosen step keeps
     clear of the edge of a narrow corridor, since the samples it predicts are not the ones that
     arrive (0: as before session 9; 2 of the 10,000 KR 16-2 stop-map stops off the path)."""
-    viable_cubic_depth = 2
+    viable_cubic_depth = 4
     """Steps that check also takes on the path continued by the cubic through the last four
     samples (0: none; a desired trajectory whose jerk holds is predicted exactly by it, one
     whose jerk changes by the quadratic; with 0, stop-map trigger 4229 leaves the path, with 1
-    the clean fuzz program 20291368)."""
+    the clean fuzz program 20291368, with 2 until session 14 corpus seed 15's
+    ``corner/771287210/blend-middle@418``; 4 is as deep as on the quadratic one)."""
     straight_tolerance = 1e-9
     """Largest distance of the received curve from a line at the trigger, relative to its chord
     per sample, for which the final ramp is planned per axis in joint space (negative: never;
