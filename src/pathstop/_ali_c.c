@@ -2459,6 +2459,7 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
     Py_ssize_t active_axis;
     int active_jerk, feasible, on_path, plan_valid;
     int straight_ahead = 0; /* the received path from s1 on is one line (tested when needed) */
+    int tested = 0;         /* ... and tested this step */
     int onset = 0; /* the joint-space ramp runs this step only: its braking still builds up */
     int ramp;
     int line = 0;           /* the exact line stop of (3.) runs this step */
@@ -2487,6 +2488,7 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
             return NULL;
         }
         straight_ahead = r;
+        tested = 1;
         self->straight_start = r;
         self->rest_start = 0;
         if (r) {
@@ -2512,26 +2514,25 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
         }
     }
     else if (self->straight_start && !self->joint_ramp && self->rest_stop_recheck) {
-        int r = stop_ends_before_rest(self, p, q1, v1, a1, lim, 0);
+        int r = stop_ends_before_rest(self, p, q1, v1, a1, lim, 0), halts = 0;
         if (r < 0) {
             return NULL;
         }
-        if (r) {
-            r = straight(self, p, s1, p->newest);
-            if (r < 0) {
+        if (!r && onset_brakes_first(self, n, v1, a1, lim)) {
+            halts = stop_ends_before_rest(self, p, q1, v1, a1, lim, 1);
+            if (halts < 0) {
                 return NULL;
             }
-            /* the desired can no longer turn back before each axis' own stop ends */
-            self->joint_ramp = r;
         }
-        if (!self->joint_ramp && onset_brakes_first(self, n, v1, a1, lim)) {
-            onset = stop_ends_before_rest(self, p, q1, v1, a1, lim, 1);
-            if (onset > 0) {
-                onset = straight(self, p, s1, p->newest);
-            }
-            if (onset < 0) {
+        if (r || halts) {
+            straight_ahead = straight(self, p, s1, p->newest);
+            if (straight_ahead < 0) {
                 return NULL;
             }
+            tested = 1;
+            /* r: the desired can no longer turn back before each axis' own stop ends */
+            self->joint_ramp = r && straight_ahead;
+            onset = halts && straight_ahead;
         }
     }
     ramp = self->joint_ramp || onset; /* the joint-space ramp runs this step */
@@ -2581,7 +2582,7 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
     /* (3.) the final stop of Section II-B on the scalar s */
     /* (on a path straight at the trigger, with no reserve for the unreceived path: its timing
        cannot matter to the joint-space ramp below) */
-    if (ramp && self->steps > 1) {
+    if (ramp && !tested) {
         straight_ahead = straight(self, p, s1, p->newest); /* still straight ahead? */
         if (straight_ahead < 0) {
             return NULL;
@@ -3020,7 +3021,8 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         self->straight_reach_floor, self->straight_arrival_credit, self->line_samples_after,
         self->line_stop_at_rest, self->rest_line_share, self->joint_final_share,
         self->rest_stop_share, self->rest_stop_recheck, self->rest_newton_steps,
-        self->rest_onset_ramp, self->joint_range_newton_steps, self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
+        self->rest_onset_ramp, self->joint_range_newton_steps,
+        self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
         tuple_of(self->capacities, self->capacities ? self->n_capacities : 0),
         self->plan ? tuple_of(self->plan + self->plan_start, self->plan_len - self->plan_start)
                    : PyTuple_New(0),

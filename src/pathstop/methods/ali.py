@@ -429,9 +429,10 @@ class Ali(BrakingMethod):
         s_top = float(k)
         self._steps += 1
         straight = False  # the received path from s1 on is one line (tested when needed)
+        tested = False  # ... and tested this step
         onset = False  # the joint-space ramp runs this step only: its braking still builds up
         if self._steps == 1 and self.straight_tolerance >= 0.0:
-            straight = self._straight(path, s1)
+            straight, tested = self._straight(path, s1), True
             self._straight_start = straight
             self._rest_start = straight and self._comes_to_rest(path, v1, limits)
             self._joint_ramp = straight and (
@@ -440,15 +441,15 @@ class Ali(BrakingMethod):
             onset = straight and not self._joint_ramp and self._onset_brakes_first(v1, a1, limits)
             onset = onset and self._stop_ends_before_rest(path, q1, v1, a1, limits, halt=True)
         elif self._straight_start and not self._joint_ramp and self.rest_stop_recheck:
-            if self._stop_ends_before_rest(path, q1, v1, a1, limits) and self._straight(path, s1):
+            if self._stop_ends_before_rest(path, q1, v1, a1, limits):
                 # the desired can no longer turn back before each axis' own stop ends
-                self._joint_ramp = True
-            else:
-                onset = (
-                    self._onset_brakes_first(v1, a1, limits)
-                    and self._stop_ends_before_rest(path, q1, v1, a1, limits, halt=True)
-                    and self._straight(path, s1)
-                )
+                straight, tested = self._straight(path, s1), True
+                self._joint_ramp = straight
+            elif self._onset_brakes_first(v1, a1, limits) and self._stop_ends_before_rest(
+                path, q1, v1, a1, limits, halt=True
+            ):
+                straight, tested = self._straight(path, s1), True
+                onset = straight
         ramp = self._joint_ramp or onset  # the joint-space ramp runs this step
         if self._revision is None:
             self._revision = path.revision
@@ -484,7 +485,7 @@ class Ali(BrakingMethod):
         # (on a path straight at the trigger, with no reserve for the unreceived path: its timing
         # cannot matter to the joint-space ramp below)
         reserve = 0.0 if ramp else self.beyond_reserve
-        if ramp and self._steps > 1:
+        if ramp and not tested:
             straight = self._straight(path, s1)  # still straight ahead?
         jerk_final = self._final_jerk(
             path, jerk_up, sigma1, acc_s, s1, s_top, reserve, ramp and straight, limits
