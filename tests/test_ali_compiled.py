@@ -426,6 +426,9 @@ def test_tunables_of_ali_apply_to_the_compiled_class(changes, lockstep):
         # the feasible range of the joint-space ramp linearised again, or not
         {"joint_range_newton_steps": 0},
         {"joint_range_newton_steps": 1, "joint_newton_steps": 0},
+        # the joint-space ramp's share on a line, the one of session 14 or another
+        {"joint_straight_share": 0.99},
+        {"joint_straight_share": 0.999, "rest_margin": 0.0},
     ],
 )
 def test_the_exact_line_stop_step_for_step(changes, lockstep):
@@ -434,6 +437,18 @@ def test_the_exact_line_stop_step_for_step(changes, lockstep):
         for case in corpus.straight_lines(40, seed=4):
             pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
     assert lockstep.steps > 1000
+
+
+@pytest.mark.parametrize("share", [Ali.joint_straight_share, 0.999, 0.99])
+def test_a_line_that_bends_ahead_of_the_joint_space_ramp_step_for_step(share, lockstep):
+    # stop-map stops whose line bends into a blend while the ramp eases off: from the bend on
+    # joint_final_share (765), or the straight share kept where the ramp eases off faster (762)
+    limits = kr16_limits()
+    program = ptp_program(10001, limits)
+    with patch.object(Ali, "joint_straight_share", share):
+        for trigger in (762, 764, 765):
+            pathstop.simulate_stop(program[: trigger + 400], trigger, limits, "ali")
+    assert lockstep.steps > 140
 
 
 @pytest.mark.parametrize(
@@ -569,6 +584,25 @@ def test_a_copied_stopper_continues_as_the_python_one_does(how):
         for split, correct in ((case.trigger + 3, False), (case.trigger + 8, True)):
             expected = _continue_after(Ali, case, split, lambda stopper: stopper, correct)
             assert _continue_after(AliCompiled, case, split, how, correct) == expected, case.name
+
+
+def test_a_copied_stopper_keeps_whether_its_line_bent_ahead():
+    # stop-map trigger 765: its line bends ahead of the joint-space ramp at step 21
+    limits = kr16_limits()
+    rows = ptp_program(10001, limits)[:1200]
+    trigger = 765
+    with registered(AliCompiled):
+        stopper = pathstop.Stopper(limits)
+        stopper.follow(rows[:trigger])
+        stopper.trigger()
+        for k in range(trigger, trigger + 30):
+            stopper.update(rows[k])
+        state = stopper._method.__getstate__()
+        assert state[1][-1] == 1  # bent_ahead, the last of the core's state
+        again = pickle.loads(pickle.dumps(stopper))
+        assert again._method.__getstate__() == state
+        for k in range(trigger + 30, trigger + 60):
+            assert again.update(rows[k]).tobytes() == stopper.update(rows[k]).tobytes()
 
 
 def test_step_from_history_is_step_with_the_velocity_and_acceleration_of_the_commands():

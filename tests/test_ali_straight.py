@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 from unittest.mock import patch
 
 import numpy as np
@@ -12,6 +13,7 @@ from benchmarks.fuzz.invariants import run_case
 
 import pathstop
 from pathstop import corpus
+from pathstop.final_stop import final_stop_steps
 from pathstop.methods.ali import Ali
 from pathstop.methods.base import StepLimits
 from pathstop.path import DesiredPath
@@ -31,7 +33,7 @@ def _line_case(name: str) -> corpus.Case:
 def _ali_steps(case: corpus.Case, **changes: object) -> int:
     """Stop steps of ``ali`` on ``case`` with the ``Ali`` tunables ``changes``; the stop must
     reach standstill on the path and within the limits."""
-    with patch.multiple(Ali, **changes):
+    with patch.multiple(Ali, **changes) if changes else contextlib.nullcontext():
         result = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
     assert result.status is pathstop.StopStatus.STOPPED, (case.name, changes)
     assert result.check().limits.ok, (case.name, changes)
@@ -177,7 +179,7 @@ def test_the_line_stop_runs_as_soon_as_the_sample_after_its_end_is_received(name
     case = _line_case(name)
     assert name.endswith(f"@{case.trigger}")
     paper = _paper_steps(case)
-    then = {"joint_final_share": 0.9, "joint_range_newton_steps": 0}
+    then = {"joint_final_share": 0.9, "joint_straight_share": 0.9, "joint_range_newton_steps": 0}
     steps = {after: _ali_steps(case, line_samples_after=after, **then) for after in (0, 1)}
     assert Ali.line_samples_after == 0
     assert steps == {0: paper, 1: paper + 1}
@@ -189,10 +191,8 @@ def test_the_joint_space_ramp_starts_its_ramp_down_late_enough_for_the_line_stop
     name = "line/2100181339/slowing-down@269"
     case = _line_case(name)
     paper = _paper_steps(case)
-    steps = {
-        share: _ali_steps(case, joint_final_share=share) for share in (0.9, Ali.joint_final_share)
-    }
-    assert steps == {0.9: paper + 1, Ali.joint_final_share: paper}
+    then = _ali_steps(case, joint_final_share=0.9, joint_straight_share=0.9)
+    assert (then, _ali_steps(case)) == (paper + 1, paper)
 
 
 def test_where_the_desired_comes_to_rest_the_line_stop_runs_once_it_fits():
@@ -302,6 +302,64 @@ def test_with_the_joint_space_ramp_of_session_14_these_lines_stop_time_optimally
     assert steps == {before: paper + 1, now: paper}
 
 
+@pytest.mark.parametrize(
+    "name",
+    [
+        "line/3631064111/slowing-down@121",  # corpus seed 0
+        "line/4093627276/slowing-down@175",  # corpus seed 6
+        "line/2465223254/slowing-down@266",  # corpus seed 7
+    ],
+)
+def test_on_a_line_the_joint_space_ramp_eases_off_with_all_but_the_rounding_of_the_jerk(name):
+    # each stop ends beyond the newest sample when its ramp-down starts; ali-paper's stop, the
+    # lower bound, fits by 1e-4 of its velocity, and with 0.99 of the jerk the ramp eased off
+    # too soon: a step more (session 14)
+    case = _line_case(name)
+    paper = _optimal_paper_steps(case)
+    assert Ali.joint_straight_share > Ali.joint_final_share == 0.99
+    then = _ali_steps(case, joint_straight_share=Ali.joint_final_share)
+    assert (then, _ali_steps(case)) == (paper + 1, paper)
+
+
+def _stop_map_status(trigger: int) -> pathstop.StopStatus:
+    limits = kr16_limits()
+    q = ptp_program(10001, limits)
+    result = pathstop.simulate_stop(q[: trigger + 400], trigger, limits, "ali")
+    if result.status is pathstop.StopStatus.STOPPED:
+        assert result.check().limits.ok, trigger
+    return result.status
+
+
+def test_where_a_line_bends_ahead_the_joint_space_ramp_keeps_a_jerk_margin_if_it_can():
+    # blended PTP moves of the stop-map benchmark: the line bends into a blend just beyond the
+    # newest sample while the ramp eases off. With joint_straight_share throughout, 764 and 765
+    # leave the path (the ramp in s takes over for a few steps, then the joint-space ramp has no
+    # margin left to land); with joint_final_share from the first step of the bend on, 762
+    # does (its ramp already eased off faster than 0.99 of the jerk can follow)
+    off = pathstop.StopStatus.OFF_PATH
+    statuses = {trigger: _stop_map_status(trigger) for trigger in (762, 764, 765)}
+    assert set(statuses.values()) == {pathstop.StopStatus.STOPPED}
+    with patch.object(Ali, "_eases_off_faster", lambda self, v1, a1, limits: True):
+        assert (_stop_map_status(764), _stop_map_status(765)) == (off, off)
+    with patch.object(Ali, "_eases_off_faster", lambda self, v1, a1, limits: False):
+        assert _stop_map_status(762) is off
+
+
+def test_an_axis_eases_off_faster_than_its_own_stop_only_past_eq_10():
+    acc, jerk_limit = 1e-2, 2e-4  # rad/step^2, rad/step^3
+    limits = StepLimits([acc] * 2, [jerk_limit] * 2, [acc] * 2, [jerk_limit] * 2, True)
+    jerk = Ali.joint_final_share * jerk_limit
+    method = Ali()
+    v = 40.0 * jerk
+    kappa = final_stop_steps(v, jerk)
+    profile = v / (kappa + 1) + kappa / 2.0 * jerk  # (9)
+    for a, faster in ((profile + 0.5 * jerk, False), (profile + 1.01 * jerk, True)):
+        # decelerating: a against v, on either sign
+        assert method._eases_off_faster([v, 0.0], [-a, 0.0], limits) is faster
+        assert method._eases_off_faster([0.0, -v], [0.0, a], limits) is faster
+    assert not method._eases_off_faster([0.0, 0.0], [0.0, 0.0], limits)
+
+
 def test_a_line_near_standstill_is_straight_within_the_rounding_of_its_samples():
     # three samples after the start the chord per sample is ~5e-7 rad, and 1e-9 of it is below
     # the rounding of joint values near 1 rad: corpus seed 9's line/3469732347/start+3@3 was not
@@ -382,11 +440,12 @@ def test_where_the_desired_turns_back_soon_the_joint_space_ramp_keeps_out():
     # clean fuzz programs (full) straight at the trigger whose desired turns back within the
     # stop: with the joint-space ramp from the first step (rest_margin 0) they leave the path;
     # each axis' own stop never ends before the desired could turn back, so the ramp in s keeps
-    # them on it
+    # them on it (measured with the ramp's share of session 14; with joint_straight_share,
+    # which the ramp takes where the desired does not come to rest, 20331943 stays on it)
     for seed in (20331943, 20345793, 20348048):
         params = draw_case(seed, "full")
         assert run_case(params).status == "stopped", seed
-        with patch.object(Ali, "rest_margin", 0.0):
+        with patch.multiple(Ali, rest_margin=0.0, joint_straight_share=Ali.joint_final_share):
             assert run_case(params).status == "off_path", seed
 
 
@@ -477,6 +536,7 @@ def test_one_axis_programs_turning_back_after_the_trigger_stop_on_the_path():
         "viable_cubic_depth": 0,
         "line_samples_after": 1,
         "joint_final_share": 0.9,
+        "joint_straight_share": 0.9,
     }
     for seed, needs_margin in ((20291378, True), (20285409, False), (20329888, False)):
         params = draw_case(seed, "full")
@@ -488,7 +548,12 @@ def test_one_axis_programs_turning_back_after_the_trigger_stop_on_the_path():
                 without = run_case(params)
         assert bool(without.failures) == needs_margin, (seed, without.failures)
         with patch.object(Ali, "rest_margin", 0.0):
-            assert not run_case(params).failures, seed
+            # without the rest test the ramp plans with joint_straight_share from the first
+            # step: 20291378, whose desired comes to rest at the end of its line, then leaves
+            # the path (with joint_final_share, the ramp's share of session 14, it stays on it)
+            assert bool(run_case(params).failures) == needs_margin, seed
+            with patch.object(Ali, "joint_straight_share", Ali.joint_final_share):
+                assert not run_case(params).failures, seed
 
 
 CREDIT = {

@@ -616,6 +616,7 @@ typedef struct {
     int line_stop_at_rest;  /* the line stop also where the desired comes to rest */
     double rest_line_share; /* line_share of that line stop */
     double joint_final_share; /* final_share of the joint-space ramp of straight paths */
+    double joint_straight_share; /* ... until it meets a bend, where the desired keeps moving */
     double rest_stop_share;   /* the joint-space ramp where the desired comes to rest: its share */
     int rest_stop_recheck;    /* ... also from a later step on */
     int rest_newton_steps;    /* joint_newton_steps where the desired comes to rest */
@@ -648,6 +649,7 @@ typedef struct {
     int joint_ramp; /* the path was straight at the trigger: final ramp per axis */
     int straight_start; /* the received path was one line at the trigger */
     int rest_start;     /* ... and its desired came to rest within the stop */
+    int bent_ahead;     /* the joint-space ramp met a bend ahead of s */
     long long line_end; /* the sample the running line stop ends before; -1: none */
     /* ActiveConstraint objects by axis and kind, made once */
     PyObject **active;
@@ -2208,6 +2210,27 @@ onset_brakes_first(const AliCore *self, Py_ssize_t n, const double *v1, const do
     return 1;
 }
 
+/* Ali._eases_off_faster: an axis brakes harder than its own stop with joint_final_share of
+   its jerk allows (eq. (10) binding by more than 1e-6 of it); -1 on an error */
+static int
+eases_off_faster(const AliCore *self, Py_ssize_t n, const double *v1, const double *a1,
+                 const Lim *lim)
+{
+    Py_ssize_t i;
+    for (i = 0; i < n; i++) {
+        double jerk = self->joint_final_share * lim->jerk_t[i];
+        double profile = reduced_acceleration_limit(v1[i], 0.0, lim->acc_t[i], jerk); /* (9) */
+        double decel = reduced_acceleration_limit(v1[i], a1[i], lim->acc_t[i], jerk); /* (10) */
+        if (PyErr_Occurred()) {
+            return -1;
+        }
+        if (decel > profile + 1e-6 * jerk) {
+            return 1;
+        }
+    }
+    return 0;
+}
+
 /* Ali._comes_to_rest: the desired trajectory, slowing along its line as at the newest sample,
    comes to rest within rest_margin times the samples a per-axis stop would pass (or the curve's
    slope there no longer points along the command's velocity); -1 on an error */
@@ -2621,11 +2644,23 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
         }
         else if (ramp) {
             /* and no axis braking harder than its own final stop, (7)-(10) in joint space */
-            double reduced[n], joint;
+            double reduced[n], joint, share;
             Py_ssize_t i;
+            if (!(straight_ahead || self->bent_ahead)) {
+                /* a bend ahead: joint_final_share from now on, unless the ramp already eases
+                   off faster than that share could follow */
+                int faster = eases_off_faster(self, n, v1, a1, lim);
+                if (faster < 0) {
+                    return NULL;
+                }
+                self->bent_ahead = !faster;
+            }
+            /* on a line so far: all but rounding */
+            share = self->bent_ahead || self->rest_start ? self->joint_final_share
+                                                         : self->joint_straight_share;
             for (i = 0; i < n; i++) {
                 reduced[i] = reduced_acceleration_limit(v1[i], a1[i], lim->acc_t[i],
-                                                        self->joint_final_share * lim->jerk_t[i]);
+                                                        share * lim->jerk_t[i]);
             }
             if (joint_floor(self, p, sigma_lin, slope, q_lin, s1, s_top, q1, v1, reduced,
                             self->rest_start ? self->rest_newton_steps
@@ -2931,6 +2966,7 @@ AliCore_reset(AliCore *self, PyObject *Py_UNUSED(ignored))
     self->joint_ramp = 0;
     self->straight_start = 0;
     self->rest_start = 0;
+    self->bent_ahead = 0;
     self->line_end = -1;
     Py_RETURN_NONE;
 }
@@ -3009,7 +3045,7 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         Py_INCREF(dict);
     }
     state = Py_BuildValue(
-        "(i(diiiNiLdNddddididididiidiiddiidddiiii)NNNLiLNNNiiiLii)", 1, self->final_share,
+        "(i(diiiNiLdNddddididididiidiiddiidddiiiid)NNNLiLNNNiiiLiii)", 1, self->final_share,
         self->capacity_window, self->newton_steps, self->search_points,
         tuple_of(self->plan_jerk_factors, self->n_factors), self->plan_max_steps,
         self->replan_every, self->reach_margin, tuple_of(self->fractions, self->n_fractions),
@@ -3021,7 +3057,7 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         self->straight_reach_floor, self->straight_arrival_credit, self->line_samples_after,
         self->line_stop_at_rest, self->rest_line_share, self->joint_final_share,
         self->rest_stop_share, self->rest_stop_recheck, self->rest_newton_steps,
-        self->rest_onset_ramp, self->joint_range_newton_steps,
+        self->rest_onset_ramp, self->joint_range_newton_steps, self->joint_straight_share,
         self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
         tuple_of(self->capacities, self->capacities ? self->n_capacities : 0),
         self->plan ? tuple_of(self->plan + self->plan_start, self->plan_len - self->plan_start)
@@ -3032,7 +3068,7 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         self->has_old ? Py_BuildValue("(OLn)", self->old_samples, self->old_offset, self->old_n)
                       : Py_NewRef(Py_None),
         self->join_off_path, self->axis_stop, self->joint_ramp, self->line_end,
-        self->straight_start, self->rest_start);
+        self->straight_start, self->rest_start, self->bent_ahead);
     if (state == NULL) {
         Py_DECREF(dict);
         return NULL;
@@ -3061,15 +3097,15 @@ AliCore_setstate(AliCore *self, PyObject *arg)
 {
     PyObject *dict, *state, *tunables, *hist, *caps, *plan, *revision, *join, *old;
     int version, plan_left_path, join_off_path, axis_stop, joint_ramp, straight_start;
-    int rest_start;
+    int rest_start, bent_ahead;
     long long plan_revision, steps, line_end;
     Py_ssize_t count;
     PyObject *init_args, *r;
     if (!PyArg_ParseTuple(arg, "OO!", &dict, &PyTuple_Type, &state) ||
-        !PyArg_ParseTuple(state, "iO!OOOLpLOOOpppLpp", &version, &PyTuple_Type, &tunables, &hist,
+        !PyArg_ParseTuple(state, "iO!OOOLpLOOOpppLppp", &version, &PyTuple_Type, &tunables, &hist,
                           &caps, &plan, &plan_revision, &plan_left_path, &steps, &revision,
                           &join, &old, &join_off_path, &axis_stop, &joint_ramp, &line_end,
-                          &straight_start, &rest_start)) {
+                          &straight_start, &rest_start, &bent_ahead)) {
         return NULL;
     }
     if (version != 1) {
@@ -3151,6 +3187,7 @@ AliCore_setstate(AliCore *self, PyObject *arg)
     self->line_end = line_end;
     self->straight_start = straight_start;
     self->rest_start = rest_start;
+    self->bent_ahead = bent_ahead;
     Py_RETURN_NONE;
 }
 
@@ -3196,6 +3233,7 @@ AliCore_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     self->line_stop_at_rest = 1;
     self->rest_line_share = 0.9999;
     self->joint_final_share = 0.99;
+    self->joint_straight_share = 0.9999;
     self->rest_stop_share = 1.0;
     self->rest_stop_recheck = 1;
     self->rest_newton_steps = 4;
@@ -3245,7 +3283,7 @@ read_float_tuple(PyObject *seq, double **out, int *count, const char *what)
            wide_search, viable_cubic_depth, straight_reach_floor, straight_arrival_credit,
            line_samples_after, line_stop_at_rest, rest_line_share, joint_final_share,
            rest_stop_share, rest_stop_recheck, rest_newton_steps, rest_onset_ramp,
-           joint_range_newton_steps) */
+           joint_range_newton_steps, joint_straight_share) */
 static int
 AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
 {
@@ -3261,18 +3299,19 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                             "straight_arrival_credit", "line_samples_after",
                             "line_stop_at_rest", "rest_line_share", "joint_final_share",
                             "rest_stop_share", "rest_stop_recheck", "rest_newton_steps",
-                            "rest_onset_ramp", "joint_range_newton_steps", NULL};
+                            "rest_onset_ramp", "joint_range_newton_steps",
+                            "joint_straight_share", NULL};
     double final_share, reach_margin, join_share, reach_floor, arrival_credit, beyond_reserve;
     double straight_tolerance, rest_margin, line_share, line_alignment, viable_margin;
     double straight_reach_floor, straight_arrival_credit, rest_line_share, joint_final_share;
-    double rest_stop_share;
+    double rest_stop_share, joint_straight_share;
     int capacity_window, newton_steps, search_points, plan_max_steps, rescue_points;
     int joint_newton_steps, plan_factors_skipped, line_newton_steps, rescue_halvings, viable_depth;
     int wide_search, viable_cubic_depth, line_samples_after, line_stop_at_rest, rest_stop_recheck;
     int rest_newton_steps, rest_onset_ramp, joint_range_newton_steps;
     long long replan_every;
     PyObject *factors, *fractions;
-    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddididididiidpiddipdddpipi", names,
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddididididiidpiddipdddpipid", names,
                                      &final_share, &capacity_window, &newton_steps,
                                      &search_points, &factors, &plan_max_steps, &replan_every,
                                      &reach_margin, &fractions,
@@ -3286,7 +3325,8 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                                      &line_samples_after, &line_stop_at_rest,
                                      &rest_line_share, &joint_final_share, &rest_stop_share,
                                      &rest_stop_recheck, &rest_newton_steps,
-                                     &rest_onset_ramp, &joint_range_newton_steps)) {
+                                     &rest_onset_ramp, &joint_range_newton_steps,
+                                     &joint_straight_share)) {
         return -1;
     }
     if (capacity_window < 1 || newton_steps < 0 || search_points < 0 || plan_max_steps < 0 ||
@@ -3340,6 +3380,7 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
     self->line_stop_at_rest = line_stop_at_rest;
     self->rest_line_share = rest_line_share;
     self->joint_final_share = joint_final_share;
+    self->joint_straight_share = joint_straight_share;
     self->rest_stop_share = rest_stop_share;
     self->rest_stop_recheck = rest_stop_recheck;
     self->rest_newton_steps = rest_newton_steps;

@@ -49,6 +49,9 @@ class AliCore:
         rest_stop_share: float,
         rest_stop_recheck: bool,
         rest_newton_steps: int,
+        rest_onset_ramp: bool,
+        joint_range_newton_steps: int,
+        joint_straight_share: float,
     ) -> None: ...
     def step(
         self,

@@ -79,6 +79,7 @@ _FLOAT_TUNABLES = (
     "rest_line_share",
     "joint_final_share",
     "rest_stop_share",
+    "joint_straight_share",
 )
 _BOOL_TUNABLES = ("wide_search", "line_stop_at_rest", "rest_stop_recheck", "rest_onset_ramp")
 MAX_VIABLE_DEPTH = 64
@@ -212,6 +213,7 @@ if COMPILED_AVAILABLE:
         "rest_newton_steps": 0,
         "rest_onset_ramp": False,
         "joint_range_newton_steps": 0,
+        "joint_straight_share": 0.9,
     }
     """Arguments of the C core of an :class:`AliCompiled` that runs the Python reference."""
 
