@@ -128,6 +128,15 @@ VARIANTS: dict[str, Callable[[], AbstractContextManager[object]]] = {
     "joint-space ramp's range linearised once (joint_range_newton_steps 0, before session 14)": (
         lambda: patch.object(Ali, "joint_range_newton_steps", 0)
     ),
+    "joint ramp with 0.99 of the jerk on lines (joint_straight_share 0.99, before session 15)": (
+        lambda: patch.object(Ali, "joint_straight_share", 0.99)
+    ),
+    "the ramp's share on lines kept past a bend ahead": lambda: patch.object(
+        Ali, "_eases_off_faster", lambda *args: True
+    ),
+    "joint_final_share from the first bend ahead, however the ramp eases off": lambda: patch.object(
+        Ali, "_eases_off_faster", lambda *args: False
+    ),
     "a better checked plan sought every second step (replan_every 2, as before)": (
         lambda: patch.object(Ali, "replan_every", 2)
     ),
