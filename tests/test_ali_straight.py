@@ -288,9 +288,15 @@ def test_each_axis_own_stop_builds_up_its_braking_until_its_ramp_down():
         ("line/2143797940/slowing-down@914", "joint_range_newton_steps", 0),  # corpus seed 4
         ("line/2173828887/speeding-up@9", "joint_range_newton_steps", 0),  # corpus seed 5
         ("line/1057384552/speeding-up@15", "joint_range_newton_steps", 0),  # corpus seed 7
+        # session 15: the joint-space ramp from the first step, its stop ends beyond the newest
+        # sample when the ramp-down starts, and ali-paper's stop fits by 1e-4 of its velocity:
+        # with 0.99 of the jerk the ramp eased off too soon
+        ("line/3631064111/slowing-down@121", "joint_straight_share", 0.99),  # corpus seed 0
+        ("line/4093627276/slowing-down@175", "joint_straight_share", 0.99),  # corpus seed 6
+        ("line/2465223254/slowing-down@266", "joint_straight_share", 0.99),  # corpus seed 7
     ],
 )
-def test_with_the_joint_space_ramp_of_session_14_these_lines_stop_time_optimally(
+def test_with_the_joint_space_ramp_of_sessions_14_and_15_these_lines_stop_time_optimally(
     name, tunable, before
 ):
     # without the change, each took a step more than ali-paper's stop, the lower bound
@@ -300,25 +306,6 @@ def test_with_the_joint_space_ramp_of_session_14_these_lines_stop_time_optimally
     assert now != before
     steps = {value: _ali_steps(case, **{tunable: value}) for value in (before, now)}
     assert steps == {before: paper + 1, now: paper}
-
-
-@pytest.mark.parametrize(
-    "name",
-    [
-        "line/3631064111/slowing-down@121",  # corpus seed 0
-        "line/4093627276/slowing-down@175",  # corpus seed 6
-        "line/2465223254/slowing-down@266",  # corpus seed 7
-    ],
-)
-def test_on_a_line_the_joint_space_ramp_eases_off_with_all_but_the_rounding_of_the_jerk(name):
-    # each stop ends beyond the newest sample when its ramp-down starts; ali-paper's stop, the
-    # lower bound, fits by 1e-4 of its velocity, and with 0.99 of the jerk the ramp eased off
-    # too soon: a step more (session 14)
-    case = _line_case(name)
-    paper = _optimal_paper_steps(case)
-    assert Ali.joint_straight_share > Ali.joint_final_share == 0.99
-    then = _ali_steps(case, joint_straight_share=Ali.joint_final_share)
-    assert (then, _ali_steps(case)) == (paper + 1, paper)
 
 
 def _stop_map_status(trigger: int) -> pathstop.StopStatus:
