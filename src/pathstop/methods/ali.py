@@ -21,8 +21,10 @@ parameter ``s(k)`` that never decreases -- and changes how ``s(k)`` is chosen:
    on how fast a feasible desired trajectory can steepen: by its jerk and by its acceleration
    limit) and a share ``final_share``. Where the received curve is a straight line at the
    trigger (and the desired does not come to rest within the stop, where it might turn back),
-   no axis also brakes harder than its own final stop, eqs. (7)-(10) per axis in joint space,
-   and the unreceived path gets no reserve: on a line the desired timing cannot matter. Once
+   no axis also brakes harder than its own final stop, eqs. (7)-(10) per axis in joint space
+   (with all but 1e-4 of its jerk while the received path ahead stays one line, 0.99 of it
+   from a bend on or where the desired comes to rest), and the unreceived path gets no
+   reserve: on a line the desired timing cannot matter. Once
    the rest of such a stop lies on received samples of the line (up to the sample it ends
    before; also where the desired comes to rest), the step is exactly each axis' own final
    stop (``line_share`` of its jerk limit, ``kappa`` of (8) for every axis, as ``ali-paper``
