@@ -32,104 +32,97 @@ def _linear_segment(path: pathstop.path.DesiredPath, m: int) -> pathstop.curve.S
     return (p0, [b - a for a, b in zip(p0, p1)], zero, zero, zero, zero)
 
 
+def _tunables(**changes: object) -> Callable[[], AbstractContextManager[object]]:
+    """A variant that sets these tunables of ``Ali``."""
+    return lambda: patch.multiple(Ali, **changes)
+
+
 VARIANTS: dict[str, Callable[[], AbstractContextManager[object]]] = {
     "ali (all changes)": nullcontext,
     "straight segments instead of the C2 curve": lambda: patch.object(
         pathstop.curve, "segment", _linear_segment
     ),
-    "no look-ahead plan": lambda: patch.object(Ali, "plan_jerk_factors", ()),
-    "no Newton/search fallback": lambda: patch.multiple(Ali, newton_steps=0, search_points=0),
-    "final ramp without margin or capacity window": lambda: patch.multiple(
-        Ali, final_share=1.0, capacity_window=1
-    ),
-    "no reserve for the unreceived path (reach_margin 1)": lambda: patch.object(
-        Ali, "reach_margin", 1.0
-    ),
-    "a smaller reserve (reach_margin 2)": lambda: patch.object(Ali, "reach_margin", 2.0),
-    "geometry read at 4 points, reach_margin 1.5": lambda: patch.multiple(
-        Ali, geometry_fractions=(0.25, 0.5, 0.75, 1.0), reach_margin=1.5
+    "no look-ahead plan": _tunables(plan_jerk_factors=()),
+    "no Newton/search fallback": _tunables(newton_steps=0, search_points=0),
+    "final ramp without margin or capacity window": _tunables(final_share=1.0, capacity_window=1),
+    "no reserve for the unreceived path (reach_margin 1)": _tunables(reach_margin=1.0),
+    "a smaller reserve (reach_margin 2)": _tunables(reach_margin=2.0),
+    "geometry read at 4 points, reach_margin 1.5": _tunables(
+        geometry_fractions=(0.25, 0.5, 0.75, 1.0), reach_margin=1.5
     ),
     "no credit for samples arriving during the stop (arrival_credit 0, reach_floor 2, "
-    "before session 11)": (lambda: patch.multiple(Ali, arrival_credit=0.0, reach_floor=2.0)),
+    "before session 11)": _tunables(arrival_credit=0.0, reach_floor=2.0),
     "the credit and floor of curves also on paths straight at the trigger "
     "(straight_reach_floor 1, straight_arrival_credit 0.5)": (
-        lambda: patch.multiple(Ali, straight_reach_floor=1.0, straight_arrival_credit=0.5)
+        _tunables(straight_reach_floor=1.0, straight_arrival_credit=0.5)
     ),
     "unreceived path bounded by its jerk limit alone (beyond_reserve inf, as before)": (
-        lambda: patch.object(Ali, "beyond_reserve", float("inf"))
+        _tunables(beyond_reserve=float("inf"))
     ),
     "the bare acceleration bound A (d + 1) for the unreceived path (beyond_reserve 1)": (
-        lambda: patch.object(Ali, "beyond_reserve", 1.0)
+        _tunables(beyond_reserve=1.0)
     ),
-    "twice the acceleration bound (beyond_reserve 2)": (
-        lambda: patch.object(Ali, "beyond_reserve", 2.0)
-    ),
-    "capacity window of 10 steps (as before)": lambda: patch.object(Ali, "capacity_window", 10),
+    "twice the acceleration bound (beyond_reserve 2)": _tunables(beyond_reserve=2.0),
+    "capacity window of 10 steps (as before)": _tunables(capacity_window=10),
     "no check of the next step (and no rescue)": lambda: patch.object(
         Ali, "_viable", lambda *args: True
     ),
     "the check looks one step ahead (viable_depth 1, before session 9)": (
-        lambda: patch.object(Ali, "viable_depth", 1)
+        _tunables(viable_depth=1)
     ),
     "no margin in the steps the check looks ahead (viable_margin 0)": (
-        lambda: patch.object(Ali, "viable_margin", 0.0)
+        _tunables(viable_margin=0.0)
     ),
     "no halvings in the rescue (rescue_halvings 0, before session 9)": (
-        lambda: patch.object(Ali, "rescue_halvings", 0)
+        _tunables(rescue_halvings=0)
     ),
     "all three as before session 9 (viable_depth 1, viable_margin 0, rescue_halvings 0)": (
-        lambda: patch.multiple(Ali, viable_depth=1, viable_margin=0.0, rescue_halvings=0)
+        _tunables(viable_depth=1, viable_margin=0.0, rescue_halvings=0)
     ),
     "no search beyond both sides of the plan (wide_search False, before session 10)": (
-        lambda: patch.object(Ali, "wide_search", False)
+        _tunables(wide_search=False)
     ),
     "the check looks two steps ahead (viable_depth 2, before session 11)": (
-        lambda: patch.object(Ali, "viable_depth", 2)
+        _tunables(viable_depth=2)
     ),
     "no step checked on the cubic extrapolation (viable_cubic_depth 0)": (
-        lambda: patch.object(Ali, "viable_cubic_depth", 0)
+        _tunables(viable_cubic_depth=0)
     ),
     "two steps checked on the cubic extrapolation (viable_cubic_depth 2, before session 14)": (
-        lambda: patch.object(Ali, "viable_cubic_depth", 2)
+        _tunables(viable_cubic_depth=2)
     ),
     "the defaults of session 10 (arrival_credit 0, reach_floor 2, viable_depth 2, "
     "viable_cubic_depth 0)": (
-        lambda: patch.multiple(
-            Ali, arrival_credit=0.0, reach_floor=2.0, viable_depth=2, viable_cubic_depth=0
-        )
+        _tunables(arrival_credit=0.0, reach_floor=2.0, viable_depth=2, viable_cubic_depth=0)
     ),
     "no final ramp per axis in joint space on straight paths (straight_tolerance -1)": (
-        lambda: patch.object(Ali, "straight_tolerance", -1.0)
+        _tunables(straight_tolerance=-1.0)
     ),
-    "no exact line stop (line_share 0, before session 8)": (
-        lambda: patch.object(Ali, "line_share", 0.0)
-    ),
-    "joint-space ramp linearised once (joint_newton_steps 0)": (
-        lambda: patch.object(Ali, "joint_newton_steps", 0)
-    ),
+    "no exact line stop (line_share 0, before session 8)": _tunables(line_share=0.0),
+    "joint-space ramp linearised once (joint_newton_steps 0)": _tunables(joint_newton_steps=0),
     "joint-space ramp also where the desired may turn back (rest_margin 0)": (
-        lambda: patch.object(Ali, "rest_margin", 0.0)
+        _tunables(rest_margin=0.0)
     ),
     "the line stop waits for one more sample (line_samples_after 1, before session 12)": (
-        lambda: patch.object(Ali, "line_samples_after", 1)
+        _tunables(line_samples_after=1)
     ),
     "no line stop where the desired comes to rest (line_stop_at_rest False, before session 12)": (
-        lambda: patch.object(Ali, "line_stop_at_rest", False)
+        _tunables(line_stop_at_rest=False)
     ),
     "joint-space ramp with final_share (joint_final_share 0.9, before session 12)": (
-        lambda: patch.object(Ali, "joint_final_share", 0.9)
+        _tunables(joint_final_share=0.9)
     ),
     "no joint-space ramp where the desired comes to rest (rest_stop_share 0, before session 13)": (
-        lambda: patch.object(Ali, "rest_stop_share", 0.0)
+        _tunables(rest_stop_share=0.0)
     ),
     "no onset steps of that ramp (rest_onset_ramp False, before session 14)": (
-        lambda: patch.object(Ali, "rest_onset_ramp", False)
+        _tunables(rest_onset_ramp=False)
     ),
     "joint-space ramp's range linearised once (joint_range_newton_steps 0, before session 14)": (
-        lambda: patch.object(Ali, "joint_range_newton_steps", 0)
+        _tunables(joint_range_newton_steps=0)
     ),
     "joint ramp with 0.99 of the jerk on lines (joint_straight_share 0.99, before session 15)": (
-        lambda: patch.object(Ali, "joint_straight_share", 0.99)
+        _tunables(joint_straight_share=0.99)
     ),
     "the ramp's share on lines kept past a bend ahead": lambda: patch.object(
         Ali, "_eases_off_faster", lambda *args: True
@@ -138,7 +131,7 @@ VARIANTS: dict[str, Callable[[], AbstractContextManager[object]]] = {
         Ali, "_eases_off_faster", lambda *args: False
     ),
     "a better checked plan sought every second step (replan_every 2, as before)": (
-        lambda: patch.object(Ali, "replan_every", 2)
+        _tunables(replan_every=2)
     ),
     "no per-axis fallback (least-violating s instead)": lambda: patch.object(
         pathstop.methods.ali, "can_keep_limits", lambda *args: False
