@@ -1,0 +1,1 @@
+"""Stop cases from the physical space of robot programs, a certificate, and the sweep."""
