@@ -3,9 +3,10 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 N ?= 2000
+PROGRAMS ?= 500
 OUT ?= demo-out
 
-.PHONY: test lint typecheck pytest demo bench bench-quick fuzz clean
+.PHONY: test lint typecheck pytest demo bench bench-quick fuzz space clean
 
 $(STAMP): pyproject.toml setup.py src/pathstop/_ali_c.c
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -36,6 +37,9 @@ bench-quick: $(STAMP)
 
 fuzz: $(STAMP)
 	$(PY) -m benchmarks.fuzz --cases $(N)
+
+space: $(STAMP)
+	$(PY) -m benchmarks.space --programs $(PROGRAMS) --json benchmarks/results/space.json
 
 clean:
 	rm -rf $(VENV) build dist *.egg-info .pytest_cache .mypy_cache .ruff_cache

@@ -16,6 +16,10 @@ distance from the sample polyline is the chord gap the benchmark allows) and kee
 2. **An optimiser with hindsight** where no warp works: the sequential linear program of
    :mod:`benchmarks.onpath_optimum` (``s(m) <= m``, so no point is visited before it exists)
    from the least bad warp.
+3. **The program's own stop**: where the desired itself comes to rest within the limits, not
+   braking at all (``s(k) = k``) is an on-path stop, the slowest one. A program that ends at
+   rest therefore always has a certificate; only an infeasible desired, or one that never
+   comes to rest, can leave a stop without one.
 
 A certificate is checked independently of the search: positions rebuilt from ``s``, limits by
 :func:`pathstop.check_limits` and strictly (no tolerance), standstill by
@@ -54,7 +58,7 @@ class Certificate:
 
     found: bool
     kind: str
-    """``"warp"``, ``"optimiser"`` or ``""`` (none found)."""
+    """``"warp"``, ``"optimiser"``, ``"program"`` or ``""`` (none found)."""
     steps: int | None
     """Stop steps of the stop found (standstill index minus trigger)."""
     s: np.ndarray | None
@@ -165,8 +169,25 @@ def certify(
         found = _optimise(curve, best[1], trigger, limits, end)
         if found is not None:
             return found
+    own = _program_stop(q_desired, trigger, limits)
+    if own is not None:
+        return own
     worst = "no warp" if best is None else f"least limit ratio of a warp {best[0]:.4g}"
     return Certificate(False, "", None, None, f"no on-path stop found ({worst})")
+
+
+def _program_stop(
+    q_desired: np.ndarray, trigger: int, limits: pathstop.Limits
+) -> Certificate | None:
+    """The desired itself, if it comes to rest within the limits: ``s(k) = k`` to its rest."""
+    if not pathstop.check_limits(q_desired, limits, start=trigger).ok:
+        return None
+    rest = pathstop.standstill_index(q_desired, start=trigger)
+    if rest is None or np.any(q_desired[rest:] != q_desired[rest]):
+        return None
+    s = np.arange(rest + 3, dtype=float)
+    s[rest:] = rest
+    return Certificate(True, "program", rest - trigger, s, "")
 
 
 def _optimise(

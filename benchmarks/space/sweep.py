@@ -35,6 +35,7 @@ from benchmarks.space.certificate import certify
 __all__ = ["StopRecord", "evaluate_program", "main", "summarize"]
 
 OUT = Path(__file__).resolve().parents[1] / "results" / "space.md"
+CERTIFIED = ("warp", "optimiser", "program")
 
 
 @dataclass
@@ -63,7 +64,7 @@ class StopRecord:
     """Some step reported ``OFF_PATH``."""
     rebound: bool
     certificate: str
-    """``""`` (not searched), ``"warp"``, ``"optimiser"`` or ``"none"``."""
+    """``""`` (not searched), ``"warp"``, ``"optimiser"``, ``"program"`` or ``"none"``."""
     certificate_steps: int | None
     reason: str
     seconds: float
@@ -71,7 +72,7 @@ class StopRecord:
     @property
     def failure(self) -> bool:
         """Over a limit, or off the path although an on-path stop was certified."""
-        return self.violating or (self.off_path and self.certificate in ("warp", "optimiser"))
+        return self.violating or (self.off_path and self.certificate in CERTIFIED)
 
 
 def evaluate_program(seed: int, method: str = "ali", certificates: bool = True) -> list[StopRecord]:
@@ -150,7 +151,7 @@ def summarize(records: list[StopRecord]) -> dict[str, Any]:
         "programs": len({r.seed for r in records}),
         "violating": sum(r.violating for r in records),
         "off_path": len(off),
-        "off_path_certified": sum(r.certificate in ("warp", "optimiser") for r in off),
+        "off_path_certified": sum(r.certificate in CERTIFIED for r in off),
         "off_path_unavoidable": sum(r.certificate == "none" for r in off),
         "off_path_status": sum(r.off_path_status for r in records),
         "rebounds": sum(r.rebound for r in records),
