@@ -623,3 +623,13 @@ def test_step_from_history_is_step_with_the_velocity_and_acceleration_of_the_com
     assert outcome_difference(reference, got) == ""
     with pytest.raises(TypeError, match=r"step_from_history\(\) missing argument 'q3'"):
         AliCompiled().step_from_history(path, q1, q2)
+
+
+def test_soft_jerk_line_stops_step_for_step(lockstep):
+    # (10) eased with the whole jerk, in the exact line stop and the joint-space ramp
+    from test_ali_soft_jerk import soft_jerk_line
+
+    q, limits, ramp = soft_jerk_line(100, 3)
+    for trigger in (ramp + 10, ramp + 150):
+        pathstop.simulate_stop(q, trigger, limits, "ali")
+    assert lockstep.steps > 300

@@ -317,19 +317,20 @@ def _stop_map_status(trigger: int) -> pathstop.StopStatus:
     return result.status
 
 
-def test_where_a_line_bends_ahead_the_joint_space_ramp_keeps_a_jerk_margin_if_it_can():
+def test_where_a_line_bends_ahead_the_joint_space_ramp_keeps_a_jerk_margin():
     # blended PTP moves of the stop-map benchmark: the line bends into a blend just beyond the
-    # newest sample while the ramp eases off. With joint_straight_share throughout, 764 and 765
-    # leave the path (the ramp in s takes over for a few steps, then the joint-space ramp has no
-    # margin left to land); with joint_final_share from the first step of the bend on, 762
-    # does (its ramp already eased off faster than 0.99 of the jerk can follow)
-    off = pathstop.StopStatus.OFF_PATH
+    # newest sample while the ramp eases off. With joint_straight_share throughout, 765 leaves
+    # the path (the ramp in s takes over for a few steps, then the joint-space ramp has no
+    # margin left to land); with joint_final_share from the first step of the bend on, all
+    # three stay on it, also where the ramp already eases off faster than 0.99 of the jerk
+    # can follow (762): (10) eases it off with the whole jerk
+    off, stopped = pathstop.StopStatus.OFF_PATH, pathstop.StopStatus.STOPPED
     statuses = {trigger: _stop_map_status(trigger) for trigger in (762, 764, 765)}
-    assert set(statuses.values()) == {pathstop.StopStatus.STOPPED}
+    assert set(statuses.values()) == {stopped}
     with patch.object(Ali, "_eases_off_faster", lambda self, v1, a1, limits: True):
-        assert (_stop_map_status(764), _stop_map_status(765)) == (off, off)
+        assert _stop_map_status(765) is off
     with patch.object(Ali, "_eases_off_faster", lambda self, v1, a1, limits: False):
-        assert _stop_map_status(762) is off
+        assert {_stop_map_status(t) for t in (762, 764, 765)} == {stopped}
 
 
 def test_an_axis_eases_off_faster_than_its_own_stop_only_past_eq_10():

@@ -967,6 +967,14 @@ reduced_acceleration_limit(double v_prev, double a_prev, double abar, double jba
     return py_max2(limit, fabs(a_prev) - jbar); /* (10) */
 }
 
+/* ali._eased_limit(v1, a1, abar, jbar, jerk): (7)-(9) with jbar, (10) with the whole jerk */
+static double
+eased_acceleration_limit(double v1, double a1, double abar, double jbar, double jerk)
+{
+    double profile = reduced_acceleration_limit(v1, 0.0, abar, jbar); /* (7)-(9) */
+    return profile >= abar ? profile : py_max2(profile, fabs(a1) - jerk); /* (10) */
+}
+
 static PyObject *tuple_of(const double *x, Py_ssize_t n);
 
 /* final_stop.reduced_acceleration_limits(v_prev, a_prev, abar, jbar): eqs. (8)-(10), every
@@ -2631,13 +2639,23 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
         }
         if (line) {
             /* (3.) the exact line stop: each axis' own final stop, (7)-(10) with kappa of (8) */
-            double reduced[n], jerk[n], share = line_jerk_share(self);
+            double reduced[n], jerk[n], zeros[n], share = line_jerk_share(self);
             Py_ssize_t i;
             for (i = 0; i < n; i++) {
                 jerk[i] = share * lim->jerk_t[i];
+                zeros[i] = 0.0;
             }
-            if (reduced_acceleration_limits(v1, a1, lim->acc_t, jerk, n, reduced) < 0 ||
-                joint_floor(self, p, sigma_lin, slope, q_lin, s1, s_top, q1, v1, reduced,
+            /* (7)-(9) with share of the jerk, (10) with the whole jerk: an axis a rounding
+               ahead of its profile eases back onto it at once (Python: _eased_limits) */
+            if (reduced_acceleration_limits(v1, zeros, lim->acc_t, jerk, n, reduced) < 0) {
+                return NULL;
+            }
+            for (i = 0; i < n; i++) {
+                if (!(reduced[i] >= lim->acc_t[i])) {
+                    reduced[i] = py_max2(reduced[i], fabs(a1[i]) - lim->jerk_t[i]);
+                }
+            }
+            if (joint_floor(self, p, sigma_lin, slope, q_lin, s1, s_top, q1, v1, reduced,
                             self->line_newton_steps, &sigma_acc) < 0) {
                 return NULL;
             }
@@ -2659,8 +2677,9 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
             share = self->bent_ahead || self->rest_start ? self->joint_final_share
                                                          : self->joint_straight_share;
             for (i = 0; i < n; i++) {
-                reduced[i] = reduced_acceleration_limit(v1[i], a1[i], lim->acc_t[i],
-                                                        share * lim->jerk_t[i]);
+                /* (with the whole jerk in (10): Python's _eased_limits) */
+                reduced[i] = eased_acceleration_limit(v1[i], a1[i], lim->acc_t[i],
+                                                      share * lim->jerk_t[i], lim->jerk_t[i]);
             }
             if (joint_floor(self, p, sigma_lin, slope, q_lin, s1, s_top, q1, v1, reduced,
                             self->rest_start ? self->rest_newton_steps

@@ -16,10 +16,34 @@ from pathstop.methods.base import StepLimits, velocity_and_acceleration
 from pathstop.path import KEEP_BEHIND, DesiredPath
 from pathstop.status import StepInfo, StepStatus, StopperState
 
-__all__ = ["Stopper", "DEFAULT_MARGIN"]
+__all__ = ["Stopper", "DEFAULT_MARGIN", "MAX_ROUNDING_MARGIN", "ROUNDING_ULPS", "rounding_margins"]
 
 DEFAULT_MARGIN = 1e-7
 """Relative margin inside the limits: the paper's epsilon, as a fraction of each limit."""
+
+ROUNDING_ULPS = 16.0
+"""Units in the last place of a position that a limit's margin covers at least: a third
+difference of rounded positions carries up to 4 of them, the curve's evaluation a few more."""
+
+
+MAX_ROUNDING_MARGIN = 1e-2
+"""Largest share of a limit the rounding of the positions may take: a per-step limit that
+float64 resolves more coarsely than this at the first sample's positions is rejected, and a
+stop elsewhere keeps at most this margin."""
+
+
+def rounding_margins(q: Any, per_step_limits: Any, margin: float) -> list[float]:
+    """Relative margin per axis: ``margin``, or the rounding of positions near ``q`` if larger.
+
+    The rounding is :data:`ROUNDING_ULPS` units in the last place of ``2 max(|q_i|, 1)`` (a
+    stop may travel some way, and a third difference of positions near 1 rad rounds no
+    finer), relative to the axis' per-step limit.
+    """
+    return [
+        max(margin, ROUNDING_ULPS * math.ulp(2.0 * max(abs(float(x)), 1.0)) / float(limit))
+        for x, limit in zip(q, per_step_limits)
+    ]
+
 
 _REAL_TYPES = (int, float, np.integer, np.floating)  # what a sample's entries may be
 _new_tuple = tuple.__new__
@@ -55,7 +79,11 @@ class Stopper:
     margin
         Relative margin epsilon inside every limit (the paper's ``abar - epsilon``). The method
         aims at ``(1 - 2 margin)`` times each limit and accepts a step up to ``(1 - margin)``
-        times it, so rounding never crosses a limit. Must lie in ``[0, 1e-3]``.
+        times it, so rounding never crosses a limit. Must lie in ``[0, 1e-3]``. Where the
+        rounding of the positions is a larger share of a per-step limit (small limits at short
+        cycle times and positions of several radians), a stop keeps that share free instead
+        (:func:`rounding_margins`, set when the stop starts); a first sample at which it would
+        exceed :data:`MAX_ROUNDING_MARGIN` raises :class:`InvalidInputError`.
 
     Examples
     --------
@@ -102,19 +130,9 @@ class Stopper:
         # the method computes its step from the last three commands (its own final stop, or none)
         self._from_history = not (self.final_stop and not self._method.own_final_stop)
         n = limits.n_axes
-        self._abar_target = [float(x) * (1.0 - 2.0 * margin) for x in limits.abar]
-        self._jbar_target = [float(x) * (1.0 - 2.0 * margin) for x in limits.jbar]
-        self._check_factor = (1.0 - margin) / (1.0 - 2.0 * margin)  # margin <= 1e-3
-        self._jbar_check = [x * self._check_factor for x in self._jbar_target]
         self._n = n
         self._shape = (n,)
-        self._static_limits = StepLimits(
-            self._abar_target,
-            self._jbar_target,
-            [x * self._check_factor for x in self._abar_target],
-            self._jbar_check,
-            self.final_stop,
-        )
+        self._set_margins([0.0] * n)
         self.reset()
 
     # ----------------------------------------------------------------------------------------
@@ -261,9 +279,11 @@ class Stopper:
         self._path.append(sample)
         k = self._path.newest
         if k == 0:
+            self._check_resolution(sample)
             self._q1 = self._q2 = self._q3 = sample
         if self._trigger_pending:
             self._trigger_pending = False
+            self._set_margins(self._q1)
             self._state = _BRAKING
             self._s = float(k - 1) if k > 0 else 0.0
             self._path_end = None
@@ -317,6 +337,7 @@ class Stopper:
         tail = rows[-(KEEP_BEHIND + 1) :].tolist()
         if self._path.newest < 0:
             first = rows[0].tolist()
+            self._check_resolution(first)
             history = [first, first, first] + tail
         else:
             history = [self._q3, self._q2, self._q1] + tail
@@ -415,6 +436,49 @@ class Stopper:
                     return None
         return sample
 
+    def _set_margins(self, q: list[float]) -> None:
+        """Per-axis targets and check limits of a stop that starts at the command ``q``.
+
+        Each limit keeps the relative margin ``margin`` free, and at least the rounding of
+        positions of up to twice ``|q|`` (:func:`rounding_margins`): a tighter margin than the
+        rounding of the commanded positions would ask the method for differences that float64
+        cannot represent there.
+        """
+        limits, margin = self.limits, self.margin
+        acc_margin = [min(m, MAX_ROUNDING_MARGIN) for m in rounding_margins(q, limits.abar, margin)]
+        jerk_margin = [
+            min(m, MAX_ROUNDING_MARGIN) for m in rounding_margins(q, limits.jbar, margin)
+        ]
+        self._abar_target = [float(x) * (1.0 - 2.0 * m) for x, m in zip(limits.abar, acc_margin)]
+        self._jbar_target = [float(x) * (1.0 - 2.0 * m) for x, m in zip(limits.jbar, jerk_margin)]
+        self._acc_check_factor = [(1.0 - m) / (1.0 - 2.0 * m) for m in acc_margin]
+        self._jerk_check_factor = [(1.0 - m) / (1.0 - 2.0 * m) for m in jerk_margin]
+        self._jbar_check = [x * f for x, f in zip(self._jbar_target, self._jerk_check_factor)]
+        self._static_limits = StepLimits(
+            self._abar_target,
+            self._jbar_target,
+            [x * f for x, f in zip(self._abar_target, self._acc_check_factor)],
+            self._jbar_check,
+            self.final_stop,
+        )
+
+    def _check_resolution(self, sample: list[float]) -> None:
+        """Reject limits that float64 cannot resolve at the positions of the first sample."""
+        limits = self.limits
+        for name, per_step, si, unit in (
+            ("max_acceleration", limits.abar, limits.max_acceleration, "rad/s^2"),
+            ("max_jerk", limits.jbar, limits.max_jerk, "rad/s^3"),
+        ):
+            for axis, m in enumerate(rounding_margins(sample, per_step, 0.0)):
+                if m > MAX_ROUNDING_MARGIN:
+                    raise InvalidInputError(
+                        f"{name} of axis {axis} is {si[axis]:g} {unit}: at cycle time "
+                        f"{limits.cycle_time:g} s that is {per_step[axis]:.3g} rad per step, "
+                        f"below what float64 resolves at the position {sample[axis]:g} rad "
+                        f"(its rounding would take {m:.2g} of the limit, more than "
+                        f"{MAX_ROUNDING_MARGIN:g}); use a longer cycle time or larger limits"
+                    )
+
     def _brake(self, k: int) -> tuple[list[float], StepInfo]:
         q1, q2, q3 = self._q1, self._q2, self._q3
         if not self._from_history:
@@ -423,7 +487,7 @@ class Stopper:
             limits = StepLimits(
                 acc_target,
                 self._jbar_target,
-                [x * self._check_factor for x in acc_target],
+                [x * f for x, f in zip(acc_target, self._acc_check_factor)],
                 self._jbar_check,
                 self.final_stop,
             )

@@ -23,11 +23,12 @@ parameter ``s(k)`` that never decreases -- and changes how ``s(k)`` is chosen:
    trigger (and the desired does not come to rest within the stop, where it might turn back),
    no axis also brakes harder than its own final stop, eqs. (7)-(10) per axis in joint space
    (with all but 1e-4 of its jerk while the received path ahead stays one line, 0.99 of it
-   from a bend on or where the desired comes to rest), and the unreceived path gets no
-   reserve: on a line the desired timing cannot matter. Once
-   the rest of such a stop lies on received samples of the line (up to the sample it ends
-   before; also where the desired comes to rest), the step is exactly each axis' own final
-   stop (``line_share`` of its jerk limit, ``kappa`` of (8) for every axis, as ``ali-paper``
+   from a bend on or where the desired comes to rest; (10) with the whole jerk, so that the
+   rounding of the positions never accumulates, see :func:`_eased_limits`), and the unreceived
+   path gets no reserve: on a line the desired timing cannot matter. Once the rest of such a
+   stop lies on received samples of the line (up to the sample it ends before; also where the
+   desired comes to rest), the step is exactly each axis' own final stop (``line_share`` of
+   its jerk limit, ``kappa`` of (8) for every axis, as ``ali-paper``
    on a line), solved on the curve by Newton steps, with neither the ramp in ``s`` nor a
    look-ahead plan braking it less.
 4. **Exact check.** The chosen ``s`` is checked on the exact backward differences of the
@@ -518,8 +519,13 @@ class Ali(BrakingMethod):
             if line:
                 # (3.) the exact line stop: each axis' own final stop, (7)-(10) with kappa of (8)
                 share = self._line_jerk_share()
-                reduced = reduced_acceleration_limits(
-                    v1, a1, limits.acc_target, [share * j for j in limits.jerk_target]
+                # (with the whole jerk in (10): see _eased_limits)
+                reduced = _eased_limits(
+                    v1,
+                    a1,
+                    limits.acc_target,
+                    [share * j for j in limits.jerk_target],
+                    limits.jerk_target,
                 )
                 sigma_acc = self._joint_floor(
                     path, sigma_lin, slope, q_lin, s1, s_top, q1, v1, reduced,
@@ -536,8 +542,8 @@ class Ali(BrakingMethod):
                 else:
                     share = self.joint_straight_share  # on a line so far: all but rounding
                 jerk_t = limits.jerk_target
-                reduced = [
-                    reduced_acceleration_limit(v, a, acc, share * jerk)
+                reduced = [  # (with the whole jerk in (10): see _eased_limits)
+                    _eased_limit(v, a, acc, share * jerk, jerk)
                     for v, a, acc, jerk in zip(v1, a1, limits.acc_target, jerk_t)
                 ]
                 joint = self._joint_floor(
@@ -1383,6 +1389,32 @@ class Ali(BrakingMethod):
                     previous[side] = s
         _, s_best, q_best = best
         return s_best, list(q_best), False, iterations
+
+
+def _eased_limits(
+    v1: list[float], a1: list[float], abar: list[float], jbar: list[float], jerk: list[float]
+) -> list[float]:
+    """Eqs. (7)-(10) with the ``kappa`` of (8), planned with ``jbar``, but (10) with ``jerk``.
+
+    ``jerk >= jbar`` is the whole jerk the step may take. (9) puts each axis' deceleration on
+    the profile of (7)-(9) for ``jbar``; (10) only keeps it from easing off by more than the
+    jerk of one step. With ``jbar`` in (10) too, an axis that the rounding of the commanded
+    positions leaves braking a little harder than its profile is never brought back: (10)
+    binds and carries the excess on, the next rounding adds to it, and the last step must take
+    about ``(kappa + 1)`` times the excess of a step more than ``jbar``. Where ``abar / jbar``
+    is hundreds of steps that exceeds what ``jbar`` leaves free, no point of the path is within
+    the limits at the end of the stop, and it ends off the path with a rebound. With the whole
+    jerk in (10), the step eases back onto the profile at once while it is ahead of it by less
+    than ``jerk - jbar``.
+    """
+    profile = reduced_acceleration_limits(v1, [0.0] * len(v1), abar, jbar)  # (7)-(9)
+    return [p if p >= ab else max(p, abs(a) - j) for p, a, ab, j in zip(profile, a1, abar, jerk)]
+
+
+def _eased_limit(v1: float, a1: float, abar: float, jbar: float, jerk: float) -> float:
+    """:func:`_eased_limits` for one axis with its own ``kappa`` of (7)."""
+    profile = reduced_acceleration_limit(v1, 0.0, abar, jbar)  # (7)-(9)
+    return profile if profile >= abar else max(profile, abs(a1) - jerk)  # (10)
 
 
 def _own_stop_distance(speed: float, acc: float, abar: float, jbar: float, most: int) -> float:
