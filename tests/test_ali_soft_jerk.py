@@ -110,3 +110,35 @@ def test_limits_float64_cannot_resolve_at_the_first_sample_are_rejected():
     pathstop.Stopper(pathstop.Limits.from_per_step([1e-9], [1e-11], 0.001)).update([6.0])
     with pytest.raises(pathstop.InvalidInputError, match="float64"):
         pathstop.Stopper(limits).follow(np.full((5, 1), 6.0))
+
+
+def test_a_reused_stopper_sets_the_margins_of_each_stop_anew():
+    # near 6 rad the jerk limit needs a raised margin, near 0.2 rad it does not: a stopper
+    # reused for both stops gives the bits of a new one for each
+    jbar = 2e-9
+    limits = pathstop.Limits.from_per_step([200 * jbar], [jbar], 0.001)
+    k = np.arange(900, dtype=float)
+    ramp = 300
+    velocity = 2e-5 * (_smooth(k / ramp) - _smooth((k - k.size + ramp) / ramp))
+    far, near = 6.1 + np.cumsum(velocity)[:, None], 0.2 + np.cumsum(velocity)[:, None]
+    assert pathstop.check_limits(far, limits).ok
+
+    def run(stopper, q, trigger=400):
+        out = []
+        for i in range(trigger + 400):
+            if i == trigger:
+                stopper.trigger()
+            out.append(stopper.update(q[min(i, q.shape[0] - 1)]))
+        return np.array(out)
+
+    reused = pathstop.Stopper(limits)
+    first = run(reused, far)
+    reused.reset()
+    second = run(reused, near)
+    assert np.array_equal(first, run(pathstop.Stopper(limits), far))
+    assert np.array_equal(second, run(pathstop.Stopper(limits), near))
+    # near 6 rad the stop keeps 16 ulp of 12 rad (1.4e-5 of the jerk) free, near 0.2 rad 16 ulp
+    # of 2 rad (3.6e-6): the second stop brakes closer to the jerk limit
+    far_jerk = pathstop.check_limits(first, limits, start=400).max_jerk_ratio
+    near_jerk = pathstop.check_limits(second, limits, start=400).max_jerk_ratio
+    assert far_jerk < 1.0 - 1e-5 < near_jerk < 1.0

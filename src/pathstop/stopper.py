@@ -45,6 +45,20 @@ def rounding_margins(q: Any, per_step_limits: Any, margin: float) -> list[float]
     ]
 
 
+def _plain_reach(per_step_limit: float, margin: float) -> float:
+    """Largest power of two ``x`` with :func:`rounding_margins` ``== margin`` for ``|q| <= x``.
+
+    ``-1`` where even positions near 0 round more coarsely than ``margin`` of the limit.
+    """
+    limit = float(per_step_limit)
+    if ROUNDING_ULPS * math.ulp(2.0) / limit > margin:
+        return -1.0
+    reach = 1.0
+    while reach < 2.0**1000 and ROUNDING_ULPS * math.ulp(4.0 * reach) / limit <= margin:
+        reach *= 2.0
+    return reach
+
+
 _REAL_TYPES = (int, float, np.integer, np.floating)  # what a sample's entries may be
 _new_tuple = tuple.__new__
 _FLOAT64 = np.dtype(np.float64)
@@ -133,6 +147,13 @@ class Stopper:
         self._n = n
         self._shape = (n,)
         self._set_margins([0.0] * n)
+        self._plain_limits = self._limits_state()
+        # positions up to which the rounding stays within ``margin`` of every limit
+        self._plain_reach = min(
+            min(_plain_reach(a, margin), _plain_reach(j, margin))
+            for a, j in zip(limits.abar, limits.jbar)
+        )
+        self._margins_raised = False
         self.reset()
 
     # ----------------------------------------------------------------------------------------
@@ -283,7 +304,12 @@ class Stopper:
             self._q1 = self._q2 = self._q3 = sample
         if self._trigger_pending:
             self._trigger_pending = False
-            self._set_margins(self._q1)
+            if max(map(abs, self._q1)) > self._plain_reach:
+                self._set_margins(self._q1)
+                self._margins_raised = True
+            elif self._margins_raised:
+                self._set_limits_state(self._plain_limits)
+                self._margins_raised = False
             self._state = _BRAKING
             self._s = float(k - 1) if k > 0 else 0.0
             self._path_end = None
@@ -461,6 +487,14 @@ class Stopper:
             self._jbar_check,
             self.final_stop,
         )
+
+    def _limits_state(self) -> tuple[Any, ...]:
+        return (self._abar_target, self._acc_check_factor, self._jbar_target,
+                self._jerk_check_factor, self._jbar_check, self._static_limits)  # fmt: skip
+
+    def _set_limits_state(self, state: tuple[Any, ...]) -> None:
+        (self._abar_target, self._acc_check_factor, self._jbar_target,
+         self._jerk_check_factor, self._jbar_check, self._static_limits) = state  # fmt: skip
 
     def _check_resolution(self, sample: list[float]) -> None:
         """Reject limits that float64 cannot resolve at the positions of the first sample."""
