@@ -171,7 +171,7 @@ def has_rebound(q: Any, start: int = 0) -> bool:
     (negative dot product), or motion that resumes after a step of zero velocity.
     """
     v, _, _ = backward_differences(np.asarray(q, dtype=np.float64))
-    v = v[start:]
+    v = v[max(start, 1) :]  # row 0 is zero by the padding before the first sample
     if v.shape[0] < 2:
         return False
     reverse = np.einsum("ij,ij->i", v[1:], v[:-1]) < 0.0

@@ -322,15 +322,17 @@ def _assemble(
         cycle_time = float((time[-1] - time[0]) / (time.size - 1))
         if not cycle_time > 0.0:
             raise FileFormatError(name, line_of(1), 1, "the time column must increase")
-        off = np.flatnonzero(np.abs(steps - cycle_time) > CYCLE_TIME_TOLERANCE * cycle_time)
+        # the median step is the reference: one dropped sample moves the mean, not the median
+        typical = float(np.median(steps))
+        off = np.flatnonzero(np.abs(steps - typical) > CYCLE_TIME_TOLERANCE * typical)
         if off.size:
             row = int(off[0]) + 1
             raise FileFormatError(
                 name,
                 line_of(row),
                 1,
-                f"time step {steps[row - 1]!r} s differs from the mean cycle time "
-                f"{cycle_time!r} s: a program needs one row per control cycle",
+                f"time step {float(steps[row - 1])!r} s differs from the cycle time "
+                f"{typical!r} s (the median step): a program needs one row per control cycle",
             )
     q = values * np.array(scales)
     q.setflags(write=False)
