@@ -137,3 +137,18 @@ def test_sweep_counts_each_verdict_apart() -> None:
     assert s["worst_deviation_mrad"] == pytest.approx(5.0)
     # ratios of the stops within the limits and on the path only: 10/8, 12/8, and the rebound's
     assert s["ratio_median"] == pytest.approx(1.25) and s["ratio_max"] == pytest.approx(1.5)
+
+
+def test_a_program_of_the_space_is_evaluated_stop_by_stop() -> None:
+    program = cases.draw_program(56)  # a short program: one axis at 11 ms
+    records = sweep.evaluate_program(56)
+    assert [r.name for r in records] == [f"{program.family}/56@{t}" for t in program.triggers]
+    for r in records:
+        result = pathstop.simulate_stop(
+            program.q_desired, int(r.name.split("@")[1]), program.limits
+        )
+        assert (r.status, r.stop_steps) == (result.status.value, result.stop_steps)
+        assert r.stop_steps >= r.lower_bound > 0
+        assert not r.violating and r.half == "tune"
+        assert r.off_path == (r.deviation > 1.01 * r.curve_gap + 1e-12)
+        assert r.certificate == ("" if not (r.off_path or r.rebound) else r.certificate)
