@@ -6,7 +6,7 @@ N ?= 2000
 PROGRAMS ?= 500
 OUT ?= demo-out
 
-.PHONY: test lint typecheck pytest demo bench bench-quick fuzz space clean
+.PHONY: test lint typecheck pytest demo bench bench-quick fuzz space clean mutate
 
 $(STAMP): pyproject.toml setup.py src/pathstop/_ali_c.c
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -43,3 +43,15 @@ space: $(STAMP)
 
 clean:
 	rm -rf $(VENV) build dist *.egg-info .pytest_cache .mypy_cache .ruff_cache
+
+# Mutation testing of the verdict modules ([tool.mutmut] in pyproject.toml); not part of `make
+# test` or CI. Writes the score and the surviving mutants between the markers of
+# benchmarks/results/mutation.md, keeping the hand-written classification around them.
+MUTATE_JOBS ?= 2
+mutate: $(STAMP)
+	$(PY) -m pip install --quiet 'mutmut>=3.10,<4'  # the `mutate` extra
+	rm -rf build/mutants && mkdir -p build
+	start=$$(date +%s); \
+	$(VENV)/bin/mutmut run --max-children $(MUTATE_JOBS) > build/mutate.log 2>&1 \
+	  || { tail -c 2000 build/mutate.log; exit 1; }; \
+	$(PY) -m benchmarks.mutation_report benchmarks/results/mutation.md $(VENV)/bin/mutmut $$(( $$(date +%s) - start ))
