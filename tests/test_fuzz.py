@@ -24,6 +24,34 @@ CI_SEED = 1
 CI_CASES = 2000
 
 
+# The regression files whose failure is accepted as known. A new entry is a reviewed change of
+# this list, never a re-recording of the files alone: the list may only shrink by itself.
+KNOWN_FAILURES = frozenset(
+    {
+        "fuzz-d2-full-20252531-ali-paper.json",
+        "fuzz-d2-full-20253050-ali.json",
+        "fuzz-d2-full-20253604-ali-paper.json",
+        "fuzz-d2-full-20255763-ali-paper.json",
+        "fuzz-d2-full-20257766-ali.json",
+        "fuzz-d2-full-20263061-ali-paper.json",
+        "fuzz-d2-full-20264910-ali-paper.json",
+        "fuzz-d2-full-20286100-ali.json",
+        "fuzz-d2-full-20348048-ali.json",
+        "fuzz-d2-full-30094504-ali.json",
+        "fuzz-d2-full-30098117-ali.json",
+        "fuzz-d2-full-40067959-ali.json",
+    }
+)
+
+
+def test_known_failures_are_only_those_reviewed_in_this_list():
+    recorded = {r.path.name for r in load_regressions() if r.known_failure is not None}
+    assert recorded <= KNOWN_FAILURES, sorted(recorded - KNOWN_FAILURES)
+    for regression in load_regressions():
+        if regression.known_failure is not None:
+            assert regression.known_failure.strip(), regression.path.name
+
+
 def test_ci_sweep_fails_only_where_a_known_failure_is_recorded():
     summary = run_sweep(CI_SEED, CI_CASES, profile="short")
     assert summary.cases == CI_CASES
