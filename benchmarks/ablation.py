@@ -124,12 +124,6 @@ VARIANTS: dict[str, Callable[[], AbstractContextManager[object]]] = {
     "joint ramp with 0.99 of the jerk on lines (joint_straight_share 0.99, before session 15)": (
         _tunables(joint_straight_share=0.99)
     ),
-    "the ramp's share on lines kept past a bend ahead": lambda: patch.object(
-        Ali, "_eases_off_faster", lambda *args: True
-    ),
-    "joint_final_share from the first bend ahead, however the ramp eases off": lambda: patch.object(
-        Ali, "_eases_off_faster", lambda *args: False
-    ),
     "a better checked plan sought every second step (replan_every 2, as before)": (
         _tunables(replan_every=2)
     ),

@@ -13,7 +13,6 @@ from benchmarks.fuzz.invariants import run_case
 
 import pathstop
 from pathstop import corpus
-from pathstop.final_stop import final_stop_steps
 from pathstop.methods.ali import Ali
 from pathstop.methods.base import StepLimits
 from pathstop.path import DesiredPath
@@ -327,25 +326,8 @@ def test_where_a_line_bends_ahead_the_joint_space_ramp_keeps_a_jerk_margin():
     off, stopped = pathstop.StopStatus.OFF_PATH, pathstop.StopStatus.STOPPED
     statuses = {trigger: _stop_map_status(trigger) for trigger in (762, 764, 765)}
     assert set(statuses.values()) == {stopped}
-    with patch.object(Ali, "_eases_off_faster", lambda self, v1, a1, limits: True):
+    with patch.object(Ali, "joint_final_share", Ali.joint_straight_share):
         assert _stop_map_status(765) is off
-    with patch.object(Ali, "_eases_off_faster", lambda self, v1, a1, limits: False):
-        assert {_stop_map_status(t) for t in (762, 764, 765)} == {stopped}
-
-
-def test_an_axis_eases_off_faster_than_its_own_stop_only_past_eq_10():
-    acc, jerk_limit = 1e-2, 2e-4  # rad/step^2, rad/step^3
-    limits = StepLimits([acc] * 2, [jerk_limit] * 2, [acc] * 2, [jerk_limit] * 2, True)
-    jerk = Ali.joint_final_share * jerk_limit
-    method = Ali()
-    v = 40.0 * jerk
-    kappa = final_stop_steps(v, jerk)
-    profile = v / (kappa + 1) + kappa / 2.0 * jerk  # (9)
-    for a, faster in ((profile + 0.5 * jerk, False), (profile + 1.01 * jerk, True)):
-        # decelerating: a against v, on either sign
-        assert method._eases_off_faster([v, 0.0], [-a, 0.0], limits) is faster
-        assert method._eases_off_faster([0.0, -v], [0.0, a], limits) is faster
-    assert not method._eases_off_faster([0.0, 0.0], [0.0, 0.0], limits)
 
 
 def test_a_line_near_standstill_is_straight_within_the_rounding_of_its_samples():

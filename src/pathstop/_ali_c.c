@@ -2218,27 +2218,6 @@ onset_brakes_first(const AliCore *self, Py_ssize_t n, const double *v1, const do
     return 1;
 }
 
-/* Ali._eases_off_faster: an axis brakes harder than its own stop with joint_final_share of
-   its jerk allows (eq. (10) binding by more than 1e-6 of it); -1 on an error */
-static int
-eases_off_faster(const AliCore *self, Py_ssize_t n, const double *v1, const double *a1,
-                 const Lim *lim)
-{
-    Py_ssize_t i;
-    for (i = 0; i < n; i++) {
-        double jerk = self->joint_final_share * lim->jerk_t[i];
-        double profile = reduced_acceleration_limit(v1[i], 0.0, lim->acc_t[i], jerk); /* (9) */
-        double decel = reduced_acceleration_limit(v1[i], a1[i], lim->acc_t[i], jerk); /* (10) */
-        if (PyErr_Occurred()) {
-            return -1;
-        }
-        if (decel > profile + 1e-6 * jerk) {
-            return 1;
-        }
-    }
-    return 0;
-}
-
 /* Ali._comes_to_rest: the desired trajectory, slowing along its line as at the newest sample,
    comes to rest within rest_margin times the samples a per-axis stop would pass (or the curve's
    slope there no longer points along the command's velocity); -1 on an error */
@@ -2664,14 +2643,8 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
             /* and no axis braking harder than its own final stop, (7)-(10) in joint space */
             double reduced[n], joint, share;
             Py_ssize_t i;
-            if (!(straight_ahead || self->bent_ahead)) {
-                /* a bend ahead: joint_final_share from now on, unless the ramp already eases
-                   off faster than that share could follow */
-                int faster = eases_off_faster(self, n, v1, a1, lim);
-                if (faster < 0) {
-                    return NULL;
-                }
-                self->bent_ahead = !faster;
+            if (!straight_ahead) {
+                self->bent_ahead = 1; /* a bend ahead: joint_final_share from now on */
             }
             /* on a line so far: all but rounding */
             share = self->bent_ahead || self->rest_start ? self->joint_final_share

@@ -203,13 +203,10 @@ class Ali(BrakingMethod):
     joint_straight_share = 0.9999
     """``joint_final_share`` of the joint-space ramp where the desired does not come to rest
     within the stop (``rest_margin``), until the first step at which the received curve ahead of
-    ``s`` is not one line; from that step on, ``joint_final_share`` (session 15). With 0.99
-    throughout, corpus seed 0's ``line/3631064111/slowing-down@121`` takes 15 steps against
-    ``ali-paper``'s 14: its stop ends beyond the newest sample, and the ramp eases off too soon.
-    With 0.9999 throughout, KR 16-2 stop-map triggers 764 and 765 leave the path: their line
-    bends into a blend just beyond the newest sample while the ramp eases off. Where the ramp
-    already eases off faster than ``joint_final_share`` could follow, it keeps this share (with
-    ``joint_final_share`` from the bend on, trigger 762 and 10 more leave the path)."""
+    ``s`` is not one line; from that step on, ``joint_final_share``. A line's stop that ends
+    beyond the newest sample needs all but the rounding of the jerk to be as fast as
+    ``ali-paper``; where the line then bends into a blend just beyond the newest sample, the
+    ramp needs the margin of ``joint_final_share`` to land on the path."""
     rest_stop_share = 1.0
     """Where the desired comes to rest within the stop (``rest_margin``), the joint-space ramp
     of straight paths runs all the same once each axis' own stop (``joint_final_share`` of its
@@ -533,10 +530,8 @@ class Ali(BrakingMethod):
                 )  # fmt: skip
             elif ramp:
                 # and no axis braking harder than its own final stop, (7)-(10) in joint space
-                if not (straight or self._bent_ahead):
-                    # a bend ahead: joint_final_share from now on, unless the ramp already eases
-                    # off faster than that share could follow
-                    self._bent_ahead = not self._eases_off_faster(v1, a1, limits)
+                if not straight:
+                    self._bent_ahead = True  # a bend ahead: joint_final_share from now on
                 if self._bent_ahead or self._rest_start:
                     share = self.joint_final_share
                 else:
@@ -902,20 +897,6 @@ class Ali(BrakingMethod):
             if -decel > along:
                 return False
         return True
-
-    def _eases_off_faster(self, v1: list[float], a1: list[float], limits: StepLimits) -> bool:
-        """True if an axis brakes harder than its own stop with ``joint_final_share`` allows.
-
-        That stop, (7)-(10) with that share of the jerk, would cut its deceleration by the
-        whole share each step and still brake harder than (9) (eq. (10) binding by more than
-        1e-6 of it): it is on a steeper ramp-down, which that share could no longer follow.
-        """
-        for v, a, acc, jerk in zip(v1, a1, limits.acc_target, limits.jerk_target):
-            jerk = self.joint_final_share * jerk
-            profile = reduced_acceleration_limit(v, 0.0, acc, jerk)  # (9) where it binds
-            if reduced_acceleration_limit(v, a, acc, jerk) > profile + 1e-6 * jerk:  # (10)
-                return True
-        return False
 
     def _comes_to_rest(self, path: DesiredPath, v1: list[float], limits: StepLimits) -> bool:
         """True if the desired trajectory may turn back within the samples a stop passes.
