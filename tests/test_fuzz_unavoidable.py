@@ -43,3 +43,10 @@ def test_room_before_the_turn_of_a_parabola():
     room, turns = room_before_turn(x, 6)
     assert turns
     assert room == pytest.approx(1.0 - x[5], rel=1e-3)
+
+
+def test_a_case_of_several_axes_is_certified_by_the_on_path_search():
+    # an 8-axis corner program of the recorded sweep: a warp of the C2 curve stops on the path
+    # without reversing, so a rebound there would have been avoidable
+    pytest.importorskip("ruckig")  # benchmarks.space
+    assert classify(20250601).reason == "avoidable"

@@ -21,6 +21,7 @@ import argparse
 import json
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -105,8 +106,9 @@ class Verdict:
     seed: int
     reason: str
     """``unavoidable`` (the least travel exceeds the room), ``reversal forced`` (no stop within
-    the limits avoids reversing at all), ``avoidable``, ``not one axis``, ``at rest``,
-    ``no turn``."""
+    the limits avoids reversing at all), ``avoidable`` (a stop on the path without reversal
+    exists), ``no certificate`` (several axes, and the search of
+    :mod:`benchmarks.space.certificate` found no such stop), ``at rest``, ``no turn``."""
     room: float = float("nan")
     travel: float = float("nan")
 
@@ -117,7 +119,7 @@ def classify(seed: int, profile: str = "full") -> Verdict:
     q, trigger = case.q_desired, case.trigger
     moving = [i for i in range(q.shape[1]) if np.ptp(q[max(trigger - 3, 0) :, i]) > 0.0]
     if len(moving) != 1 or trigger < 3:
-        return Verdict(seed, "not one axis")
+        return _certified(seed, case)
     axis = moving[0]
     x = q[:, axis]
     if x[trigger - 1] == x[trigger - 2]:
@@ -133,6 +135,23 @@ def classify(seed: int, profile: str = "full") -> Verdict:
             reason = "unavoidable" if travel > room * (1.0 + 1e-6) else "avoidable"
             return Verdict(seed, reason, room, travel)
     return Verdict(seed, "reversal forced", room)
+
+
+def _certified(seed: int, case: Any) -> Verdict:
+    """Several axes: the on-path certificate of :mod:`benchmarks.space.certificate`.
+
+    It searches warps of the C2 curve and the on-path optimiser for a stop within the limits
+    that never reverses (``avoidable``); the program's own stop does not count here, since it
+    may pass the turning point the stop rebounds at.
+    """
+    import pathstop
+    from benchmarks.space.certificate import certify
+
+    q, trigger, limits = case.q_desired, case.trigger, case.limits
+    found = certify(q, trigger, limits, pathstop.lower_bound_steps(q, trigger, limits))
+    if found.found and found.kind != "program":
+        return Verdict(seed, "avoidable")
+    return Verdict(seed, "no certificate")
 
 
 def main() -> None:
