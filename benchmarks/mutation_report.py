@@ -9,6 +9,8 @@ with ``*`` (not yet classified).
 from __future__ import annotations
 
 import datetime
+import json
+import re
 import subprocess
 import sys
 from importlib.metadata import version
@@ -32,8 +34,39 @@ def _results(mutmut: str) -> dict[str, list[tuple[str, str]]]:
     return modules
 
 
-def _change(mutmut: str, name: str) -> str:
-    diff = subprocess.run([mutmut, "show", name], capture_output=True, text=True).stdout
+# all the diffs in one process of mutmut's own interpreter, the same text as `mutmut show NAME`
+# (one `mutmut show` per survivor takes about a second each)
+_DIFFS = """
+import json, sys
+from mutmut.mutation.diff_apply import find_mutant, get_diff_for_mutant
+names = json.load(sys.stdin)
+print(json.dumps({n: get_diff_for_mutant(n, path=find_mutant(n).path) for n in names}))
+"""
+
+
+def _diffs(mutmut: str, names: list[str]) -> dict[str, str]:
+    python = Path(mutmut).with_name("python")
+    try:
+        done = subprocess.run(
+            [str(python), "-c", _DIFFS],
+            input=json.dumps(names),
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        diffs = json.loads(done.stdout.splitlines()[-1])
+        if isinstance(diffs, dict) and set(diffs) == set(names):
+            return diffs
+    except (OSError, IndexError, ValueError, subprocess.CalledProcessError):
+        pass
+    # fall back to one `mutmut show` per mutant
+    return {
+        name: subprocess.run([mutmut, "show", name], capture_output=True, text=True).stdout
+        for name in names
+    }
+
+
+def _change(diff: str) -> str:
     rows = [
         d[1:].strip() for d in diff.splitlines() if d[:1] in "-+" and d[:3] not in ("---", "+++")
     ]
@@ -75,11 +108,17 @@ def report(out: Path, mutmut: str, seconds: str) -> str:
         "Mutants not killed (`mutmut show NAME` shows each; * = not yet classified below):",
         "",
     ]
-    for module in sorted(modules):
-        for name, status in modules[module]:
-            if status not in KILLED:
-                mark = "" if name in hand else " *"
-                block.append(f"- `{name}` ({status}){mark}: `{_change(mutmut, name)}`")
+    survivors = [
+        (name, status)
+        for module in sorted(modules)
+        for name, status in modules[module]
+        if status not in KILLED
+    ]
+    diffs = _diffs(mutmut, [name for name, _ in survivors])
+    for name, status in survivors:
+        # the whole name: `..._mutmut_1` is not classified by a note on `..._mutmut_12`
+        mark = "" if re.search(re.escape(name) + r"(?!\d)", hand) else " *"
+        block.append(f"- `{name}` ({status}){mark}: `{_change(diffs[name])}`")
     block += ["", END]
     out.write_text(before + "\n".join(block) + after)
     return f"killed {killed_all}/{total_all} ({score:.1f} %)"
