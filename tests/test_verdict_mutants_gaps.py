@@ -168,11 +168,14 @@ def test_margins_and_check_factors():
     stopper = pathstop.Stopper(FINE)
 
     def check(acc, acc_factor):
-        assert stopper._abar_target == [pytest.approx(acc, rel=1e-12, abs=0.0)]
-        assert stopper._jbar_target == [pytest.approx(plain_jerk, rel=1e-12, abs=0.0)]
+        limits = stopper._static_limits
+        assert limits.acc_target == [pytest.approx(acc, rel=1e-12, abs=0.0)]
+        assert limits.jerk_target == [pytest.approx(plain_jerk, rel=1e-12, abs=0.0)]
         assert stopper._acc_check_factor == [pytest.approx(acc_factor, rel=1e-13, abs=0.0)]
-        assert stopper._jerk_check_factor == [pytest.approx(plain_factor, rel=1e-13, abs=0.0)]
-        assert stopper._jbar_check == [pytest.approx(plain_jerk * plain_factor, rel=1e-12, abs=0.0)]
+        assert limits.acc_check == [pytest.approx(acc * acc_factor, rel=1e-12, abs=0.0)]
+        jerk_factor = [c / t for c, t in zip(limits.jerk_check, limits.jerk_target)]
+        assert jerk_factor == [pytest.approx(plain_factor, rel=1e-13, abs=0.0)]
+        assert limits.jerk_check == [pytest.approx(plain_jerk * plain_factor, rel=1e-12, abs=0.0)]
 
     check(plain_acc, plain_factor)
     _stop_at(stopper, 3.0)  # beyond the plain reach of 1 rad: margins raised

@@ -146,8 +146,10 @@ class Stopper:
         n = limits.n_axes
         self._n = n
         self._shape = (n,)
+        self._static_limits: StepLimits
+        self._acc_check_factor: list[float]
         self._set_margins([0.0] * n)
-        self._plain_limits = self._limits_state()
+        self._plain_limits = (self._static_limits, self._acc_check_factor)
         # positions up to which the rounding stays within ``margin`` of every limit
         self._plain_reach = min(
             min(_plain_reach(a, margin), _plain_reach(j, margin))
@@ -308,7 +310,7 @@ class Stopper:
                 self._set_margins(self._q1)
                 self._margins_raised = True
             elif self._margins_raised:
-                self._set_limits_state(self._plain_limits)
+                self._static_limits, self._acc_check_factor = self._plain_limits
                 self._margins_raised = False
             self._state = _BRAKING
             self._s = float(k - 1) if k > 0 else 0.0
@@ -468,33 +470,26 @@ class Stopper:
         Each limit keeps the relative margin ``margin`` free, and at least the rounding of
         positions of up to twice ``|q|`` (:func:`rounding_margins`): a tighter margin than the
         rounding of the commanded positions would ask the method for differences that float64
-        cannot represent there.
+        cannot represent there. Sets :attr:`_static_limits` and the factors from a target to
+        its check limit (:attr:`_acc_check_factor` for the reduced accelerations of methods
+        without their own final stop).
         """
         limits, margin = self.limits, self.margin
         acc_margin = [min(m, MAX_ROUNDING_MARGIN) for m in rounding_margins(q, limits.abar, margin)]
         jerk_margin = [
             min(m, MAX_ROUNDING_MARGIN) for m in rounding_margins(q, limits.jbar, margin)
         ]
-        self._abar_target = [float(x) * (1.0 - 2.0 * m) for x, m in zip(limits.abar, acc_margin)]
-        self._jbar_target = [float(x) * (1.0 - 2.0 * m) for x, m in zip(limits.jbar, jerk_margin)]
+        acc_target = [float(x) * (1.0 - 2.0 * m) for x, m in zip(limits.abar, acc_margin)]
+        jerk_target = [float(x) * (1.0 - 2.0 * m) for x, m in zip(limits.jbar, jerk_margin)]
         self._acc_check_factor = [(1.0 - m) / (1.0 - 2.0 * m) for m in acc_margin]
-        self._jerk_check_factor = [(1.0 - m) / (1.0 - 2.0 * m) for m in jerk_margin]
-        self._jbar_check = [x * f for x, f in zip(self._jbar_target, self._jerk_check_factor)]
+        jerk_check_factor = [(1.0 - m) / (1.0 - 2.0 * m) for m in jerk_margin]
         self._static_limits = StepLimits(
-            self._abar_target,
-            self._jbar_target,
-            [x * f for x, f in zip(self._abar_target, self._acc_check_factor)],
-            self._jbar_check,
+            acc_target,
+            jerk_target,
+            [x * f for x, f in zip(acc_target, self._acc_check_factor)],
+            [x * f for x, f in zip(jerk_target, jerk_check_factor)],
             self.final_stop,
         )
-
-    def _limits_state(self) -> tuple[Any, ...]:
-        return (self._abar_target, self._acc_check_factor, self._jbar_target,
-                self._jerk_check_factor, self._jbar_check, self._static_limits)  # fmt: skip
-
-    def _set_limits_state(self, state: tuple[Any, ...]) -> None:
-        (self._abar_target, self._acc_check_factor, self._jbar_target,
-         self._jerk_check_factor, self._jbar_check, self._static_limits) = state  # fmt: skip
 
     def _check_resolution(self, sample: list[float]) -> None:
         """Reject limits that float64 cannot resolve at the positions of the first sample."""
@@ -517,12 +512,13 @@ class Stopper:
         q1, q2, q3 = self._q1, self._q2, self._q3
         if not self._from_history:
             v1, a1 = velocity_and_acceleration(q1, q2, q3)
-            acc_target = reduced_acceleration_limits(v1, a1, self._abar_target, self._jbar_target)
+            plain = self._static_limits
+            acc_target = reduced_acceleration_limits(v1, a1, plain.acc_target, plain.jerk_target)
             limits = StepLimits(
                 acc_target,
-                self._jbar_target,
+                plain.jerk_target,
                 [x * f for x, f in zip(acc_target, self._acc_check_factor)],
-                self._jbar_check,
+                plain.jerk_check,
                 self.final_stop,
             )
             outcome = self._method.step(self._path, q1, v1, a1, self._s, limits)
