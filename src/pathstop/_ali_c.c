@@ -967,12 +967,19 @@ reduced_acceleration_limit(double v_prev, double a_prev, double abar, double jba
     return py_max2(limit, fabs(a_prev) - jbar); /* (10) */
 }
 
+/* ali._eased(profile, a1, abar, jerk): eq. (10) with the whole jerk, on the profile of
+   (7)-(9) */
+static double
+eased(double profile, double a1, double abar, double jerk)
+{
+    return profile >= abar ? profile : py_max2(profile, fabs(a1) - jerk);
+}
+
 /* ali._eased_limit(v1, a1, abar, jbar, jerk): (7)-(9) with jbar, (10) with the whole jerk */
 static double
 eased_acceleration_limit(double v1, double a1, double abar, double jbar, double jerk)
 {
-    double profile = reduced_acceleration_limit(v1, 0.0, abar, jbar); /* (7)-(9) */
-    return profile >= abar ? profile : py_max2(profile, fabs(a1) - jerk); /* (10) */
+    return eased(reduced_acceleration_limit(v1, 0.0, abar, jbar), a1, abar, jerk);
 }
 
 static PyObject *tuple_of(const double *x, Py_ssize_t n);
@@ -2630,9 +2637,7 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
                 return NULL;
             }
             for (i = 0; i < n; i++) {
-                if (!(reduced[i] >= lim->acc_t[i])) {
-                    reduced[i] = py_max2(reduced[i], fabs(a1[i]) - lim->jerk_t[i]);
-                }
+                reduced[i] = eased(reduced[i], a1[i], lim->acc_t[i], lim->jerk_t[i]);
             }
             if (joint_floor(self, p, sigma_lin, slope, q_lin, s1, s_top, q1, v1, reduced,
                             self->line_newton_steps, &sigma_acc) < 0) {

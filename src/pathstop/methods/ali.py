@@ -1389,13 +1389,17 @@ def _eased_limits(
     than ``jerk - jbar``.
     """
     profile = reduced_acceleration_limits(v1, [0.0] * len(v1), abar, jbar)  # (7)-(9)
-    return [p if p >= ab else max(p, abs(a) - j) for p, a, ab, j in zip(profile, a1, abar, jerk)]
+    return [_eased(p, a, ab, j) for p, a, ab, j in zip(profile, a1, abar, jerk)]
 
 
 def _eased_limit(v1: float, a1: float, abar: float, jbar: float, jerk: float) -> float:
     """:func:`_eased_limits` for one axis with its own ``kappa`` of (7)."""
-    profile = reduced_acceleration_limit(v1, 0.0, abar, jbar)  # (7)-(9)
-    return profile if profile >= abar else max(profile, abs(a1) - jerk)  # (10)
+    return _eased(reduced_acceleration_limit(v1, 0.0, abar, jbar), a1, abar, jerk)  # (7)-(9)
+
+
+def _eased(profile: float, a1: float, abar: float, jerk: float) -> float:
+    """Eq. (10) with the whole ``jerk`` of the step, on the ``profile`` of (7)-(9)."""
+    return profile if profile >= abar else max(profile, abs(a1) - jerk)
 
 
 def _own_stop_distance(speed: float, acc: float, abar: float, jbar: float, most: int) -> float:

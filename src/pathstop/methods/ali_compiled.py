@@ -90,7 +90,8 @@ samples live on the stack); a deeper one runs the Python reference."""
 _REFERENCE_NAMES = (
     (_curve, ("segment", "tangent", "curvature", "SegmentCache")),
     (_ali, ("SegmentCache", "reduced_acceleration_limit", "axis_stop_velocities")),
-    (_ali, ("_own_stop_distance", "_least_distance_to_turn", "_eased_limit", "_eased_limits")),
+    (_ali, ("_own_stop_distance", "_least_distance_to_turn")),
+    (_ali, ("_eased", "_eased_limit", "_eased_limits")),
     (_ali, ("can_keep_limits", "math", "StepOutcome", "ActiveConstraint")),
     (_final_stop, ("_steps_for_ratio", "reduced_acceleration_limit")),
     (_axis_stop, ("_axis_velocity", "_ramp_down_loss", "axis_stop_velocities")),
