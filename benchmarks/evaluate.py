@@ -82,6 +82,17 @@ def curve_chord_gap(path: DesiredPath, s_start: float, s_end: float) -> float:
     return gap
 
 
+def off_the_curve(deviation: float, curve_gap: float) -> bool:
+    """The benchmark's criterion for a stop off the path.
+
+    ``deviation`` is the largest distance of a command from the sample polyline, ``curve_gap``
+    the largest distance of the C2 curve from its chords over the travelled segments
+    (:func:`curve_chord_gap`); a stop on the curve is no farther than the gap (up to the grid of
+    the gap and rounding: 1 % and 1e-12 rad).
+    """
+    return deviation > 1.01 * curve_gap + 1e-12
+
+
 def run_stop(method: str, case: BenchCase) -> pathstop.StopResult:
     if method in PATHSTOP_METHODS:
         return pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, method=method)

@@ -10,6 +10,8 @@ from typing import Any
 
 import numpy as np
 
+from benchmarks.evaluate import off_the_curve
+
 Record = dict[str, Any]
 
 
@@ -49,7 +51,7 @@ def summarize(records: Sequence[Record]) -> dict[str, Any]:
         "off_curve_stops": sum(
             1
             for r in records
-            if r["curve_gap"] is not None and r["joint_deviation"] > 1.01 * r["curve_gap"] + 1e-12
+            if r["curve_gap"] is not None and off_the_curve(r["joint_deviation"], r["curve_gap"])
         ),
         "curve_gap_mrad": _stats(
             1e3 * r["curve_gap"] for r in records if r["curve_gap"] is not None

@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 import pathstop
-from benchmarks.evaluate import curve_chord_gap, desired_path, polyline_distance
+from benchmarks.evaluate import curve_chord_gap, desired_path, off_the_curve, polyline_distance
 from benchmarks.space.cases import HALVES, SpaceProgram, draw_program, half_of
 from benchmarks.space.certificate import certify
 
@@ -99,7 +99,7 @@ def _evaluate_stop(
     report = pathstop.check_limits(result.q, limits, start=trigger)
     deviation = float(polyline_distance(result.q[trigger:], q_d).max())
     gap = curve_chord_gap(path, trigger - 1, float(result.s[-1]))
-    off_path = deviation > 1.01 * gap + 1e-12
+    off_path = off_the_curve(deviation, gap)
     off_status = any(info.status is pathstop.StepStatus.OFF_PATH for info in result.steps)
     bound = pathstop.lower_bound_steps(q_d, trigger, limits)
     rebound = bool(pathstop.has_rebound(result.q, start=trigger))
