@@ -243,11 +243,11 @@ def _time_scaled(
     return None
 
 
-def _draw_limits(rng: np.random.Generator, n_axes: int) -> tuple[pathstop.Limits, np.ndarray]:
+def _draw_limits(rng: np.random.Generator, n_axes: int) -> pathstop.Limits:
     cycle_time = float(_log_uniform(rng, CYCLE_TIME_RANGE))
     acceleration = _log_uniform(rng, ACCELERATION_RANGE, n_axes)
     jerk = acceleration * _log_uniform(rng, JERK_RATIO_RANGE, n_axes)
-    return pathstop.Limits(acceleration.tolist(), jerk.tolist(), cycle_time), acceleration
+    return pathstop.Limits(acceleration.tolist(), jerk.tolist(), cycle_time)
 
 
 def _waypoints(
@@ -367,7 +367,7 @@ def draw_program(seed: int, triggers: int = TRIGGERS_PER_PROGRAM) -> SpaceProgra
         family = str(rng.choice(FAMILIES, p=FAMILY_WEIGHTS))
         weights = np.asarray(AXIS_WEIGHTS) / sum(AXIS_WEIGHTS)
         n_axes = int(rng.choice(AXIS_COUNTS, p=weights))
-        limits, _ = _draw_limits(rng, n_axes)
+        limits = _draw_limits(rng, n_axes)
         usage = float(rng.uniform(*USAGE_RANGE))
         built = _build(rng, family, limits, usage)
         if built is None:
