@@ -1,12 +1,11 @@
 """The robust ALI on the blended corner of FINDINGS.md, where the paper's ALI fails."""
 
-from unittest.mock import patch
-
 import numpy as np
 import pytest
 
 import pathstop
-from pathstop import corpus
+from ali_tuning import tuned
+from pathstop import AliOptions, corpus
 from pathstop.final_stop import reduced_acceleration_limit
 from pathstop.methods.ali import Ali
 from pathstop.methods.base import StepLimits
@@ -105,7 +104,7 @@ def test_a_plan_whose_stop_ends_a_rounding_over_its_jerk_is_kept():
         )
         needed = max(needed, nxt - (step + accel))
         sc, sb, sa = sb, sa, sa + nxt
-    assert jerk_s < needed <= jerk_s / Ali.final_share  # the premise: a hair over its jerk
+    assert jerk_s < needed <= jerk_s / AliOptions().final_share  # the premise: a hair over its jerk
 
     h = 1e-3  # rad per sample, one axis on a line
     path = DesiredPath(1)
@@ -139,6 +138,6 @@ def test_harder_look_ahead_plans_shorten_the_slow_curved_stops():
         return float(np.percentile(ratios, 90)), float(np.percentile(ratios, 95))
 
     harder = tail()
-    with patch.multiple(Ali, plan_jerk_factors=(1.0 / 0.9, 1.0, 0.6), plan_factors_skipped=0):
+    with tuned(plan_jerk_factors=(1.0 / 0.9, 1.0, 0.6), plan_factors_skipped=0):
         before = tail()
     assert harder[0] < before[0] and harder[1] <= before[1], (harder, before)

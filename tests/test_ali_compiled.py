@@ -30,9 +30,12 @@ from hypothesis import strategies as st
 
 import pathstop
 import pathstop.curve
+import pathstop.methods.ali.compiled as ali_compiled
+from ali_tuning import make, tuned
 from pathstop import corpus, final_stop
-from pathstop.methods import METHODS, ali_compiled
-from pathstop.methods.ali import Ali
+from pathstop.methods import METHODS
+from pathstop.methods.ali import Ali, AliOptions
+from pathstop.methods.ali.tuning import TUNING
 from pathstop.methods.axis_stop import axis_stop_velocities
 from pathstop.methods.base import BrakingMethod, StepOutcome
 from pathstop.path import DesiredPath
@@ -77,9 +80,9 @@ class Lockstep(BrakingMethod):
     steps = 0
     mismatches: list[str] = []
 
-    def __init__(self):
-        self.reference = Ali()
-        self.compiled = AliCompiled()
+    def __init__(self, options=None, tuning=TUNING):
+        self.reference = Ali(options, tuning)
+        self.compiled = AliCompiled(options, tuning)
         assert self.compiled.compiled
 
     def reset(self):
@@ -389,8 +392,8 @@ def test_a_stopper_reused_across_stops_and_resets(lockstep):
         {"viable_margin": 0.0},
         {"viable_margin": 0.2, "viable_depth": 1},
         {"wide_search": False},
-        {"viable_cubic_depth": 2},
-        {"viable_cubic_depth": 5, "viable_depth": 1},
+        {"cubic_depth": 2},
+        {"cubic_depth": 5, "viable_depth": 1},
         {"arrival_credit": 0.5, "straight_reach_floor": 1.0, "straight_arrival_credit": 0.25},
         {"line_samples_after": 1, "line_stop_at_rest": False},
         {"line_samples_after": 3, "rest_line_share": 0.5, "rest_margin": 4.0},
@@ -402,8 +405,8 @@ def test_a_stopper_reused_across_stops_and_resets(lockstep):
     ids=lambda changes: ",".join(changes),
 )
 def test_tunables_of_ali_apply_to_the_compiled_class(changes, lockstep):
-    with patch.multiple(Ali, **changes):
-        assert AliCompiled().compiled
+    assert make(AliCompiled, **changes).compiled
+    with tuned(**changes):
         for case in corpus.generate(30, seed=2):
             pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
     assert lockstep.steps > 1000
@@ -432,20 +435,20 @@ def test_tunables_of_ali_apply_to_the_compiled_class(changes, lockstep):
     ],
 )
 def test_the_exact_line_stop_step_for_step(changes, lockstep):
-    with patch.multiple(Ali, **changes):
-        assert AliCompiled().compiled
+    assert make(AliCompiled, **changes).compiled
+    with tuned(**changes):
         for case in corpus.straight_lines(40, seed=4):
             pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
     assert lockstep.steps > 1000
 
 
-@pytest.mark.parametrize("share", [Ali.joint_straight_share, 0.999, 0.99])
+@pytest.mark.parametrize("share", [TUNING.joint_straight_share, 0.999, 0.99])
 def test_a_line_that_bends_ahead_of_the_joint_space_ramp_step_for_step(share, lockstep):
     # stop-map stops whose line bends into a blend while the ramp eases off: from the bend on
     # joint_final_share (765), or the straight share kept where the ramp eases off faster (762)
     limits = kr16_limits()
     program = ptp_program(10001, limits)
-    with patch.object(Ali, "joint_straight_share", share):
+    with tuned(joint_straight_share=share):
         for trigger in (762, 764, 765):
             pathstop.simulate_stop(program[: trigger + 400], trigger, limits, "ali")
     assert lockstep.steps > 140
@@ -460,7 +463,7 @@ def test_a_line_that_bends_ahead_of_the_joint_space_ramp_step_for_step(share, lo
         # fewer halvings than the points' spacing asks for: every point, no halving
         {"rescue_halvings": 0, "rescue_points": 3},
         # the arrival credit, checked on both extrapolations
-        {"arrival_credit": 0.5, "reach_floor": 1.0, "viable_depth": 4, "viable_cubic_depth": 1},
+        {"arrival_credit": 0.5, "reach_floor": 1.0, "viable_depth": 4, "cubic_depth": 1},
     ],
 )
 def test_the_rescue_in_a_narrow_corridor_step_for_step(changes, lockstep):
@@ -468,7 +471,7 @@ def test_the_rescue_in_a_narrow_corridor_step_for_step(changes, lockstep):
     # the arrival credit, both extrapolations: 4229, 7620)
     limits = kr16_limits()
     program = ptp_program(10001, limits)
-    with patch.multiple(Ali, **changes):
+    with tuned(**changes):
         for trigger in (226, 408, 1381, 1382, 1526, 4065, 4229, 7620):
             pathstop.simulate_stop(program[: trigger + 400], trigger, limits, "ali")
     assert lockstep.steps > 150
@@ -478,32 +481,30 @@ def test_the_rescue_in_a_narrow_corridor_step_for_step(changes, lockstep):
 def test_the_wide_search_step_for_step(wide_search, lockstep):
     # a corpus stop (seed 1) whose only steps within the limits lie well ahead of the plan
     case = next(c for c in corpus.spline_cases(1705479427) if c.name == WIDE_SEARCH_STOP)
-    with patch.multiple(Ali, wide_search=wide_search, arrival_credit=0.5, reach_floor=1.0):
+    with tuned(wide_search=wide_search, arrival_credit=0.5, reach_floor=1.0):
         pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
     assert lockstep.steps >= 4
 
 
 def test_a_check_deeper_than_the_core_takes_runs_the_python_reference():
     depth = ali_compiled.MAX_VIABLE_DEPTH
+    with pytest.raises(pathstop.InvalidInputError, match="viable_depth"):
+        AliOptions(viable_depth=depth + 1)
     case = corpus.generate(4, seed=3)[1]
-    with patch.object(Ali, "viable_depth", depth + 1):
-        method = AliCompiled()
-        assert not method.compiled
+    with tuned(cubic_depth=depth + 1):
+        assert not make(AliCompiled, cubic_depth=depth + 1).compiled
         with registered(AliCompiled):
             deep = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
         with registered(Ali):
             reference = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
     assert deep.q.tobytes() == reference.q.tobytes()
-    with patch.object(Ali, "viable_depth", depth):
-        tunables = ali_compiled._tunables()
-    assert tunables is not None
-    _ali_c.AliCore(**tunables)  # the deepest it takes
+    arguments = ali_compiled._core_arguments(AliOptions(viable_depth=depth), TUNING)
+    assert arguments is not None
+    _ali_c.AliCore(**arguments)  # the deepest it takes
     with pytest.raises(ValueError, match="viable_depth"):
-        _ali_c.AliCore(**{**tunables, "viable_depth": depth + 1})
+        _ali_c.AliCore(**{**arguments, "viable_depth": depth + 1})
     with pytest.raises(ValueError, match="viable_cubic_depth"):
-        _ali_c.AliCore(**{**tunables, "viable_cubic_depth": depth + 1})
-    with patch.object(Ali, "viable_cubic_depth", depth + 1):
-        assert not AliCompiled().compiled
+        _ali_c.AliCore(**{**arguments, "viable_cubic_depth": depth + 1})
 
 
 def test_a_replaced_reference_function_runs_the_python_reference():
@@ -523,8 +524,7 @@ def test_a_replaced_reference_function_runs_the_python_reference():
         assert AliCompiled().compiled
     assert patched.q.tobytes() == reference.q.tobytes()
     assert patched.q.tobytes() != normal.q.tobytes()
-    with patch.object(Ali, "capacity_window", 0):  # a value the C port does not take
-        assert not AliCompiled().compiled
+    assert not make(AliCompiled, capacity_window=0).compiled  # a value the C port does not take
 
 
 def test_outcomes_are_step_outcomes_with_active_constraints():

@@ -1,7 +1,7 @@
 """The reserve of "ali" for the unreceived path, and its check of the next step.
 
 Beyond the newest sample the final ramp plans with a bound on how much a desired trajectory
-within the limits can steepen the curve (``Ali.beyond_reserve``); a step after which no next
+within the limits can steepen the curve (``AliOptions.beyond_reserve``); a step after which no next
 step passes the check, on the path continued by its extrapolation, is replaced by one that
 brakes less (``Ali._viable``, ``Ali._rescue``).
 """
@@ -15,10 +15,12 @@ from benchmarks.fuzz.cases import draw_case
 from benchmarks.fuzz.invariants import run_case
 
 import pathstop
-from pathstop import corpus
+from ali_tuning import tuned
+from pathstop import AliOptions, corpus
 from pathstop.curve import segment, tangent
 from pathstop.methods import METHODS
 from pathstop.methods.ali import Ali
+from pathstop.methods.ali.tuning import TUNING
 from pathstop.path import DesiredPath
 
 RESCUED = ("spline", 3152769989, "spline/3152769989/inside@874")
@@ -58,7 +60,9 @@ def test_between_the_samples_the_slope_grows_by_at_most_a_times_d_plus_1_71():
     excess = [np.abs(_slope_weights(s)).sum() - (s - 10.0) for s in np.linspace(10, 13, 121)]
     assert max(excess) <= 1.71
     assert max(excess) > 1.6  # the quintic overshoots between samples: the constant is needed
-    assert Ali.beyond_reserve * 1.0 >= 1.71  # the planned bound, reserve * A (d + 1), covers it
+    assert (
+        AliOptions().beyond_reserve * 1.0 >= 1.71
+    )  # the planned bound, reserve * A (d + 1), covers it
 
 
 def _rescued_case():
@@ -104,7 +108,9 @@ def test_the_predicted_segments_are_not_kept():
     def checking(self, path, *args):
         out = original(self, path, *args)
         k = path.newest
-        seen.append(any(m in self._cache._segments for m in range(k, k + Ali.viable_depth + 1)))
+        seen.append(
+            any(m in self._cache._segments for m in range(k, k + AliOptions().viable_depth + 1))
+        )
         return out
 
     with patch.object(Ali, "_viable", checking), patch.dict(METHODS, {"ali": Ali}):
@@ -112,7 +118,7 @@ def test_the_predicted_segments_are_not_kept():
     assert seen and not any(seen)
 
 
-NO_CREDIT = {"arrival_credit": 0.0, "reach_floor": 2.0, "viable_cubic_depth": 0}
+NO_CREDIT = {"arrival_credit": 0.0, "reach_floor": 2.0, "cubic_depth": 0}
 """The reserve of the defaults before session 11, for which the session-9 checks were measured."""
 
 
@@ -125,16 +131,16 @@ def test_the_bound_from_the_acceleration_limit_speeds_up_stops_on_lines():
         # (without the arrival credit of the defaults since session 11, which leaves the reserve
         # less to do: with it the bound saves 0.2 % of these steps, 3,538 -> 3,530)
         with (
-            patch.object(Ali, "beyond_reserve", beyond_reserve),
-            patch.object(Ali, "straight_tolerance", -1.0),
-            patch.multiple(Ali, **NO_CREDIT),
+            tuned(beyond_reserve=beyond_reserve),
+            tuned(straight_tolerance=-1.0),
+            tuned(**NO_CREDIT),
         ):
             return [
                 pathstop.simulate_stop(c.q_desired, c.trigger, c.limits, "ali").stop_steps
                 for c in cases
             ]
 
-    with_bound = steps(Ali.beyond_reserve)
+    with_bound = steps(AliOptions().beyond_reserve)
     jerk_only = steps(float("inf"))  # the jerk bound alone, as before
     # not stop by stop (a different braking history can end a step later), but overall
     assert sum(with_bound) < 0.98 * sum(jerk_only)
@@ -173,7 +179,7 @@ def test_a_narrow_corridor_needs_two_steps_checked_with_a_margin_and_a_finer_res
         "rescue_halvings": rescue_halvings,
         "viable_margin": viable_margin,
     }
-    with patch.multiple(Ali, **NO_CREDIT, **changes):
+    with tuned(**NO_CREDIT, **changes):
         for trigger in NARROW_CORRIDOR:
             result = pathstop.simulate_stop(program[: trigger + 400], trigger, limits, "ali")
             assert result.check().limits.ok, trigger  # off the path or not: within the limits
@@ -183,7 +189,7 @@ def test_a_narrow_corridor_needs_two_steps_checked_with_a_margin_and_a_finer_res
     assert off == off_path
 
 
-CREDIT = {"arrival_credit": 0.5, "reach_floor": 1.0, "viable_depth": 4, "viable_cubic_depth": 0}
+CREDIT = {"arrival_credit": 0.5, "reach_floor": 1.0, "viable_depth": 4, "cubic_depth": 0}
 """The faster setting of session 10 (the defaults since session 11, with one step on the cubic
 extrapolation): it brakes harder early, into narrower corridors."""
 
@@ -196,15 +202,15 @@ CREDIT_CORRIDOR = (1522, 4229, 7620, 7621, 7622, 7624)
     [
         ({"viable_depth": 2}, {1522, 4229, 7620, 7621, 7622}),  # two steps checked
         ({}, {4229}),  # four steps, on the quadratic extrapolation alone
-        ({"viable_cubic_depth": 4}, set()),  # and on the cubic one
-        ({"viable_cubic_depth": 1}, set()),  # one step on the cubic one is enough here
+        ({"cubic_depth": 4}, set()),  # and on the cubic one
+        ({"cubic_depth": 1}, set()),  # one step on the cubic one is enough here
     ],
 )
 def test_with_the_arrival_credit_the_check_needs_both_extrapolations(changes, off_path):
     limits = kr16_limits()
     program = ptp_program(10001, limits)
     off = set()
-    with patch.multiple(Ali, **{**CREDIT, **changes}):
+    with tuned(**{**CREDIT, **changes}):
         for trigger in CREDIT_CORRIDOR:
             result = pathstop.simulate_stop(program[: trigger + 400], trigger, limits, "ali")
             assert result.check().limits.ok, trigger
@@ -228,7 +234,7 @@ def test_the_cubic_extrapolation_continues_a_constant_jerk():
 def test_a_fuzz_stop_needs_two_steps_checked_on_the_cubic_extrapolation(cubic_depth, status):
     # clean full fuzz program 20291368 (3 axes, 100,000-case sweep of session 11): one step on
     # the cubic extrapolation passes a step that two show to be a dead end
-    with patch.object(Ali, "viable_cubic_depth", cubic_depth):
+    with tuned(cubic_depth=cubic_depth):
         outcome = run_case(draw_case(20291368, "full"))
     assert outcome.kind == "clean" and outcome.limits_ok
     assert outcome.status == status
@@ -241,8 +247,8 @@ def test_a_corpus_stop_needs_four_steps_checked_on_the_cubic_extrapolation():
     name = "corner/771287210/blend-middle@418"
     case = next(c for c in corpus.corner_cases(771287210) if c.name == name)
     for depth, status in ((2, pathstop.StopStatus.OFF_PATH), (4, pathstop.StopStatus.STOPPED)):
-        with patch.object(Ali, "viable_cubic_depth", depth):
+        with tuned(cubic_depth=depth):
             result = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
         assert result.check().limits.ok, depth
         assert result.status is status, depth
-    assert Ali.viable_cubic_depth == 4
+    assert TUNING.cubic_depth is None and AliOptions().viable_depth == 4

@@ -1,7 +1,7 @@
 """The search of "ali" for a step within the limits when the planned one fails the check.
 
 Newton steps on the linearised feasible range come first, then a search on both sides of the
-plan; if that finds nothing, ``Ali.wide_search`` searches the whole range up to the newest
+plan; if that finds nothing, ``TUNING.wide_search`` searches the whole range up to the newest
 sample. Where the desired trajectory slows down, the only steps within the limits can lie well
 ahead of a plan that brakes: the robot has to speed up along the path for a step.
 """
@@ -11,6 +11,7 @@ from unittest.mock import patch
 import pytest
 
 import pathstop
+from ali_tuning import tuned
 from pathstop import corpus
 from pathstop.methods import METHODS
 from pathstop.methods.ali import Ali
@@ -29,9 +30,9 @@ def _case() -> corpus.Case:
 def test_the_wide_search_keeps_a_slowing_stop_on_the_path(python):
     case = _case()
     methods = {"ali": Ali} if python else {}
-    with patch.dict(METHODS, methods), patch.multiple(Ali, **CREDIT):
+    with patch.dict(METHODS, methods), tuned(**CREDIT):
         found = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
-        with patch.object(Ali, "wide_search", False):
+        with tuned(wide_search=False):
             narrow = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
     assert found.status is pathstop.StopStatus.STOPPED
     report = found.check()
@@ -53,7 +54,7 @@ def test_the_step_found_lies_beyond_both_sides_of_the_plan():
 
     with (
         patch.dict(METHODS, {"ali": Ali}),
-        patch.multiple(Ali, **CREDIT),
+        tuned(**CREDIT),
         patch.object(Ali, "_settle", recording),
     ):
         pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")

@@ -13,7 +13,7 @@ import pytest
 
 import pathstop
 from pathstop.final_stop import reduced_acceleration_limit, reduced_acceleration_limits
-from pathstop.methods.ali import _eased_limit, _eased_limits
+from pathstop.methods.ali.final_approach import eased_limit, eased_limits
 
 
 def _smooth(u):
@@ -60,17 +60,17 @@ def test_eq_10_eases_back_with_the_whole_jerk():
     # the paper's (10) with the planning jerk keeps part of the excess ...
     assert reduced_acceleration_limit(v, ahead, abar, share * jbar) > profile
     # ... with the whole jerk of the step the axis is back on its profile
-    assert _eased_limit(v, ahead, abar, share * jbar, jbar) == profile
+    assert eased_limit(v, ahead, abar, share * jbar, jbar) == profile
     # beyond one jerk it eases as fast as the jerk allows, never faster
     far = profile + 3.0 * jbar
-    assert _eased_limit(v, far, abar, share * jbar, jbar) == far - jbar
+    assert eased_limit(v, far, abar, share * jbar, jbar) == far - jbar
     # where (9) leaves the limit unmodified, so does the eased one
-    assert _eased_limit(1e-9, 0.0, abar, share * jbar, jbar) == abar
+    assert eased_limit(1e-9, 0.0, abar, share * jbar, jbar) == abar
     # the common kappa of (8) for every axis, as reduced_acceleration_limits
     vs, accs = [v, 0.5 * v], [ahead, 0.0]
     planned = reduced_acceleration_limits(vs, [0.0, 0.0], [abar] * 2, [share * jbar] * 2)
     assert reduced_acceleration_limits(vs, accs, [abar] * 2, [share * jbar] * 2) != planned
-    assert _eased_limits(vs, accs, [abar] * 2, [share * jbar] * 2, [jbar] * 2) == planned
+    assert eased_limits(vs, accs, [abar] * 2, [share * jbar] * 2, [jbar] * 2) == planned
 
 
 def test_margins_follow_the_rounding_of_the_positions():

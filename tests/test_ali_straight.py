@@ -12,8 +12,10 @@ from benchmarks.fuzz.cases import draw_case
 from benchmarks.fuzz.invariants import run_case
 
 import pathstop
-from pathstop import corpus
+from ali_tuning import make, tuned
+from pathstop import AliOptions, corpus
 from pathstop.methods.ali import Ali
+from pathstop.methods.ali.tuning import TUNING
 from pathstop.methods.base import StepLimits
 from pathstop.path import DesiredPath
 
@@ -32,7 +34,7 @@ def _line_case(name: str) -> corpus.Case:
 def _ali_steps(case: corpus.Case, **changes: object) -> int:
     """Stop steps of ``ali`` on ``case`` with the ``Ali`` tunables ``changes``; the stop must
     reach standstill on the path and within the limits."""
-    with patch.multiple(Ali, **changes) if changes else contextlib.nullcontext():
+    with tuned(**changes) if changes else contextlib.nullcontext():
         result = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
     assert result.status is pathstop.StopStatus.STOPPED, (case.name, changes)
     assert result.check().limits.ok, (case.name, changes)
@@ -52,8 +54,7 @@ def _optimal_paper_steps(case: corpus.Case) -> int:
 
 
 def _straight(rows: np.ndarray, tolerance: float = 1e-9) -> bool:
-    method = Ali()
-    method.straight_tolerance = tolerance
+    method = Ali(AliOptions(straight_tolerance=tolerance))
     return method._straight(_path(rows), float(len(rows) - 2))
 
 
@@ -72,9 +73,9 @@ def test_a_line_with_any_speed_profile_is_straight_and_a_bend_is_not():
 
 
 def test_the_default_plans_stops_on_lines_in_joint_space():
-    assert Ali.straight_tolerance == 1e-9
-    assert Ali.joint_newton_steps == 1
-    assert Ali.rest_margin == 1.0
+    assert AliOptions().straight_tolerance == 1e-9
+    assert TUNING.joint_newton_steps == 1
+    assert TUNING.rest_margin == 1.0
 
 
 def test_linearising_the_joint_ramp_again_keeps_stops_at_the_end_of_a_line_on_the_path():
@@ -88,14 +89,14 @@ def test_linearising_the_joint_ramp_again_keeps_stops_at_the_end_of_a_line_on_th
     # with the line stop's end rule of before, line_samples_after 1)
     for seed in (702, 1150, 1355):
         params = draw_case(seed, "short")
-        with patch.multiple(Ali, rest_margin=0.0, line_samples_after=1):
-            with patch.object(Ali, "joint_newton_steps", 0):
+        with tuned(rest_margin=0.0, line_samples_after=1):
+            with tuned(joint_newton_steps=0):
                 once = run_case(params)
             again = run_case(params)
         assert once.status == "off_path" and once.rebound, seed
         assert again.status == "stopped" and not again.failures, (seed, again.failures)
         assert again.limits_ok and again.stop_steps <= once.stop_steps
-        with patch.multiple(Ali, rest_margin=0.0, joint_newton_steps=0):
+        with tuned(rest_margin=0.0, joint_newton_steps=0):
             line_stop = run_case(params)
         assert line_stop.status == "stopped" and not line_stop.failures, seed
         assert line_stop.stop_steps == again.stop_steps
@@ -105,7 +106,7 @@ def test_on_lines_the_joint_space_ramp_is_at_the_bound_and_never_over_a_limit():
     cases = corpus.straight_lines(60, seed=4)
 
     def run(method, tolerance):
-        with patch.object(Ali, "straight_tolerance", tolerance):
+        with tuned(straight_tolerance=tolerance):
             return [pathstop.simulate_stop(c.q_desired, c.trigger, c.limits, method) for c in cases]
 
     joint, default, paper = run("ali", 1e-9), run("ali", -1.0), run("ali-paper", -1.0)
@@ -129,13 +130,13 @@ def test_on_lines_the_joint_space_ramp_is_at_the_bound_and_never_over_a_limit():
 
 
 def test_the_exact_line_stop_stops_every_line_as_fast_as_ali_paper():
-    # opt-in (Ali.line_share): each axis' own final stop, solved exactly on the curve, with no
+    # opt-in (TUNING.line_share): each axis' own final stop, solved exactly on the curve, with no
     # ramp in s and no look-ahead plan while it ends on a received line; 0 of these 60 lines a
     # step slower than ali-paper, against 5 of 60 without it
     cases = corpus.straight_lines(60, seed=4)
     paper = [pathstop.simulate_stop(c.q_desired, c.trigger, c.limits, "ali-paper") for c in cases]
-    for share, most_slower in ((0.0, 8), (Ali.line_share, 0)):
-        with patch.object(Ali, "line_share", share):
+    for share, most_slower in ((0.0, 8), (TUNING.line_share, 0)):
+        with tuned(line_share=share):
             results = [
                 pathstop.simulate_stop(c.q_desired, c.trigger, c.limits, "ali") for c in cases
             ]
@@ -180,7 +181,7 @@ def test_the_line_stop_runs_as_soon_as_the_sample_after_its_end_is_received(name
     paper = _paper_steps(case)
     then = {"joint_final_share": 0.9, "joint_straight_share": 0.9, "joint_range_newton_steps": 0}
     steps = {after: _ali_steps(case, line_samples_after=after, **then) for after in (0, 1)}
-    assert Ali.line_samples_after == 0
+    assert TUNING.line_samples_after == 0
     assert steps == {0: paper, 1: paper + 1}
 
 
@@ -227,18 +228,18 @@ def test_the_joint_space_ramp_runs_once_the_desired_can_no_longer_turn_back_firs
     case = _line_case(name)
     paper = _optimal_paper_steps(case)
     # (measured before the onset steps of the ramp, rest_onset_ramp False)
-    settings = ((0.0, False), (Ali.rest_stop_share, False), (Ali.rest_stop_share, True))
+    settings = ((0.0, False), (TUNING.rest_stop_share, False), (TUNING.rest_stop_share, True))
     steps = {
         (share, recheck): _ali_steps(
             case, rest_stop_share=share, rest_stop_recheck=recheck, rest_onset_ramp=False
         )
         for share, recheck in settings
     }
-    assert Ali.rest_stop_recheck
+    assert TUNING.rest_stop_recheck
     assert steps == {
         (0.0, False): paper + 1,
-        (Ali.rest_stop_share, False): paper + 1,  # not at the first step
-        (Ali.rest_stop_share, True): paper,
+        (TUNING.rest_stop_share, False): paper + 1,  # not at the first step
+        (TUNING.rest_stop_share, True): paper,
     }
     assert _ali_steps(case, rest_onset_ramp=True) == paper
 
@@ -267,8 +268,8 @@ def test_each_axis_own_stop_builds_up_its_braking_until_its_ramp_down():
     # (1e-3 rad/step at -6e-4 rad/step^2: (7)-(10) allow 5.3e-4)
     assert not builds([1e-3, 0.05], [-3.0 * jerk, 0.0], limits)
     assert not builds([0.05, -1e-3], [0.0, 3.0 * jerk], limits)
-    with patch.object(Ali, "rest_onset_ramp", False):
-        assert not builds([0.05, -0.05], [0.0, 0.0], limits)
+    unbuilt = make(Ali, rest_onset_ramp=False)._onset_brakes_first
+    assert not unbuilt([0.05, -0.05], [0.0, 0.0], limits)
 
 
 @pytest.mark.parametrize(
@@ -301,7 +302,7 @@ def test_with_the_joint_space_ramp_of_sessions_14_and_15_these_lines_stop_time_o
     # without the change, each took a step more than ali-paper's stop, the lower bound
     case = _line_case(name)
     paper = _optimal_paper_steps(case)
-    now = getattr(Ali, tunable)
+    now = getattr(TUNING, tunable)
     assert now != before
     steps = {value: _ali_steps(case, **{tunable: value}) for value in (before, now)}
     assert steps == {before: paper + 1, now: paper}
@@ -326,7 +327,7 @@ def test_where_a_line_bends_ahead_the_joint_space_ramp_keeps_a_jerk_margin():
     off, stopped = pathstop.StopStatus.OFF_PATH, pathstop.StopStatus.STOPPED
     statuses = {trigger: _stop_map_status(trigger) for trigger in (762, 764, 765)}
     assert set(statuses.values()) == {stopped}
-    with patch.object(Ali, "joint_final_share", Ali.joint_straight_share):
+    with tuned(joint_final_share=TUNING.joint_straight_share):
         assert _stop_map_status(765) is off
 
 
@@ -350,18 +351,18 @@ def test_a_line_near_standstill_is_straight_within_the_rounding_of_its_samples()
 def test_a_desired_within_its_jerk_limit_turns_back_no_sooner_than_the_least_distance():
     # _least_distance_to_turn: braking with the whole jerk from the start gives every later
     # velocity its least value, so no jerk sequence within the limit turns back sooner
-    from pathstop.methods.ali import _least_distance_to_turn
+    from pathstop.methods.ali.final_approach import least_distance_to_turn
 
-    assert _least_distance_to_turn(10.0, 0.0, 1.0, 100) == 9.0 + 7.0 + 4.0
-    assert _least_distance_to_turn(1.0, -2.0, 1.0, 100) == 0.0
-    assert _least_distance_to_turn(1.0, 0.0, 0.0, 100) == np.inf
+    assert least_distance_to_turn(10.0, 0.0, 1.0, 100) == 9.0 + 7.0 + 4.0
+    assert least_distance_to_turn(1.0, -2.0, 1.0, 100) == 0.0
+    assert least_distance_to_turn(1.0, 0.0, 0.0, 100) == np.inf
     # within an acceleration limit of 2 as well
-    assert _least_distance_to_turn(10.0, 0.0, 1.0, 100, 2.0) == 9.0 + 7.0 + 5.0 + 3.0 + 1.0
+    assert least_distance_to_turn(10.0, 0.0, 1.0, 100, 2.0) == 9.0 + 7.0 + 5.0 + 3.0 + 1.0
     rng = np.random.default_rng(7)
     for _ in range(2000):
         speed, jbar = rng.uniform(0.1, 10.0), rng.uniform(0.01, 1.0)
         acc = rng.uniform(-3.0, 3.0) * jbar
-        least = _least_distance_to_turn(speed, acc, jbar, 10_000)
+        least = least_distance_to_turn(speed, acc, jbar, 10_000)
         v, a, distance = speed, acc, 0.0
         for _ in range(10_000):
             a += jbar * rng.choice([-1.0, rng.uniform(-1.0, 1.0), 1.0], p=[0.5, 0.3, 0.2])
@@ -376,7 +377,7 @@ def test_a_desired_within_its_jerk_limit_turns_back_no_sooner_than_the_least_dis
 def test_the_turn_back_bound_takes_at_least_the_jerk_limit_itself(margin, monkeypatch):
     # the desired may use each jerk limit (with the 1e-6 tolerance of a check), whatever margin
     # the stopper keeps inside it: the bound's jerk is never below that
-    from pathstop.methods import ali as ali_module
+    from pathstop.methods.ali import method as ali_module
 
     jbar, abar = [2.0e-6, 5.0e-6], [1e-4, 2e-4]
     limits = StepLimits(
@@ -387,13 +388,13 @@ def test_the_turn_back_bound_takes_at_least_the_jerk_limit_itself(margin, monkey
         True,
     )
     seen = []
-    least = ali_module._least_distance_to_turn
+    least = ali_module.least_distance_to_turn
 
     def spy(speed: float, acc: float, jerk: float, most: int) -> float:
         seen.append(jerk)
         return least(speed, acc, jerk, most)
 
-    monkeypatch.setattr(ali_module, "_least_distance_to_turn", spy)
+    monkeypatch.setattr(ali_module, "least_distance_to_turn", spy)
     t = np.arange(8.0)
     rows = np.outer(1e-3 * t - 1e-5 * t**2, [1.0, 2.0])  # one line, slowing down
     method = Ali()
@@ -415,7 +416,7 @@ def test_where_the_desired_turns_back_soon_the_joint_space_ramp_keeps_out():
     for seed in (20331943, 20345793, 20348048):
         params = draw_case(seed, "full")
         assert run_case(params).status == "stopped", seed
-        with patch.multiple(Ali, rest_margin=0.0, joint_straight_share=Ali.joint_final_share):
+        with tuned(rest_margin=0.0, joint_straight_share=TUNING.joint_final_share):
             assert run_case(params).status == "off_path", seed
 
 
@@ -424,11 +425,11 @@ def test_the_line_stop_where_the_desired_comes_to_rest_keeps_a_larger_jerk_share
     # with the straight paths' line_share the line stop leaves no step within the limits for
     # the second step, with rest_line_share it stops in 2 steps on the path
     params = draw_case(20329888, "full")
-    assert Ali.rest_line_share < Ali.line_share
+    assert TUNING.rest_line_share < TUNING.line_share
     outcome = run_case(params)
     assert outcome.status == "stopped" and not outcome.failures, outcome.failures
     assert outcome.stop_steps == 2
-    with patch.object(Ali, "rest_line_share", Ali.line_share):
+    with tuned(rest_line_share=TUNING.line_share):
         tight = run_case(params)
     assert tight.status == "off_path", tight.status
 
@@ -503,7 +504,7 @@ def test_one_axis_programs_turning_back_after_the_trigger_stop_on_the_path():
         "arrival_credit": 0.0,
         "reach_floor": 2.0,
         "viable_depth": 2,
-        "viable_cubic_depth": 0,
+        "cubic_depth": 0,
         "line_samples_after": 1,
         "joint_final_share": 0.9,
         "joint_straight_share": 0.9,
@@ -512,17 +513,17 @@ def test_one_axis_programs_turning_back_after_the_trigger_stop_on_the_path():
         params = draw_case(seed, "full")
         outcome = run_case(params)
         assert outcome.status == "stopped" and not outcome.failures, (seed, outcome.failures)
-        with patch.multiple(Ali, **session10):
+        with tuned(**session10):
             assert not run_case(params).failures, seed
-            with patch.object(Ali, "rest_margin", 0.0):
+            with tuned(rest_margin=0.0):
                 without = run_case(params)
         assert bool(without.failures) == needs_margin, (seed, without.failures)
-        with patch.object(Ali, "rest_margin", 0.0):
+        with tuned(rest_margin=0.0):
             # without the rest test the ramp plans with joint_straight_share from the first
             # step: 20291378, whose desired comes to rest at the end of its line, then leaves
             # the path (with joint_final_share, the ramp's share of session 14, it stays on it)
             assert bool(run_case(params).failures) == needs_margin, seed
-            with patch.object(Ali, "joint_straight_share", Ali.joint_final_share):
+            with tuned(joint_straight_share=TUNING.joint_final_share):
                 assert not run_case(params).failures, seed
 
 
@@ -530,7 +531,7 @@ CREDIT = {
     "arrival_credit": 0.5,
     "reach_floor": 1.0,
     "viable_depth": 4,
-    "viable_cubic_depth": 1,
+    "cubic_depth": 1,
     "line_samples_after": 1,
     "line_share": 0.9999,
     "line_stop_at_rest": False,
@@ -562,7 +563,7 @@ rest within a step or two of it; with that setting everywhere, they left the pat
 def test_a_path_straight_at_the_trigger_keeps_its_own_reach_floor_and_credit(straight, off_path):
     off = set()
     # (measured without the joint-space ramp where the desired comes to rest, but where given)
-    with patch.multiple(Ali, **{**CREDIT, "rest_stop_share": 0.0, **straight}):
+    with tuned(**{**CREDIT, "rest_stop_share": 0.0, **straight}):
         for seed in STRAIGHT_TURN_BACKS:
             outcome = run_case(draw_case(seed, "full"))
             assert outcome.kind == "clean" and outcome.failures.keys() <= {"clean_stop"}, seed

@@ -75,14 +75,21 @@ class StopRecord:
         return self.violating or (self.off_path and self.certificate in CERTIFIED)
 
 
-def evaluate_program(seed: int, method: str = "ali", certificates: bool = True) -> list[StopRecord]:
-    """Every stop of the program of ``seed``."""
+def evaluate_program(
+    seed: int,
+    method: str = "ali",
+    certificates: bool = True,
+    options: pathstop.AliOptions | None = None,
+) -> list[StopRecord]:
+    """Every stop of the program of ``seed`` (``options``: of ``"ali"``)."""
     program = draw_program(seed)
     path = desired_path(program.q_desired)
     records = []
     for trigger in program.triggers:
         started = time.perf_counter()
-        records.append(_evaluate_stop(program, trigger, method, path, certificates, started))
+        records.append(
+            _evaluate_stop(program, trigger, method, path, certificates, started, options)
+        )
     return records
 
 
@@ -93,9 +100,10 @@ def _evaluate_stop(
     path: Any,
     certificates: bool,
     started: float,
+    options: pathstop.AliOptions | None = None,
 ) -> StopRecord:
     q_d, limits = program.q_desired, program.limits
-    result = pathstop.simulate_stop(q_d, trigger, limits, method=method)
+    result = pathstop.simulate_stop(q_d, trigger, limits, method=method, options=options)
     report = pathstop.check_limits(result.q, limits, start=trigger)
     deviation = float(polyline_distance(result.q[trigger:], q_d).max())
     gap = curve_chord_gap(path, trigger - 1, float(result.s[-1]))

@@ -20,7 +20,7 @@ from pathstop.checks import (
 from pathstop.errors import InvalidInputError, MissingExtraError, PathstopError
 from pathstop.kinematics import KR16, Kinematics, tcp_deviation
 from pathstop.limits import Limits
-from pathstop.methods import METHODS
+from pathstop.methods import METHODS, AliOptions
 from pathstop.resample import resample_program
 from pathstop.scenarios import Scenario, blended_lin, sine_overlay
 from pathstop.simulate import StopReport, StopResult, StopStatus, simulate_stop
@@ -32,6 +32,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "ActiveConstraint",
+    "AliOptions",
     "AnnexBSummary",
     "ConstraintKind",
     "InvalidInputError",

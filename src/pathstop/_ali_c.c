@@ -1,10 +1,11 @@
 /*
  * pathstop._ali_c: the robust arc-length interpolation "ali" of pathstop.methods.ali, compiled.
  *
- * This is a port of src/pathstop/methods/ali.py (class Ali), src/pathstop/curve.py (quintic
- * segments, SegmentCache), the reduced acceleration limit of src/pathstop/final_stop.py and the
- * per-axis stop of src/pathstop/methods/axis_stop.py, made to give the SAME BITS as the Python
- * reference: every command q, every s and every StepOutcome field, every step. ali.py is the
+ * This is a port of src/pathstop/methods/ali/method.py (class Ali) and final_approach.py,
+ * src/pathstop/curve.py (quintic segments, SegmentCache), the reduced acceleration limit of
+ * src/pathstop/final_stop.py and the per-axis stop of src/pathstop/methods/axis_stop.py, made to
+ * give the SAME BITS as the Python reference: every command q, every s and every StepOutcome
+ * field, every step. method.py is the
  * readable reference and documents the method (the numbered steps (2.)-(6.) below are those of
  * its module docstring, the equation numbers those of the paper); this file follows it function
  * by function, in the same floating-point operation order:
@@ -26,8 +27,9 @@
  * path.revision changes, 32 oldest indices dropped when more than 64 are kept. A segment depends
  * only on received samples, so whether it comes from the cache never changes a result.
  *
- * The Python class pathstop.methods.ali_compiled.AliCompiled derives from AliCore and
- * BrakingMethod; it passes the tunables of Ali (its class attributes) to AliCore.__init__.
+ * The Python class pathstop.methods.ali.compiled.AliCompiled derives from AliCore and
+ * BrakingMethod; it passes the fields of AliOptions and Tuning (pathstop.methods.ali.options and
+ * .tuning) to AliCore.__init__.
  */
 
 #define PY_SSIZE_T_CLEAN
@@ -581,7 +583,7 @@ cache_get(SegCache *c, const PathView *p, long long m)
 
 typedef struct {
     PyObject_HEAD
-    /* tunables: the class attributes of Ali */
+    /* tunables: the fields of AliOptions and Tuning */
     double final_share;
     int capacity_window;
     int newton_steps;
@@ -2017,7 +2019,7 @@ along_across(const double *row, const double *unit, Py_ssize_t n, double *along)
     return py_sqrt(across);
 }
 
-/* pathstop.methods.ali._ROUNDING: the rounding of the samples, relative to the largest joint
+/* pathstop.methods.ali.method._ROUNDING: the rounding of the samples, relative to the largest joint
    value, within which a sample counts as on a line */
 #define ROUNDING (64.0 * 0x1p-52)
 

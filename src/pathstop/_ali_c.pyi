@@ -1,7 +1,7 @@
 """Compiled core of the ``"ali"`` braking method: bit for bit :class:`pathstop.methods.ali.Ali`.
 
 Built from ``_ali_c.c`` by ``setup.py`` where a C compiler exists; see
-:mod:`pathstop.methods.ali_compiled`.
+:mod:`pathstop.methods.ali.compiled`.
 """
 
 from collections.abc import Sequence

@@ -12,7 +12,7 @@ from pathstop._validation import FloatArray, as_trajectory, check_choice, check_
 from pathstop.checks import LimitReport, check_limits, has_rebound, path_deviation
 from pathstop.errors import InvalidInputError
 from pathstop.limits import Limits
-from pathstop.methods import METHODS
+from pathstop.methods import METHODS, AliOptions
 from pathstop.status import StepInfo, StepStatus, StopperState
 from pathstop.stopper import DEFAULT_MARGIN, Stopper
 
@@ -117,6 +117,7 @@ def simulate_stop(
     final_stop: bool = True,
     margin: float = DEFAULT_MARGIN,
     extra_steps: int = DEFAULT_EXTRA_STEPS,
+    options: AliOptions | None = None,
 ) -> StopResult:
     """Run a stop offline by feeding ``q_desired`` to a :class:`~pathstop.Stopper`.
 
@@ -134,6 +135,8 @@ def simulate_stop(
     extra_steps
         Cycles simulated beyond the end of ``q_desired`` before the stop is given up as
         ``NOT_STOPPED``.
+    options
+        :class:`~pathstop.AliOptions` of ``method="ali"``, as for :class:`~pathstop.Stopper`.
 
     Returns
     -------
@@ -149,7 +152,7 @@ def simulate_stop(
         raise InvalidInputError(f"q_desired needs at least 2 samples, got {n_samples}")
     trigger = check_index(trigger, "trigger", 1, n_samples - 1)
     extra_steps = check_index(extra_steps, "extra_steps", 0, 10**9)
-    stopper = Stopper(limits, method=method, final_stop=final_stop, margin=margin)
+    stopper = Stopper(limits, method=method, final_stop=final_stop, margin=margin, options=options)
     rows: list[FloatArray] = []
     s_values: list[float] = []
     steps: list[StepInfo] = []

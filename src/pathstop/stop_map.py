@@ -23,7 +23,7 @@ from pathstop._validation import FloatArray, as_trajectory, check_choice, check_
 from pathstop.checks import RELATIVE_TOLERANCE, LimitReport, backward_differences, check_limits
 from pathstop.errors import InvalidInputError
 from pathstop.limits import Limits
-from pathstop.methods import METHODS
+from pathstop.methods import METHODS, AliOptions
 from pathstop.resample import INTERPOLATIONS, override_path_parameter, resample_program
 from pathstop.simulate import DEFAULT_EXTRA_STEPS, StopResult, StopStatus, simulate_stop
 from pathstop.stopper import DEFAULT_MARGIN, Stopper
@@ -219,6 +219,8 @@ class StopMap:
         Braking method name.
     limits
         Limits and cycle time of every stop.
+    options
+        The :class:`~pathstop.AliOptions` the stops ran with (``None``: the method's defaults).
     q_desired
         The program as replayed (the input itself for override 1), ``(N', n_axes)``.
     desired_limits
@@ -248,6 +250,7 @@ class StopMap:
     limits: Limits = field(repr=False)
     q_desired: FloatArray = field(repr=False)
     desired_limits: LimitReport = field(repr=False)
+    options: AliOptions | None = None
 
     @property
     def n_triggers(self) -> int:
@@ -309,6 +312,7 @@ class _StopJob:
     margin: float
     extra_steps: int
     kinematics: TcpKinematics | None
+    options: AliOptions | None = None
 
 
 def _run_stops(job: _StopJob, triggers: IntArray) -> list[StopMeasures]:
@@ -322,6 +326,7 @@ def _run_stops(job: _StopJob, triggers: IntArray) -> list[StopMeasures]:
                 final_stop=job.final_stop,
                 margin=job.margin,
                 extra_steps=job.extra_steps,
+                options=job.options,
             ),
             job.kinematics,
         )
@@ -466,6 +471,7 @@ def stop_map(
     extra_steps: int = DEFAULT_EXTRA_STEPS,
     workers: int | None = None,
     progress: Callable[[int], None] | None = None,
+    options: AliOptions | None = None,
 ) -> StopMap:
     """Stopping time and distance for a stop triggered at each of many instants of a program.
 
@@ -497,6 +503,8 @@ def stop_map(
         Worker processes; ``None`` (default) means ``os.cpu_count()``; 1 runs in this process.
     progress
         Called with the number of stops just finished after each chunk (for a progress bar).
+    options
+        :class:`~pathstop.AliOptions` of ``method="ali"``, as for :class:`~pathstop.Stopper`.
 
     Returns
     -------
@@ -519,10 +527,17 @@ def stop_map(
     checked_kinematics = _check_kinematics(kinematics, limits.n_axes, n_workers)
     if progress is not None and not callable(progress):
         raise InvalidInputError(f"progress must be callable or None, got {progress!r}")
-    Stopper(limits, method=method, final_stop=final_stop, margin=margin)  # validates them
+    Stopper(limits, method=method, final_stop=final_stop, margin=margin, options=options)
     extra_steps = check_index(extra_steps, "extra_steps", 0, 10**9)
     job = _StopJob(
-        replayed, limits, method, bool(final_stop), float(margin), extra_steps, checked_kinematics
+        replayed,
+        limits,
+        method,
+        bool(final_stop),
+        float(margin),
+        extra_steps,
+        checked_kinematics,
+        options,
     )
     rows = _run_all(job, trigger_array, n_workers, progress)
     has_tcp = checked_kinematics is not None
@@ -552,4 +567,5 @@ def stop_map(
         limits=limits,
         q_desired=replayed,
         desired_limits=check_limits(replayed, limits),
+        options=options,
     )

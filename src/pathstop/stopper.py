@@ -11,7 +11,7 @@ from pathstop._validation import FloatArray, as_trajectory, check_choice
 from pathstop.errors import InvalidInputError
 from pathstop.final_stop import reduced_acceleration_limits
 from pathstop.limits import Limits
-from pathstop.methods import METHODS, make_method
+from pathstop.methods import METHODS, AliOptions, check_options, make_method
 from pathstop.methods.base import StepLimits, velocity_and_acceleration
 from pathstop.path import KEEP_BEHIND, DesiredPath
 from pathstop.status import StepInfo, StepStatus, StopperState
@@ -98,6 +98,9 @@ class Stopper:
         cycle times and positions of several radians), a stop keeps that share free instead
         (:func:`rounding_margins`, set when the stop starts); a first sample at which it would
         exceed :data:`MAX_ROUNDING_MARGIN` raises :class:`InvalidInputError`.
+    options
+        :class:`~pathstop.AliOptions` of ``method="ali"`` (default: ``AliOptions()``); other
+        methods take none.
 
     Examples
     --------
@@ -126,6 +129,7 @@ class Stopper:
         method: str = "ali",
         final_stop: bool = True,
         margin: float = DEFAULT_MARGIN,
+        options: AliOptions | None = None,
     ) -> None:
         if not isinstance(limits, Limits):
             raise InvalidInputError(
@@ -140,7 +144,8 @@ class Stopper:
         self.method = method
         self.final_stop = bool(final_stop)
         self.margin = float(margin)
-        self._method = make_method(method)
+        self.options = check_options(options, method)
+        self._method = make_method(method, self.options)
         # the method computes its step from the last three commands (its own final stop, or none)
         self._from_history = not (self.final_stop and not self._method.own_final_stop)
         n = limits.n_axes
@@ -438,7 +443,7 @@ class Stopper:
                     return None
                 kind = q_d_k.dtype.kind
                 if kind == "f" and q_d_k.dtype.itemsize == 8:
-                    sample = q_d_k.tolist()  # already Python floats  # type: ignore[assignment]
+                    sample = q_d_k.tolist()  # already Python floats
                 elif kind in "fiu":
                     sample = [float(x) for x in q_d_k.tolist()]
                 else:

@@ -9,26 +9,28 @@ step -- at a fraction of the cost per step. ``"ali"`` in :data:`pathstop.methods
 setting the environment variable ``PATHSTOP_PURE_PYTHON=1`` before :mod:`pathstop` is imported
 forces the Python class. :data:`ALI_COMPILED` tells which one ``"ali"`` is.
 
-The tunables of the method are the class attributes of :class:`~pathstop.methods.ali.Ali`
-(``final_share``, ``newton_steps``, ...): :class:`AliCompiled` reads them when it is made, so
-changing one on ``Ali`` (as :mod:`benchmarks.ablation` does) changes both implementations. If a
-function of the reference has been replaced (``pathstop.curve.segment`` by the ablation, a method
-of ``Ali``), or a tunable has a value the C port does not take (a negative count, a
-``viable_depth`` or ``viable_cubic_depth`` over :data:`MAX_VIABLE_DEPTH`), an
-:class:`AliCompiled` made then runs the Python reference instead (:attr:`AliCompiled.compiled`
-is ``False``), so that what runs is always what the Python code says.
+An :class:`AliCompiled` runs with the same :class:`~pathstop.methods.ali.options.AliOptions`
+and :class:`~pathstop.methods.ali.tuning.Tuning` as the reference and passes them to the core
+when it is made. If a function the reference calls has been replaced (a method of ``Ali``,
+``pathstop.curve.segment``), or the tuning has a value the core does not take (a negative
+count), it runs the Python reference instead (:attr:`AliCompiled.compiled` is ``False``), so that
+what runs is always what the Python code says.
 """
 
 from __future__ import annotations
 
 import os
+from dataclasses import asdict
 from typing import Any
 
 import pathstop.curve as _curve
 import pathstop.final_stop as _final_stop
-import pathstop.methods.ali as _ali
+import pathstop.methods.ali.final_approach as _approach
+import pathstop.methods.ali.method as _method
 import pathstop.methods.axis_stop as _axis_stop
-from pathstop.methods.ali import Ali
+from pathstop.methods.ali.method import Ali
+from pathstop.methods.ali.options import MAX_VIABLE_DEPTH, AliOptions
+from pathstop.methods.ali.tuning import TUNING, Tuning
 from pathstop.methods.base import BrakingMethod
 
 __all__ = ["ALI", "ALI_COMPILED", "COMPILED_AVAILABLE", "PURE_PYTHON", "AliCompiled"]
@@ -46,53 +48,13 @@ PURE_PYTHON = os.environ.get("PATHSTOP_PURE_PYTHON", "").strip() not in ("", "0"
 ALI_COMPILED = COMPILED_AVAILABLE and not PURE_PYTHON
 """``"ali"`` runs the compiled core (else the Python :class:`~pathstop.methods.ali.Ali`)."""
 
-_INT_TUNABLES = (
-    "capacity_window",
-    "newton_steps",
-    "search_points",
-    "plan_max_steps",
-    "rescue_points",
-    "joint_newton_steps",
-    "plan_factors_skipped",
-    "line_newton_steps",
-    "rescue_halvings",
-    "viable_depth",
-    "viable_cubic_depth",
-    "line_samples_after",
-    "rest_newton_steps",
-    "joint_range_newton_steps",
-)
-_FLOAT_TUNABLES = (
-    "final_share",
-    "reach_margin",
-    "join_share",
-    "reach_floor",
-    "arrival_credit",
-    "beyond_reserve",
-    "straight_tolerance",
-    "rest_margin",
-    "line_share",
-    "line_alignment",
-    "viable_margin",
-    "straight_reach_floor",
-    "straight_arrival_credit",
-    "rest_line_share",
-    "joint_final_share",
-    "rest_stop_share",
-    "joint_straight_share",
-)
-_BOOL_TUNABLES = ("wide_search", "line_stop_at_rest", "rest_stop_recheck", "rest_onset_ramp")
-MAX_VIABLE_DEPTH = 64
-"""The deepest ``Ali.viable_depth`` and ``viable_cubic_depth`` the C core takes (its predicted
-samples live on the stack); a deeper one runs the Python reference."""
-
-
 _REFERENCE_NAMES = (
     (_curve, ("segment", "tangent", "curvature", "SegmentCache")),
-    (_ali, ("SegmentCache", "reduced_acceleration_limit", "axis_stop_velocities")),
-    (_ali, ("_own_stop_distance", "_least_distance_to_turn")),
-    (_ali, ("_eased", "_eased_limit", "_eased_limits")),
-    (_ali, ("can_keep_limits", "math", "StepOutcome", "ActiveConstraint")),
+    (_method, ("SegmentCache", "reduced_acceleration_limit", "axis_stop_velocities")),
+    (_method, ("own_stop_distance", "least_distance_to_turn", "eased_limit", "eased_limits")),
+    (_method, ("can_keep_limits", "math", "StepOutcome", "ActiveConstraint")),
+    (_approach, ("eased", "eased_limit", "eased_limits", "reduced_acceleration_limit")),
+    (_approach, ("own_stop_distance", "least_distance_to_turn", "reduced_acceleration_limits")),
     (_final_stop, ("_steps_for_ratio", "reduced_acceleration_limit")),
     (_axis_stop, ("_axis_velocity", "_ramp_down_loss", "axis_stop_velocities")),
 )
@@ -113,37 +75,23 @@ def _reference_functions() -> tuple[object, ...]:
 _REFERENCE = _reference_functions()
 
 
-def _tunables() -> dict[str, Any] | None:
-    """The tunables of :class:`Ali` for the C core, or ``None`` if the port cannot take them."""
-    values: dict[str, Any] = {}
-    for name in _INT_TUNABLES:
-        value = getattr(Ali, name)
-        if type(value) is not int or value < 0:
-            return None
-        values[name] = value
-    if max(values["viable_depth"], values["viable_cubic_depth"]) > MAX_VIABLE_DEPTH:
+def _core_arguments(options: AliOptions, tuning: Tuning) -> dict[str, Any] | None:
+    """The keyword arguments of the C core, or ``None`` if it cannot run this reference."""
+    values: dict[str, Any] = {**asdict(options), **asdict(tuning)}
+    depth = values.pop("cubic_depth")
+    values["viable_cubic_depth"] = options.viable_depth if depth is None else depth
+    counts = [value for value in values.values() if type(value) is int]
+    if min(counts) < 0 or tuning.replan_every < 1 or tuning.capacity_window < 1:
         return None
-    replan_every = Ali.replan_every
-    if type(replan_every) is not int or replan_every < 1 or Ali.capacity_window < 1:
+    if values["viable_cubic_depth"] > MAX_VIABLE_DEPTH:
         return None
-    values["replan_every"] = replan_every
-    for name in _FLOAT_TUNABLES:
-        value = getattr(Ali, name)
-        if type(value) not in (int, float):
-            return None
-        values[name] = float(value)
-    for name in _BOOL_TUNABLES:
-        value = getattr(Ali, name)
-        if type(value) is not bool:
-            return None
-        values[name] = value
-    for name in ("plan_jerk_factors", "geometry_fractions"):
-        seq = getattr(Ali, name)
-        if not isinstance(seq, (tuple, list)) or any(type(x) not in (int, float) for x in seq):
-            return None
-        values[name] = tuple(float(x) for x in seq)
     if _reference_functions() != _REFERENCE:
         return None
+    for name, value in values.items():
+        if isinstance(value, tuple):
+            values[name] = tuple(float(x) for x in value)
+        elif type(value) is not int and type(value) is not bool:
+            values[name] = float(value)
     return values
 
 
@@ -159,13 +107,14 @@ if COMPILED_AVAILABLE:
         name = "ali"
         own_final_stop = True
 
-        def __init__(self) -> None:
-            tunables = _tunables()
-            self.compiled = tunables is not None
+        def __init__(self, options: AliOptions | None = None, tuning: Tuning = TUNING) -> None:
+            options = AliOptions() if options is None else options
+            arguments = _core_arguments(options, tuning)
+            self.compiled = arguments is not None
             """``False`` if this object runs the Python reference (see the module docstring)."""
-            if tunables is None:
+            if arguments is None:
                 super().__init__(**_UNUSED_CORE)  # a valid core that never steps
-                reference = Ali()
+                reference = Ali(options, tuning)
                 # instance attributes come before the C type's methods
                 self.__dict__.update(
                     step=reference.step,
@@ -174,7 +123,7 @@ if COMPILED_AVAILABLE:
                     before_revision=reference.before_revision,
                 )
             else:
-                super().__init__(**tunables)
+                super().__init__(**arguments)
 
     _UNUSED_CORE: dict[str, Any] = {
         "final_share": 0.9,

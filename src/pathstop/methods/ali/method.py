@@ -24,7 +24,7 @@ parameter ``s(k)`` that never decreases -- and changes how ``s(k)`` is chosen:
    no axis also brakes harder than its own final stop, eqs. (7)-(10) per axis in joint space
    (with all but 1e-4 of its jerk while the received path ahead stays one line, 0.99 of it
    from a bend on or where the desired comes to rest; (10) with the whole jerk, so that the
-   rounding of the positions never accumulates, see :func:`_eased_limits`), and the unreceived
+   rounding of the positions never accumulates, see :func:`eased_limits`), and the unreceived
    path gets no reserve: on a line the desired timing cannot matter. Once the rest of such a
    stop lies on received samples of the line (up to the sample it ends before; also where the
    desired comes to rest), the step is exactly each axis' own final stop (``line_share`` of
@@ -70,8 +70,15 @@ from pathstop.curve import SegmentCache
 from pathstop.final_stop import (
     final_stop_steps,
     reduced_acceleration_limit,
-    reduced_acceleration_limits,
 )
+from pathstop.methods.ali.final_approach import (
+    eased_limit,
+    eased_limits,
+    least_distance_to_turn,
+    own_stop_distance,
+)
+from pathstop.methods.ali.options import AliOptions
+from pathstop.methods.ali.tuning import TUNING, Tuning
 from pathstop.methods.axis_stop import axis_stop_velocities, can_keep_limits
 from pathstop.methods.base import BrakingMethod, StepLimits, StepOutcome
 from pathstop.path import DesiredPath
@@ -122,160 +129,11 @@ class Ali(BrakingMethod):
     name = "ali"
     own_final_stop = True
 
-    final_share = 0.9
-    """Share of the jerk capacity that the final ramp plans with; the rest absorbs changes of
-    the capacity from step to step."""
-    capacity_window = 5
-    """Steps over which the smallest upward jerk capacity is taken for the final ramp (10
-    until session 4: slower short stops; 4 and less send more stops off the path)."""
-    newton_steps = 4
-    """Newton steps on the linearised feasible range when the planned ``s`` fails the check."""
-    search_points = 24
-    """Points per side of the search that follows the Newton steps."""
-    wide_search = True
-    """If neither side of the search finds a step within the limits, search again over all of
-    ``[s(k-1), newest sample]``: where the desired slows down, the only steps within the limits
-    may lie well ahead of a plan that brakes (False: as before session 10; then a stop with
-    ``arrival_credit`` 0.5 on corpus seed 1 leaves the path)."""
-    plan_jerk_factors: tuple[float, ...] = (10.0, 3.0, 1.0 / 0.9, 1.0, 0.6)
-    """Jerks tried for a look-ahead plan, as multiples of the final ramp's jerk, the hardest
-    first (every plan is checked exactly; until session 7 ``(1 / 0.9, 1, 0.6)``: corpus curved
-    p95 1.389 instead of 1.364)."""
-    plan_factors_skipped = 2
-    """While a checked plan exists, the first this many ``plan_jerk_factors`` are not tried:
-    then they rarely give a plan and each costs a plan's exact check (tried always, the same
-    gain costs a per-step p99 over 20 µs)."""
-    plan_max_steps = 2000
-    """Longest look-ahead plan simulated."""
-    replan_every = 1
-    """While a checked plan exists, a better one is sought every this many steps (2 until
-    session 6: corpus p95 1.44 instead of 1.40, at about the same compute per step)."""
-    reach_margin = 2.5
-    """The rest of the stop is taken as this many times its estimated length."""
-    reach_floor = 1.0
-    """Steps added to the estimated length of the rest of the stop (2 until session 11: corpus
-    curved p95 1.273 instead of 1.250 with the other defaults of today)."""
-    straight_reach_floor = 2.0
-    """``reach_floor`` where the received path was straight at the trigger: a straight path may
-    turn back along itself within a few samples of it."""
-    straight_arrival_credit = 0.0
-    """``arrival_credit`` there: the credit counts on samples that carry the path on."""
-    arrival_credit = 0.5
-    """Share of the stop's estimated steps credited, as samples, to the unreceived path: they
-    arrive while the robot gets there (0 until session 11: corpus curved p95 1.364 instead of
-    1.250; before the four-step check and ``straight_arrival_credit`` it sent stops off the
-    path)."""
-    beyond_reserve = 3.0
-    """Multiple of ``A (d + 1)``, the most a desired trajectory within the limits can steepen
-    its curve over ``d`` samples beyond the newest one (``A``: its acceleration limit in
-    rad/sample^2), that the final ramp plans with (the ablation measures 1 and 2: faster
-    stops, but more that leave the path)."""
-    rescue_points = 12
-    """Less braking steps tried when the chosen one leaves no feasible next step."""
-    rescue_halvings = 8
-    """If none of the ``rescue_points`` does, steps braking less by ``2**-j`` of the same
-    interval are tried, ``j`` from ``ceil(log2(rescue_points))`` to this (the feasible corridor
-    of a path whose axes run near their limits can be narrower than the points' spacing; 0:
-    none, as before session 9: then stop-map triggers 408, 409 and 4065 leave the path)."""
-    viable_depth = 4
-    """Steps checked after the chosen one, on the path continued by as many extrapolated
-    samples, before it is taken (1 until session 9: then stop-map triggers 1526 and 7624 leave
-    the path, where the dead end shows two steps after the step that caused it; 2 until
-    session 11: with the arrival credit, 5 stop-map stops leave the path)."""
-    viable_margin = 0.03
-    """Share of each limit kept free in the steps that check looks ahead: the chosen step keeps
-    clear of the edge of a narrow corridor, since the samples it predicts are not the ones that
-    arrive (0: as before session 9; 2 of the 10,000 KR 16-2 stop-map stops off the path)."""
-    viable_cubic_depth = 4
-    """Steps that check also takes on the path continued by the cubic through the last four
-    samples (0: none; a desired trajectory whose jerk holds is predicted exactly by it, one
-    whose jerk changes by the quadratic; with 0, stop-map trigger 4229 leaves the path, with 1
-    the clean fuzz program 20291368, with 2 until session 14 corpus seed 15's
-    ``corner/771287210/blend-middle@418``; 4 is as deep as on the quadratic one)."""
-    straight_tolerance = 1e-9
-    """Largest distance of the received curve from a line at the trigger, relative to its chord
-    per sample, for which the final ramp is planned per axis in joint space (negative: never;
-    then lines stop 2 % slower, see ``docs/robust-ali.md``)."""
-    joint_final_share = 0.99
-    """``final_share`` of the joint-space ramp of straight paths (``final_share`` 0.9 until session
-    12: it starts the ramp-down before the exact line stop fits, and on corpus seeds 0 and 1
-    one and two more line stops were a step slower than ``ali-paper``)."""
-    joint_straight_share = 0.9999
-    """``joint_final_share`` of the joint-space ramp where the desired does not come to rest
-    within the stop (``rest_margin``), until the first step at which the received curve ahead of
-    ``s`` is not one line; from that step on, ``joint_final_share``. A line's stop that ends
-    beyond the newest sample needs all but the rounding of the jerk to be as fast as
-    ``ali-paper``; where the line then bends into a blend just beyond the newest sample, the
-    ramp needs the margin of ``joint_final_share`` to land on the path."""
-    rest_stop_share = 1.0
-    """Where the desired comes to rest within the stop (``rest_margin``), the joint-space ramp
-    of straight paths runs all the same once each axis' own stop (``joint_final_share`` of its
-    jerk) ends within this share of the least distance the desired needs before it can turn
-    back: braking with its whole jerk and no acceleration limit from its velocity and
-    acceleration at the newest sample. 0: never (until session 13: 4, 3, 5, 6, 5 of corpus
-    seeds 0-4's 1,000 line stops slower than ``ali-paper``, 1, 1, 2, 2, 3 with it)."""
-    rest_onset_ramp = True
-    """Where that test fails, whether the joint-space ramp still runs a step while each axis'
-    own stop builds up its deceleration (or holds it) that step, and each axis could still
-    bring its velocity to zero, braking with its whole jerk within its acceleration limit,
-    before that point. Such a step brakes only harder and sooner than the ramp in ``s``; the
-    test is made each step, and the ramp in ``s`` takes over where it fails (False: as in
-    session 13, when 1, 1, 2, 2, 3 of corpus seeds 0-4's 1,000 line stops were slower than
-    ``ali-paper``; 1, 0, 0, 0, 1 with it, before ``joint_range_newton_steps``)."""
-    rest_stop_recheck = True
-    """Whether that test is made again at each later step (a desired that keeps moving forward
-    moves that point ahead), not only at the first (at the first step alone, the three line
-    stops of corpus seed 0 it makes as fast as ``ali-paper``'s stay a step slower)."""
-    joint_newton_steps = 1
-    """Linearisations of the joint-space ramp again where it put ``s`` (0: the linearisation at
-    the zero-jerk continuation alone, which brakes too hard where the desired timing slows
-    within the step and sends stops at the end of a line off the path)."""
-    rest_newton_steps = 4
-    """``joint_newton_steps`` of the joint-space ramp where the desired comes to rest within the
-    stop (``rest_stop_share``): its timing slows most within a step there (with 1, the clean
-    fuzz program ``full`` 20285409 rebounds with session 10's checks)."""
-    joint_range_newton_steps = 4
-    """Linearisations of the feasible range again where the joint-space ramp put ``s``, as the
-    exact line stop does (0 until session 14: the range linearised at the zero-jerk
-    continuation alone cut the ramp's jerk to 0.989-0.999 of the limit at its onset, and 4
-    more of corpus seeds 0-9's 10,000 line stops took a step more than ``ali-paper``'s)."""
-    rest_margin = 1.0
-    """A straight path whose desired trajectory comes to rest within this many times the samples
-    a per-axis stop passes keeps the ramp in ``s`` (it may turn back there)."""
-    geometry_fractions: tuple[float, ...] = (0.5, 1.0)
-    """Points of the rest of the stop (fractions of its length) where the geometry is read."""
-    join_share = 0.25
-    """Share of each axis' limits that a join onto a corrected path may use by itself."""
-    line_share = 0.999999
-    """Share of each axis' jerk limit that the exact line stop plans with (the rest absorbs
-    rounding: with the whole limit the step that holds a stop needs about 1e-7 more). 0: no
-    exact line stop (before session 8: 98 of the corpus' 1,000 line stops a step slower than
-    ``ali-paper``, 7 with it). 0.9999 until session 12: since the line stop runs a step
-    earlier, that share takes a step more than the closed-form one-axis stop, which needs
-    ``1 - 1e-6`` of the jerk."""
-    line_newton_steps = 4
-    """Newton steps of the exact line stop, for its ``s`` and for the feasible range there."""
-    line_alignment = 1e-6
-    """Largest component of the command's velocity and acceleration across the line, relative to
-    the one along it, for which the exact line stop is taken."""
-    line_samples_after = 0
-    """Samples that must be received, and on the line, after the one the exact line stop ends
-    before (the curve up to a received sample never changes; 1 until session 12: with the other
-    defaults of that change, 7 instead of 5 of corpus seed 0's 1,000 line stops slower than
-    ``ali-paper``)."""
-    line_stop_at_rest = True
-    """Whether the exact line stop also runs on a path straight at the trigger whose desired
-    comes to rest within the stop (``rest_margin``), once it ends on received samples (False
-    until session 12: in the 100,000-case fuzz sweep 5 more clean stops failed, 4 rebounds and
-    the ``PATH_END`` of ``full`` 20307873)."""
-    rest_line_share = 0.9999
-    """``line_share`` of the line stop where the desired comes to rest within the stop (with
-    either ramp): its stop ends next to where the desired comes to rest
-    (with ``line_share``, 0.99999 and more, the clean fuzz program ``full`` 20329888, whose
-    desired rests one sample after the trigger, has no step within the limits at its second
-    step)."""
-
-    def __init__(self) -> None:
+    def __init__(self, options: AliOptions | None = None, tuning: Tuning = TUNING) -> None:
+        self._options = AliOptions() if options is None else options
+        self._tuning = tuning
+        depth = tuning.cubic_depth
+        self._cubic_depth = self._options.viable_depth if depth is None else depth
         self._cache = SegmentCache()
         self._s_hist: list[float] | None = None
         self._capacities: list[float] = []
@@ -315,7 +173,7 @@ class Ali(BrakingMethod):
 
     def _line_jerk_share(self) -> float:
         """Share of the jerk limits the exact line stop plans with."""
-        return self.rest_line_share if self._rest_start else self.line_share
+        return self._tuning.rest_line_share if self._rest_start else self._tuning.line_share
 
     # -- the curve -------------------------------------------------------------------------
 
@@ -443,7 +301,7 @@ class Ali(BrakingMethod):
         straight = False  # the received path from s1 on is one line (tested when needed)
         tested = False  # ... and tested this step
         onset = False  # the joint-space ramp runs this step only: its braking still builds up
-        if self._steps == 1 and self.straight_tolerance >= 0.0:
+        if self._steps == 1 and self._options.straight_tolerance >= 0.0:
             straight, tested = self._straight(path, s1), True
             self._straight_start = straight
             self._rest_start = straight and self._comes_to_rest(path, v1, limits)
@@ -452,7 +310,7 @@ class Ali(BrakingMethod):
             )
             onset = straight and not self._joint_ramp and self._onset_brakes_first(v1, a1, limits)
             onset = onset and self._stop_ends_before_rest(path, q1, v1, a1, limits, halt=True)
-        elif self._straight_start and not self._joint_ramp and self.rest_stop_recheck:
+        elif self._straight_start and not self._joint_ramp and self._tuning.rest_stop_recheck:
             if self._stop_ends_before_rest(path, q1, v1, a1, limits):
                 # the desired can no longer turn back before each axis' own stop ends
                 straight, tested = self._straight(path, s1), True
@@ -468,7 +326,7 @@ class Ali(BrakingMethod):
         elif path.revision != self._revision:
             self._start_join(path, s1, q1, limits)
         plan = self._plan if self._plan_revision == path.revision else None
-        if plan is not None and self._steps % self.replan_every:
+        if plan is not None and self._steps % self._tuning.replan_every:
             # between attempts to improve it, follow the checked plan
             s, q = self._follow(path, plan, s1, q1)
             self._s_hist = [s, s1, s2]
@@ -496,7 +354,7 @@ class Ali(BrakingMethod):
         # (3.) the final stop of Section II-B on the scalar s
         # (on a path straight at the trigger, with no reserve for the unreceived path: its timing
         # cannot matter to the joint-space ramp below)
-        reserve = 0.0 if ramp else self.beyond_reserve
+        reserve = 0.0 if ramp else self._options.beyond_reserve
         if ramp and not tested:
             straight = self._straight(path, s1)  # still straight ahead?
         jerk_final = self._final_jerk(
@@ -509,15 +367,15 @@ class Ali(BrakingMethod):
             jerk_final = max(jerk_final, 1e-12 * acc_s)
             s_ramp = sigma1 - reduced_acceleration_limit(sigma1, alpha1, acc_s, jerk_final)
             line = (
-                (ramp or (self.line_stop_at_rest and self._straight_start))
-                and self.line_share > 0.0
+                (ramp or (self._tuning.line_stop_at_rest and self._straight_start))
+                and self._tuning.line_share > 0.0
                 and self._line_stop_fits(path, s1, q1, v1, a1, limits)
             )
             if line:
                 # (3.) the exact line stop: each axis' own final stop, (7)-(10) with kappa of (8)
                 share = self._line_jerk_share()
-                # (with the whole jerk in (10): see _eased_limits)
-                reduced = _eased_limits(
+                # (with the whole jerk in (10): see eased_limits)
+                reduced = eased_limits(
                     v1,
                     a1,
                     limits.acc_target,
@@ -526,25 +384,26 @@ class Ali(BrakingMethod):
                 )
                 sigma_acc = self._joint_floor(
                     path, sigma_lin, slope, q_lin, s1, s_top, q1, v1, reduced,
-                    self.line_newton_steps,
+                    self._tuning.line_newton_steps,
                 )  # fmt: skip
             elif ramp:
                 # and no axis braking harder than its own final stop, (7)-(10) in joint space
                 if not straight:
                     self._bent_ahead = True  # a bend ahead: joint_final_share from now on
                 if self._bent_ahead or self._rest_start:
-                    share = self.joint_final_share
+                    share = self._tuning.joint_final_share
                 else:
-                    share = self.joint_straight_share  # on a line so far: all but rounding
+                    share = self._tuning.joint_straight_share  # on a line so far: all but rounding
                 jerk_t = limits.jerk_target
-                reduced = [  # (with the whole jerk in (10): see _eased_limits)
-                    _eased_limit(v, a, acc, share * jerk, jerk)
+                reduced = [  # (with the whole jerk in (10): see eased_limits)
+                    eased_limit(v, a, acc, share * jerk, jerk)
                     for v, a, acc, jerk in zip(v1, a1, limits.acc_target, jerk_t)
                 ]
+                tuning = self._tuning
+                newton = tuning.rest_newton_steps if self._rest_start else tuning.joint_newton_steps
                 joint = self._joint_floor(
-                    path, sigma_lin, slope, q_lin, s1, s_top, q1, v1, reduced,
-                    self.rest_newton_steps if self._rest_start else self.joint_newton_steps,
-                )  # fmt: skip
+                    path, sigma_lin, slope, q_lin, s1, s_top, q1, v1, reduced, newton
+                )
                 sigma_acc = max(joint, s_ramp)
             else:
                 sigma_acc = s_ramp
@@ -557,7 +416,9 @@ class Ali(BrakingMethod):
         if line or ramp:
             # the line stop and the joint-space ramp run at the jerk limit: the range linearised
             # at s_lin would cut them short, so linearise it again where s is
-            for _ in range(self.line_newton_steps if line else self.joint_range_newton_steps):
+            for _ in range(
+                self._tuning.line_newton_steps if line else self._tuning.joint_range_newton_steps
+            ):
                 at = min(max(s1 + sigma, s1), s_top)
                 shift_at = self._shift_range(
                     self._slope(path, at), self._point(path, at), q1, v1, a1, limits
@@ -582,9 +443,9 @@ class Ali(BrakingMethod):
             feasible = True
         elif feasible and limits.final_stop and jerk_final > 0.0 and acc_s > 0.0:
             new_plan = None
-            factors = self.plan_jerk_factors
+            factors = self._tuning.plan_jerk_factors
             if plan is not None:
-                factors = factors[self.plan_factors_skipped :]
+                factors = factors[self._tuning.plan_factors_skipped :]
             for factor in factors:  # the most aggressive first
                 iterations += 1
                 new_plan = self._braking_plan(
@@ -678,7 +539,7 @@ class Ali(BrakingMethod):
         nominal = float(math.floor(s1) + 2) - s1
         length = nominal
         for e, ab, jb in zip(gap, limits.acc_target, limits.jerk_target):
-            share = self.join_share
+            share = self._options.join_share
             length = max(
                 length,
                 sigma * math.sqrt(5.78 * abs(e) / (share * ab)),
@@ -747,7 +608,7 @@ class Ali(BrakingMethod):
         ``reserve`` times the second is used there (``beyond_reserve``, or 0 on a straight path).
         """
         self._capacities.append(jerk_up)
-        del self._capacities[: -self.capacity_window]
+        del self._capacities[: -self._tuning.capacity_window]
         capacity = min(self._capacities)
         # on a path still straight ahead with the joint-space ramp (``straight``), each axis'
         # own final stop covers what the capacities guard against: the geometry alone bounds
@@ -761,15 +622,18 @@ class Ali(BrakingMethod):
             # (a path straight at the trigger may turn back along itself: there its own floor
             # and credit)
             if self._straight_start:
-                floor, credit = self.straight_reach_floor, self.straight_arrival_credit
+                floor, credit = (
+                    self._tuning.straight_reach_floor,
+                    self._tuning.straight_arrival_credit,
+                )
             else:
-                floor, credit = self.reach_floor, self.arrival_credit
+                floor, credit = self._tuning.reach_floor, self._options.arrival_credit
             steps = sigma1 / peak + peak / jerk + floor if peak > 0 else 0.0
-            reach = self.reach_margin * sigma1 * steps
+            reach = self._tuning.reach_margin * sigma1 * steps
             # samples that arrive while the robot gets there are known by then (a credit of
             # arrival_credit of the stop's steps)
             beyond = max(s1 + reach - s_top - credit * steps, 0.0)
-            for fraction in self.geometry_fractions:
+            for fraction in self._tuning.geometry_fractions:
                 slopes = self._slope(path, min(s1 + fraction * reach, s_top))
                 if fraction == 1.0 and beyond > 0.0:
                     bends = self._bend(path, s_top)
@@ -787,7 +651,7 @@ class Ali(BrakingMethod):
                         jerk = min(jerk, jerk_t[i] / abs(g))
         if jerk == math.inf:
             jerk = capacity  # no slope anywhere: nothing but the capacities to go by
-        return jerk * self.final_share
+        return jerk * self._options.final_share
 
     def _straight(self, path: DesiredPath, s1: float, last: int | None = None) -> bool:
         """True if the received curve from a few samples behind ``s1`` lies on one line.
@@ -805,7 +669,7 @@ class Ali(BrakingMethod):
         if norm == 0.0:
             return False
         unit = [x / norm for x in chord]
-        tolerance = self.straight_tolerance * norm / (k - first)
+        tolerance = self._options.straight_tolerance * norm / (k - first)
         if tolerance >= 0.0:
             size = max(max(abs(x) for x in base), max(abs(x) for x in path.sample(k)))
             tolerance = max(tolerance, _ROUNDING * size)
@@ -833,18 +697,18 @@ class Ali(BrakingMethod):
         the distance of ``_rooms_to_turn``; a stop that ends within ``rest_stop_share`` of that
         point stays on the line the desired travels, whatever it does later.
         """
-        share = self.rest_stop_share
+        share = self._tuning.rest_stop_share
         rooms = self._rooms_to_turn(path, q1, v1, limits) if share > 0.0 else None
         if rooms is None:
             return False
-        acc_t, jerk_t, most = limits.acc_target, limits.jerk_target, self.plan_max_steps
+        acc_t, jerk_t, most = limits.acc_target, limits.jerk_target, self._tuning.plan_max_steps
         for i, sign, room in rooms:
             speed, acc = abs(v1[i]), sign * a1[i]
             if halt:
-                ours = _least_distance_to_turn(speed, acc, jerk_t[i], most, acc_t[i])
+                ours = least_distance_to_turn(speed, acc, jerk_t[i], most, acc_t[i])
             else:
-                jerk = self.joint_final_share * jerk_t[i]
-                ours = _own_stop_distance(speed, acc, acc_t[i], jerk, most)
+                jerk = self._tuning.joint_final_share * jerk_t[i]
+                ours = own_stop_distance(speed, acc, acc_t[i], jerk, most)
             if not ours <= share * room:
                 return False
         return True
@@ -877,7 +741,7 @@ class Ali(BrakingMethod):
                 return None
             jerk_c = limits.jerk_check[i]
             jerk_d = jerk_c * (jerk_c / limits.jerk_target[i]) * (1.0 + 1e-6)
-            desired = _least_distance_to_turn(v_d, a_d, jerk_d, self.plan_max_steps)
+            desired = least_distance_to_turn(v_d, a_d, jerk_d, self._tuning.plan_max_steps)
             rooms.append((i, sign, sign * (q_k[i] - q1[i]) + desired))
         return rooms
 
@@ -887,13 +751,15 @@ class Ali(BrakingMethod):
         Each axis' own stop is (7)-(10) with ``joint_final_share`` of its jerk: it builds up its
         deceleration, or holds it at the limit, until its ramp-down.
         """
-        if not self.rest_onset_ramp:
+        if not self._tuning.rest_onset_ramp:
             return False
         for v, a, acc, jerk in zip(v1, a1, limits.acc_target, limits.jerk_target):
             if v == 0.0:
                 continue
             along = a if v > 0.0 else -a
-            decel = reduced_acceleration_limit(abs(v), along, acc, self.joint_final_share * jerk)
+            decel = reduced_acceleration_limit(
+                abs(v), along, acc, self._tuning.joint_final_share * jerk
+            )
             if -decel > along:
                 return False
         return True
@@ -924,7 +790,7 @@ class Ali(BrakingMethod):
                 steps = max(steps, v / acc + acc / jerk)
             else:
                 steps = max(steps, 2.0 * math.sqrt(v / jerk))
-        return to_rest < self.rest_margin * 0.5 * steps
+        return to_rest < self._tuning.rest_margin * 0.5 * steps
 
     def _joint_floor(
         self,
@@ -983,7 +849,7 @@ class Ali(BrakingMethod):
                 if 0.0 < limit <= acc and abs(a) - jerk > limit + 1e-6 * jerk:
                     return False
         k = path.newest
-        after = self.line_samples_after
+        after = self._tuning.line_samples_after
         first = math.floor(s1) + 1
         if first + after > k:
             return False
@@ -1005,7 +871,7 @@ class Ali(BrakingMethod):
             most = room[i] * (1.0 + 1e-12)
             jerk = jerks[i]
             speed, acc, distance = abs(v), sign * a1[i], 0.0
-            for _ in range(self.plan_max_steps):
+            for _ in range(self._tuning.plan_max_steps):
                 decel = reduced_acceleration_limit(speed, acc, acc_t[i], jerk)  # (7)-(10)
                 speed_next = max(speed + max(-decel, acc - jerk), 0.0)  # (13), (14)
                 acc, speed = speed_next - speed, speed_next
@@ -1034,7 +900,7 @@ class Ali(BrakingMethod):
         m: int,
     ) -> bool:  # fmt: skip
         """The rest of :meth:`_line_stop_fits` for a stop that ends before sample ``m``."""
-        last = m + self.line_samples_after
+        last = m + self._tuning.line_samples_after
         if not self._straight(path, s1, last):
             return False
         chord = [b - a for a, b in zip(q1, path.samples[last - path.offset])]
@@ -1044,7 +910,7 @@ class Ali(BrakingMethod):
         unit = [x / norm for x in chord]
         for row in (v1, a1):
             along, across = _along_across(row, unit)
-            if across > self.line_alignment * abs(along) + 1e-15:
+            if across > self._tuning.line_alignment * abs(along) + 1e-15:
                 return False
         self._line_end = m
         return True
@@ -1118,8 +984,8 @@ class Ali(BrakingMethod):
         k = path.newest
         if k - 2 < path.offset:
             return True
-        if self.viable_margin > 0.0:
-            keep = 1.0 - self.viable_margin
+        if self._options.viable_margin > 0.0:
+            keep = 1.0 - self._options.viable_margin
             limits = StepLimits(
                 [x * keep for x in limits.acc_target],
                 [x * keep for x in limits.jerk_target],
@@ -1128,7 +994,10 @@ class Ali(BrakingMethod):
                 limits.final_stop,
             )
         samples = path.samples
-        for cubic, depth in ((False, max(self.viable_depth, 1)), (True, self.viable_cubic_depth)):
+        for cubic, depth in (
+            (False, max(self._options.viable_depth, 1)),
+            (True, self._cubic_depth),
+        ):
             if cubic and (depth < 1 or k - 3 < path.offset):
                 break
             added = 0
@@ -1168,10 +1037,10 @@ class Ali(BrakingMethod):
         ``2**-j`` of that interval (``rescue_halvings``); ``s`` if none does.
         """
         s_hi = min(float(path.newest), s1 + 2.0 * (s - s1))
-        n = self.rescue_points
+        n = self._tuning.rescue_points
         tries = [s + (s_hi - s) * j / n for j in range(1, n + 1)]
         if n > 0:  # then ever closer to s, for a corridor narrower than the points' spacing
-            halvings = range((n - 1).bit_length(), self.rescue_halvings + 1)
+            halvings = range((n - 1).bit_length(), self._tuning.rescue_halvings + 1)
             tries += [s + (s_hi - s) * 2.0**-j for j in halvings]
         for s_try in tries:
             g, q_try = self._violation(path, s_try, s1, q1, v1, a1, limits)
@@ -1251,7 +1120,7 @@ class Ali(BrakingMethod):
             cap = max(acc_s, decel)
             if decel + steps * jerk_s > cap:
                 lo, d, dist = sigma, decel, 0.0
-                for _ in range(self.plan_max_steps):  # no longer than the stop itself
+                for _ in range(self._tuning.plan_max_steps):  # no longer than the stop itself
                     d = min(d + jerk_s, cap)
                     lo -= d
                     if lo <= 0.0:
@@ -1265,7 +1134,7 @@ class Ali(BrakingMethod):
         # a step may take up to the whole jerk of which the ramp plans final_share (the stop of
         # (7)-(10) ends with a step of exactly its jerk, in floats often a rounding more); the
         # exact check decides
-        jerk_most = jerk_s / self.final_share
+        jerk_most = jerk_s / self._options.final_share
         # each step is checked on the curve as soon as it is planned, with the arithmetic of
         # the later steps: most plans that fail do so at their first steps, and the scalar stop
         # after them need not be simulated
@@ -1273,7 +1142,7 @@ class Ali(BrakingMethod):
         qa = q0
         va = [x - y for x, y in zip(q0, q1)]
         aa = [x - y for x, y in zip(va, v1)]
-        for _ in range(self.plan_max_steps):
+        for _ in range(self._tuning.plan_max_steps):
             sigma = sa - sb
             alpha = sigma - (sb - sc)
             if sigma == 0.0 and alpha == 0.0:
@@ -1321,7 +1190,7 @@ class Ali(BrakingMethod):
         # Newton steps: re-linearise at s and move to the nearest point of the feasible range,
         # nudged inward
         s = s_plan
-        for _ in range(self.newton_steps):
+        for _ in range(self._tuning.newton_steps):
             shift = self._shift_range(self._slope(path, s), q, q1, v1, a1, limits)
             if shift.blocked or shift.lo > shift.hi:
                 break
@@ -1343,13 +1212,13 @@ class Ali(BrakingMethod):
         # only steps within the limits may be well ahead of a plan that brakes)
         span = max(2.0 * (s_plan - s1), 1e-6)
         spans = [(span, span)]
-        if self.wide_search and s_plan + span < s_top:
+        if self._tuning.wide_search and s_plan + span < s_top:
             spans.append((s_top - s_plan, s_plan - s1))
         for up, down in spans:
             previous = {1.0: s_plan, -1.0: s_plan}
-            for j in range(1, self.search_points + 1):
+            for j in range(1, self._tuning.search_points + 1):
                 for side in (1.0, -1.0):
-                    s = s_plan + side * (up if side > 0 else down) * j / self.search_points
+                    s = s_plan + side * (up if side > 0 else down) * j / self._tuning.search_points
                     if s < s1 or s > s_top:
                         continue
                     iterations += 1
@@ -1370,73 +1239,3 @@ class Ali(BrakingMethod):
                     previous[side] = s
         _, s_best, q_best = best
         return s_best, list(q_best), False, iterations
-
-
-def _eased_limits(
-    v1: list[float], a1: list[float], abar: list[float], jbar: list[float], jerk: list[float]
-) -> list[float]:
-    """Eqs. (7)-(10) with the ``kappa`` of (8), planned with ``jbar``, but (10) with ``jerk``.
-
-    ``jerk >= jbar`` is the whole jerk the step may take. (9) puts each axis' deceleration on
-    the profile of (7)-(9) for ``jbar``; (10) only keeps it from easing off by more than the
-    jerk of one step. With ``jbar`` in (10) too, an axis that the rounding of the commanded
-    positions leaves braking a little harder than its profile is never brought back: (10)
-    binds and carries the excess on, the next rounding adds to it, and the last step must take
-    about ``(kappa + 1)`` times the excess of a step more than ``jbar``. Where ``abar / jbar``
-    is hundreds of steps that exceeds what ``jbar`` leaves free, no point of the path is within
-    the limits at the end of the stop, and it ends off the path with a rebound. With the whole
-    jerk in (10), the step eases back onto the profile at once while it is ahead of it by less
-    than ``jerk - jbar``.
-    """
-    profile = reduced_acceleration_limits(v1, [0.0] * len(v1), abar, jbar)  # (7)-(9)
-    return [_eased(p, a, ab, j) for p, a, ab, j in zip(profile, a1, abar, jerk)]
-
-
-def _eased_limit(v1: float, a1: float, abar: float, jbar: float, jerk: float) -> float:
-    """:func:`_eased_limits` for one axis with its own ``kappa`` of (7)."""
-    return _eased(reduced_acceleration_limit(v1, 0.0, abar, jbar), a1, abar, jerk)  # (7)-(9)
-
-
-def _eased(profile: float, a1: float, abar: float, jerk: float) -> float:
-    """Eq. (10) with the whole ``jerk`` of the step, on the ``profile`` of (7)-(9)."""
-    return profile if profile >= abar else max(profile, abs(a1) - jerk)
-
-
-def _own_stop_distance(speed: float, acc: float, abar: float, jbar: float, most: int) -> float:
-    """Distance to rest of one axis' stop by (7)-(10) from ``speed > 0`` and ``acc``.
-
-    ``inf`` if it takes more than ``most`` steps, or if it is no stop within ``jbar``: where the
-    axis is ahead of the profile of (7)-(10), the deceleration left at standstill is more than
-    the jerk can take back (by more than 1e-6 of it).
-    """
-    distance = 0.0
-    most_jerk = jbar * (1.0 + 1e-6)
-    for _ in range(most):
-        decel = reduced_acceleration_limit(speed, acc, abar, jbar)  # (7)-(10)
-        speed_next = max(speed + max(-decel, acc - jbar), 0.0)  # (13), (14)
-        acc_next = speed_next - speed
-        if acc_next - acc > most_jerk:
-            return math.inf
-        acc, speed = acc_next, speed_next
-        distance += speed
-        if speed == 0.0:
-            return distance if -acc <= most_jerk else math.inf
-    return math.inf
-
-
-def _least_distance_to_turn(
-    speed: float, acc: float, jbar: float, most: int, abar: float = math.inf
-) -> float:
-    """Least distance an axis at ``speed > 0`` and ``acc`` travels before its velocity turns.
-
-    Braking with its whole jerk ``jbar`` and its acceleration limit ``abar`` (none by default),
-    until the velocity changes sign; ``inf`` if that takes more than ``most`` steps.
-    """
-    distance = 0.0
-    for _ in range(most):
-        acc = max(acc - jbar, -abar)
-        speed += acc
-        if speed <= 0.0:
-            return distance
-        distance += speed
-    return math.inf
