@@ -1,187 +1,153 @@
-"""Ablation of the robust ALI: each change of `pathstop.methods.ali` switched off on its own.
+"""Ablation of ``"ali"``: each option varied, each stage switched off, on its own.
 
-Run: ``python -m benchmarks.ablation [--cases N] [--seed S]``; writes
-``benchmarks/results/ablation.md``. Every variant runs the same corpus cases, one process.
+Run: ``python -m benchmarks.ablation [--cases N] [--seed S] [--space P] [--workers W]``; writes
+``benchmarks/results/ablation.md``. Every variant runs the same corpus cases
+(``pathstop.corpus.generate(N, seed=S)``) and, with ``--space P``, the stops of the first ``P``
+programs of the tune half of the physical space (``benchmarks.space``; off the path there means
+off the curve by more than its chord gap, without the certificate search). A variant is a set of
+:class:`pathstop.AliOptions` fields, passed as ``options=``, and of private constants
+(:class:`pathstop.methods.ali.tuning.Tuning`), for which the worker process that runs the
+variant registers an ``"ali"`` made with them.
 """
 
 from __future__ import annotations
 
 import argparse
 import time
-from collections.abc import Callable
-from contextlib import AbstractContextManager, nullcontext
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
-from unittest.mock import patch
+from typing import Any
 
 import numpy as np
 
 import pathstop
-import pathstop.curve
 import pathstop.methods
-import pathstop.methods.ali
-from pathstop import corpus
+from benchmarks.space.cases import half_of
+from benchmarks.space.sweep import evaluate_program
+from pathstop import AliOptions, corpus
 from pathstop.bounds import lower_bound_steps
-from pathstop.methods.ali import Ali
+from pathstop.methods.ali.tuning import TUNING
 
 OUT = Path(__file__).parent / "results" / "ablation.md"
+OPTION_NAMES = frozenset(f.name for f in fields(AliOptions))
 
 
-def _linear_segment(path: pathstop.path.DesiredPath, m: int) -> pathstop.curve.Segment:
-    p0, p1 = path.sample(m), path.sample(m + 1)
-    zero = [0.0] * len(p0)
-    return (p0, [b - a for a, b in zip(p0, p1)], zero, zero, zero, zero)
+@dataclass(frozen=True)
+class Variant:
+    """One row: a name and the changes from the defaults."""
+
+    name: str
+    changes: dict[str, Any] = field(default_factory=dict)
+
+    def options(self) -> AliOptions:
+        return replace(AliOptions(), **{k: v for k, v in self.changes.items() if k in OPTION_NAMES})
+
+    def tuning(self) -> dict[str, Any]:
+        return {k: v for k, v in self.changes.items() if k not in OPTION_NAMES}
 
 
-def _tunables(**changes: object) -> Callable[[], AbstractContextManager[object]]:
-    """A variant that sets these tunables of ``Ali``."""
-    return lambda: patch.multiple(Ali, **changes)
+VARIANTS = (
+    Variant("ali (defaults)"),
+    # the options
+    Variant("final_share 1.0", {"final_share": 1.0}),
+    Variant("final_share 0.8", {"final_share": 0.8}),
+    Variant("beyond_reserve 1", {"beyond_reserve": 1.0}),
+    Variant("beyond_reserve 2", {"beyond_reserve": 2.0}),
+    Variant("beyond_reserve inf (the jerk bound alone)", {"beyond_reserve": float("inf")}),
+    Variant("arrival_credit 0 (the stream stops at the trigger)", {"arrival_credit": 0.0}),
+    Variant("arrival_credit 1", {"arrival_credit": 1.0}),
+    Variant("viable_depth 1", {"viable_depth": 1}),
+    Variant("viable_depth 2", {"viable_depth": 2}),
+    Variant("viable_depth 16", {"viable_depth": 16}),
+    Variant("viable_margin 0", {"viable_margin": 0.0}),
+    Variant("viable_margin 0.1", {"viable_margin": 0.1}),
+    Variant("straight_tolerance -1 (no per-axis stop on lines)", {"straight_tolerance": -1.0}),
+    # the stages, switched off
+    Variant("no look-ahead plan", {"plan_jerk_factors": ()}),
+    Variant(
+        "no Newton steps or search when the plan fails the check",
+        {"newton_steps": 0, "search_points": 0},
+    ),
+    Variant("no search beyond both sides of the plan", {"wide_search": False}),
+    Variant("final approach without capacity window", {"capacity_window": 1}),
+    Variant("no halvings in the rescue", {"rescue_halvings": 0}),
+    Variant("no check on the cubic extrapolation", {"cubic_depth": 0}),
+    Variant("no exact line stop", {"line_share": 0.0}),
+    Variant("no reserve for the rest of the stop (reach_margin 1)", {"reach_margin": 1.0}),
+)
 
 
-VARIANTS: dict[str, Callable[[], AbstractContextManager[object]]] = {
-    "ali (all changes)": nullcontext,
-    "straight segments instead of the C2 curve": lambda: patch.object(
-        pathstop.curve, "segment", _linear_segment
-    ),
-    "no look-ahead plan": _tunables(plan_jerk_factors=()),
-    "no Newton/search fallback": _tunables(newton_steps=0, search_points=0),
-    "final ramp without margin or capacity window": _tunables(final_share=1.0, capacity_window=1),
-    "no reserve for the unreceived path (reach_margin 1)": _tunables(reach_margin=1.0),
-    "a smaller reserve (reach_margin 2)": _tunables(reach_margin=2.0),
-    "geometry read at 4 points, reach_margin 1.5": _tunables(
-        geometry_fractions=(0.25, 0.5, 0.75, 1.0), reach_margin=1.5
-    ),
-    "no credit for samples arriving during the stop (arrival_credit 0, reach_floor 2, "
-    "before session 11)": _tunables(arrival_credit=0.0, reach_floor=2.0),
-    "the credit and floor of curves also on paths straight at the trigger "
-    "(straight_reach_floor 1, straight_arrival_credit 0.5)": (
-        _tunables(straight_reach_floor=1.0, straight_arrival_credit=0.5)
-    ),
-    "unreceived path bounded by its jerk limit alone (beyond_reserve inf, as before)": (
-        _tunables(beyond_reserve=float("inf"))
-    ),
-    "the bare acceleration bound A (d + 1) for the unreceived path (beyond_reserve 1)": (
-        _tunables(beyond_reserve=1.0)
-    ),
-    "twice the acceleration bound (beyond_reserve 2)": _tunables(beyond_reserve=2.0),
-    "capacity window of 10 steps (as before)": _tunables(capacity_window=10),
-    "no check of the next step (and no rescue)": lambda: patch.object(
-        Ali, "_viable", lambda *args: True
-    ),
-    "the check looks one step ahead (viable_depth 1, before session 9)": (
-        _tunables(viable_depth=1)
-    ),
-    "no margin in the steps the check looks ahead (viable_margin 0)": (
-        _tunables(viable_margin=0.0)
-    ),
-    "no halvings in the rescue (rescue_halvings 0, before session 9)": (
-        _tunables(rescue_halvings=0)
-    ),
-    "all three as before session 9 (viable_depth 1, viable_margin 0, rescue_halvings 0)": (
-        _tunables(viable_depth=1, viable_margin=0.0, rescue_halvings=0)
-    ),
-    "no search beyond both sides of the plan (wide_search False, before session 10)": (
-        _tunables(wide_search=False)
-    ),
-    "the check looks two steps ahead (viable_depth 2, before session 11)": (
-        _tunables(viable_depth=2)
-    ),
-    "no step checked on the cubic extrapolation (viable_cubic_depth 0)": (
-        _tunables(viable_cubic_depth=0)
-    ),
-    "two steps checked on the cubic extrapolation (viable_cubic_depth 2, before session 14)": (
-        _tunables(viable_cubic_depth=2)
-    ),
-    "the defaults of session 10 (arrival_credit 0, reach_floor 2, viable_depth 2, "
-    "viable_cubic_depth 0)": (
-        _tunables(arrival_credit=0.0, reach_floor=2.0, viable_depth=2, viable_cubic_depth=0)
-    ),
-    "no final ramp per axis in joint space on straight paths (straight_tolerance -1)": (
-        _tunables(straight_tolerance=-1.0)
-    ),
-    "no exact line stop (line_share 0, before session 8)": _tunables(line_share=0.0),
-    "joint-space ramp linearised once (joint_newton_steps 0)": _tunables(joint_newton_steps=0),
-    "joint-space ramp also where the desired may turn back (rest_margin 0)": (
-        _tunables(rest_margin=0.0)
-    ),
-    "the line stop waits for one more sample (line_samples_after 1, before session 12)": (
-        _tunables(line_samples_after=1)
-    ),
-    "no line stop where the desired comes to rest (line_stop_at_rest False, before session 12)": (
-        _tunables(line_stop_at_rest=False)
-    ),
-    "joint-space ramp with final_share (joint_final_share 0.9, before session 12)": (
-        _tunables(joint_final_share=0.9)
-    ),
-    "no joint-space ramp where the desired comes to rest (rest_stop_share 0, before session 13)": (
-        _tunables(rest_stop_share=0.0)
-    ),
-    "no onset steps of that ramp (rest_onset_ramp False, before session 14)": (
-        _tunables(rest_onset_ramp=False)
-    ),
-    "joint-space ramp's range linearised once (joint_range_newton_steps 0, before session 14)": (
-        _tunables(joint_range_newton_steps=0)
-    ),
-    "joint ramp with 0.99 of the jerk on lines (joint_straight_share 0.99, before session 15)": (
-        _tunables(joint_straight_share=0.99)
-    ),
-    "a better checked plan sought every second step (replan_every 2, as before)": (
-        _tunables(replan_every=2)
-    ),
-    "no per-axis fallback (least-violating s instead)": lambda: patch.object(
-        pathstop.methods.ali, "can_keep_limits", lambda *args: False
-    ),
-}
-
-
-def run(n_cases: int, seed: int) -> str:
-    cases = corpus.generate(n_cases, seed=seed)
-    bounds = [lower_bound_steps(c.q_desired, c.trigger, c.limits) for c in cases]
-    # the paper's ALI on the straight lines, stop by stop (issue 4: ali no slower there)
-    paper = {
-        i: pathstop.simulate_stop(c.q_desired, c.trigger, c.limits, method="ali-paper").stop_steps
-        for i, c in enumerate(cases)
-        if c.family == "line"
-    }
-    rows = []
-    for name, make in VARIANTS.items():
-        with make():
-            violating, worst, ratios, infeasible, off_path = 0, 1.0, [], 0, 0
-            lines: list[float] = []
-            curved: list[float] = []
-            slower_lines = 0
-            compiled = pathstop.methods.make_method("ali")
-            implementation = "C" if getattr(compiled, "compiled", False) else "Python"
-            start = time.perf_counter()
-            for i, (case, bound) in enumerate(zip(cases, bounds)):
-                result = pathstop.simulate_stop(
-                    case.q_desired, case.trigger, case.limits, method="ali"
+def _run_variant(variant: Variant, n_cases: int, seed: int, space: int) -> dict[str, Any]:
+    """Run one variant in this (worker) process; returns its row's numbers."""
+    base = pathstop.methods.METHODS["ali"]
+    tuning = replace(TUNING, **variant.tuning())
+    pathstop.methods.METHODS["ali"] = lambda options=None: base(options, tuning)
+    options = variant.options()
+    try:
+        probe = pathstop.methods.make_method("ali", options)
+        implementation = "C" if getattr(probe, "compiled", False) else "Python"
+        cases = corpus.generate(n_cases, seed=seed)
+        start = time.perf_counter()
+        violating, off_path, lines, curved, slower_lines = 0, 0, [], [], 0
+        for case in cases:
+            result = pathstop.simulate_stop(
+                case.q_desired, case.trigger, case.limits, method="ali", options=options
+            )
+            violating += not result.check().limits.ok
+            off_path += result.status is pathstop.StopStatus.OFF_PATH
+            bound = lower_bound_steps(case.q_desired, case.trigger, case.limits)
+            if case.family == "line":
+                paper = pathstop.simulate_stop(
+                    case.q_desired, case.trigger, case.limits, method="ali-paper"
                 )
-                slower_lines += i in paper and result.stop_steps > paper[i]
-                report = result.check().limits
-                violating += not report.ok
-                worst = max(worst, report.worst_ratio)
-                infeasible += result.infeasible_steps
-                off_path += result.status is pathstop.StopStatus.OFF_PATH
-                if bound > 0:
-                    ratios.append(result.stop_steps / bound)
-                    (lines if case.family == "line" else curved).append(result.stop_steps / bound)
-            seconds = time.perf_counter() - start
-        r = np.array(ratios)
+                slower_lines += result.stop_steps > paper.stop_steps
+            if bound > 0:
+                (lines if case.family == "line" else curved).append(result.stop_steps / bound)
+        ms = 1e3 * (time.perf_counter() - start) / len(cases)
+        seeds = [s for s in range(4 * space) if half_of(s) == "tune"][:space]
+        records = [r for s in seeds for r in evaluate_program(s, "ali", False, options)]
+    finally:
+        pathstop.methods.METHODS["ali"] = base
+    ratios = [r.stop_steps / r.lower_bound for r in records if r.lower_bound > 0 and not r.off_path]
+    return {
+        "violating": violating + sum(r.violating for r in records),
+        "off_path": off_path,
+        "ratios": np.array(lines + curved),
+        "curved": np.array(curved),
+        "slower_lines": f"{slower_lines} of {len(lines)}",
+        "ms": f"{ms:.2f} ({implementation})",
+        "space_stops": len(records),
+        "space_off": sum(r.off_path for r in records),
+        "space_rebounds": sum(r.rebound for r in records),
+        "space_ratios": np.array(ratios) if ratios else np.array([np.nan]),
+    }
+
+
+def run(n_cases: int, seed: int, space: int, workers: int) -> str:
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        futures = [pool.submit(_run_variant, v, n_cases, seed, space) for v in VARIANTS]
+        results = [f.result() for f in futures]
+    rows = []
+    for variant, r in zip(VARIANTS, results):
         rows.append(
-            f"| {name} | {violating} | {worst:.3g} | {infeasible} | {off_path} | "
-            f"{np.median(r):.3f} | {np.percentile(r, 95):.3f} | {np.percentile(curved, 95):.3f} | "
-            f"{np.median(lines):.3f} | {slower_lines} of {len(paper)} | "
-            f"{1e3 * seconds / len(cases):.2f} ({implementation}) |"
+            f"| {variant.name} | {r['violating']} | {r['off_path']} | "
+            f"{np.median(r['ratios']):.3f} | {np.percentile(r['curved'], 95):.3f} | "
+            f"{r['slower_lines']} | {r['ms']} | {r['space_off']} of {r['space_stops']} | "
+            f"{r['space_rebounds']} | {np.median(r['space_ratios']):.3f} | "
+            f"{np.percentile(r['space_ratios'], 95):.3f} |"
         )
     header = (
-        f"# Ablation of the robust ALI\n\n"
-        f"`python -m benchmarks.ablation --cases {n_cases} --seed {seed}`: "
-        f"`pathstop.corpus.generate({n_cases}, seed={seed})`, one process, on a machine shared "
-        f"with other work (times are indicative; C: the compiled core, Python: the reference, "
-        f"which runs where a variant replaces one of its functions).\n\n"
-        "| variant | violating stops | worst ratio | infeasible steps | stops off the path "
-        "| stop-time ratio median | p95 | p95 on curves | median on lines "
-        "| lines slower than `ali-paper` | ms per stop |\n"
+        "# Ablation of `ali`\n\n"
+        f"`python -m benchmarks.ablation --cases {n_cases} --seed {seed} --space {space}`: "
+        f"`pathstop.corpus.generate({n_cases}, seed={seed})` and the stops of the first {space} "
+        "programs of the tune half of the physical space, on a machine shared with other work "
+        "(times are indicative; C: the compiled core). Stop-time ratios are stop steps over "
+        "`lower_bound_steps`; off the path in the corpus is the status `off_path`, in the space "
+        "the stop's distance from the curve beyond its chord gap. Violating stops count both.\n\n"
+        "| variant | violating stops | corpus off the path | corpus ratio median "
+        "| corpus p95 on curves | lines slower than `ali-paper` | ms per corpus stop "
+        "| space off the path | space rebounds | space ratio median | space p95 |\n"
         "|---|---|---|---|---|---|---|---|---|---|---|\n"
     )
     return header + "\n".join(rows) + "\n"
@@ -191,8 +157,10 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--cases", type=int, default=1000)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--space", type=int, default=60, help="tune-half programs per variant")
+    parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
-    text = run(args.cases, args.seed)
+    text = run(args.cases, args.seed, args.space, args.workers)
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(text)
     print(text)
