@@ -4,7 +4,7 @@ Every field is a statement about the application (how the desired trajectory beh
 the newest sample, whether its stream goes on during a stop, how straight a line is) or a
 trade of stopping time against margin. The numerics of the method (iteration counts, search
 resolutions, rounding shares) are private constants of :mod:`pathstop.methods.ali.tuning`.
-Measured effects: ``docs/robust-ali.md``, section "Options", from
+Measured effects: ``docs/robust-ali.md``, sections "Options" and "Ablation", from
 ``python -m benchmarks.ablation``.
 """
 
