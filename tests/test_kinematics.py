@@ -199,9 +199,26 @@ def test_kinematics_interface_works_for_any_robot():
     np.testing.assert_allclose(distance, [expected], rtol=1e-9)
 
 
-def test_kinematics_is_abstract():
+def test_kinematics_is_a_protocol_any_object_with_tcp_positions_satisfies():
+    class Duck:
+        def tcp_positions(self, q):
+            return np.zeros((len(q), 3))
+
+    assert isinstance(Duck(), Kinematics)
+    assert isinstance(KR16(), Kinematics)
+    assert not isinstance(object(), Kinematics)
     with pytest.raises(TypeError):
-        Kinematics()  # type: ignore[abstract]
+        Kinematics()
+    with pytest.raises(pathstop.InvalidInputError, match="tcp_positions"):
+        tcp_deviation(object(), np.zeros((1, 6)), np.zeros((2, 6)))  # type: ignore[arg-type]
+
+
+def test_joint_names_and_velocity_limits_are_the_data_files(robot):
+    joints = load_kr16_data()["joints"]
+    assert robot.joint_names == tuple(j["name"] for j in joints)
+    np.testing.assert_array_equal(robot.max_velocity, [j["max_velocity"] for j in joints])
+    np.testing.assert_array_equal(robot.lower, [j["lower"] for j in joints])
+    np.testing.assert_array_equal(robot.upper, [j["upper"] for j in joints])
 
 
 def test_malformed_robot_data_is_rejected():

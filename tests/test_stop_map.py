@@ -284,8 +284,8 @@ def test_measure_stop_without_kinematics_gives_nan_tcp(program, limits):
 
 
 def test_planar_arm_satisfies_the_protocol():
-    assert isinstance(PlanarArm(), pathstop.TcpKinematics)
-    assert not isinstance(object(), pathstop.TcpKinematics)
+    assert isinstance(PlanarArm(), pathstop.Kinematics)
+    assert not isinstance(object(), pathstop.Kinematics)
 
 
 def test_an_axis_at_rest_or_stopping_early_has_its_own_stop_time():

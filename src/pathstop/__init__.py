@@ -25,7 +25,7 @@ from pathstop.resample import resample_program
 from pathstop.scenarios import Scenario, blended_lin, sine_overlay
 from pathstop.simulate import StopReport, StopResult, StopStatus, simulate_stop
 from pathstop.status import ActiveConstraint, ConstraintKind, StepInfo, StepStatus, StopperState
-from pathstop.stop_map import StopMap, StopMeasures, TcpKinematics, measure_stop, stop_map
+from pathstop.stop_map import StopMap, StopMeasures, measure_stop, stop_map
 from pathstop.stopper import Stopper
 
 __version__ = "0.1.0"
@@ -53,7 +53,6 @@ __all__ = [
     "StopStatus",
     "Stopper",
     "StopperState",
-    "TcpKinematics",
     "annex_b_summary",
     "backward_differences",
     "blended_lin",

@@ -14,10 +14,11 @@ from pathlib import Path
 from pathstop.annex_b import annex_b_summary
 from pathstop.errors import InvalidInputError, PathstopError
 from pathstop.input_files import Program, read_limits, read_program
+from pathstop.kinematics import Kinematics
 from pathstop.limits import Limits
 from pathstop.methods import METHODS
 from pathstop.resample import INTERPOLATIONS, override_path_parameter
-from pathstop.stop_map import StopMap, TcpKinematics, stop_map
+from pathstop.stop_map import StopMap, stop_map
 from pathstop.stop_map_files import write_stop_map_csv
 
 __all__ = ["add_parser", "run_map", "ROBOTS", "NOT_SAFETY_RATED"]
@@ -31,7 +32,7 @@ NOT_SAFETY_RATED = (
 )
 
 
-def load_robot(name: str) -> TcpKinematics:
+def load_robot(name: str) -> Kinematics:
     """The kinematics of a built-in robot, imported only when asked for."""
     if name not in ROBOTS:
         raise InvalidInputError(f"unknown robot {name!r}; available: {', '.join(ROBOTS)}")
@@ -46,7 +47,7 @@ def load_robot(name: str) -> TcpKinematics:
     kinematics = robot() if isinstance(robot, type) else robot
     if not callable(getattr(kinematics, "tcp_positions", None)):
         raise InvalidInputError("pathstop.kinematics.KR16 has no tcp_positions method")
-    result: TcpKinematics = kinematics
+    result: Kinematics = kinematics
     return result
 
 

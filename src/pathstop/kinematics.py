@@ -2,19 +2,19 @@
 
 The stopping methods work on joint samples only. Kinematics is needed to turn a Cartesian path
 into joint samples (the paper's experiments program LIN motions) and to judge a stop where it
-matters, at the tool centre point (TCP). :class:`Kinematics` is the small interface the TCP
-checks and plots use (joint samples in, TCP positions out); :class:`KR16` is the built-in robot.
+matters, at the tool centre point (TCP). :class:`Kinematics` is the one interface every TCP
+figure of the package uses (joint samples in, TCP positions out); :class:`KR16` is the built-in
+robot and :func:`pathstop.robots.from_urdf` builds any other from its URDF.
 """
 
 from __future__ import annotations
 
 import json
 import math
-from abc import ABC, abstractmethod
 from collections.abc import Mapping
 from dataclasses import dataclass
 from importlib import resources
-from typing import Any
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -39,26 +39,32 @@ _KR16_RESOURCE = "kuka_kr16_2.json"
 _TWO_PI = 2.0 * math.pi
 
 
-class Kinematics(ABC):
+@runtime_checkable
+class Kinematics(Protocol):
     """Forward kinematics of a robot's tool centre point: joint samples in, positions out.
 
-    Subclass it to use the TCP checks (:func:`tcp_deviation`) and the plots with any robot.
+    The one kinematics interface of pathstop: :func:`pathstop.stop_map`, :func:`tcp_deviation`
+    and the plots take any object with this method (subclassing is optional). The robot models
+    of the package, :class:`KR16` and :class:`pathstop.robots.UrdfRobot`, implement it and
+    share a wider surface under the same names: ``n_axes``, ``joint_names``, ``lower``,
+    ``upper`` and ``max_velocity`` (SI, shape ``(n_axes,)``), ``fk(q)`` (the TCP pose) and
+    ``jacobian(q)``.
     """
 
-    @abstractmethod
     def tcp_positions(self, q: Any) -> FloatArray:
         """TCP positions of joint samples.
 
         Parameters
         ----------
         q
-            Joint positions [rad], shape ``(N, n_axes)``.
+            Joint positions [rad] (or [m] for a prismatic joint), shape ``(N, n_axes)``.
 
         Returns
         -------
         numpy.ndarray
             TCP positions [m] in the robot's base frame, shape ``(N, 3)``.
         """
+        ...
 
 
 def tcp_deviation(kinematics: Kinematics, q: Any, q_desired: Any) -> FloatArray:
@@ -83,7 +89,8 @@ def tcp_deviation(kinematics: Kinematics, q: Any, q_desired: Any) -> FloatArray:
     """
     if not isinstance(kinematics, Kinematics):
         raise InvalidInputError(
-            f"kinematics must be a pathstop.Kinematics, got {type(kinematics).__name__}"
+            "kinematics must have a method tcp_positions(q) -> (N, 3) array (a "
+            f"pathstop.Kinematics), got {type(kinematics).__name__}"
         )
     return path_deviation(kinematics.tcp_positions(q), kinematics.tcp_positions(q_desired))
 
@@ -249,6 +256,8 @@ class KR16(Kinematics):
         """Lower position limits [rad], shape ``(6,)``."""
         self.upper = np.array([j.upper for j in joints])
         """Upper position limits [rad], shape ``(6,)``."""
+        self.max_velocity = np.array([j.max_velocity for j in joints])
+        """Velocity limits [rad/s], shape ``(6,)``."""
         self._tool_offset = np.eye(4)
         self._tool_offset[:3, :3] = _rot_y(0.5 * math.pi)
         self._tool_offset[:3, 3] = flange
@@ -264,6 +273,7 @@ class KR16(Kinematics):
             home_tcp,
             self.lower,
             self.upper,
+            self.max_velocity,
             self._tool_offset,
         ):
             array.setflags(write=False)
@@ -273,6 +283,11 @@ class KR16(Kinematics):
     def n_axes(self) -> int:
         """Number of joints (6)."""
         return len(self.joints)
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """Joint names in axis order (``"A1"`` ... ``"A6"``)."""
+        return tuple(joint.name for joint in self.joints)
 
     def limits(self, cycle_time: float | None = None) -> Limits:
         """The default acceleration and jerk limit set of the data file.

@@ -14,7 +14,7 @@ import pickle
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
-from typing import Any, Protocol, runtime_checkable
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -22,28 +22,16 @@ from numpy.typing import NDArray
 from pathstop._validation import FloatArray, as_trajectory, check_choice, check_index
 from pathstop.checks import RELATIVE_TOLERANCE, LimitReport, backward_differences, check_limits
 from pathstop.errors import InvalidInputError
+from pathstop.kinematics import Kinematics
 from pathstop.limits import Limits
 from pathstop.methods import METHODS, AliOptions
 from pathstop.resample import INTERPOLATIONS, override_path_parameter, resample_program
 from pathstop.simulate import DEFAULT_EXTRA_STEPS, StopResult, StopStatus, simulate_stop
 from pathstop.stopper import DEFAULT_MARGIN, Stopper
 
-__all__ = ["TcpKinematics", "StopMap", "StopMeasures", "stop_map", "measure_stop"]
+__all__ = ["StopMap", "StopMeasures", "stop_map", "measure_stop"]
 
 IntArray = NDArray[np.intp]
-
-
-@runtime_checkable
-class TcpKinematics(Protocol):
-    """Anything that maps joint positions to TCP positions (forward kinematics).
-
-    ``pathstop.kinematics.Kinematics`` (and its built-in ``KR16``) satisfies it; so does any
-    object with this one method.
-    """
-
-    def tcp_positions(self, q: FloatArray) -> FloatArray:
-        """TCP positions [m], shape ``(N, 3)``, of joint positions ``q`` [rad], ``(N, n_axes)``."""
-        ...
 
 
 @dataclass(frozen=True)
@@ -103,7 +91,7 @@ class StopMeasures:
     stop_tcp: FloatArray
 
 
-def _tcp_of(kinematics: TcpKinematics, q: FloatArray) -> FloatArray:
+def _tcp_of(kinematics: Kinematics, q: FloatArray) -> FloatArray:
     """TCP positions of ``q`` with the shape and finiteness of the result checked."""
     tcp = np.asarray(kinematics.tcp_positions(q), dtype=np.float64)
     if tcp.shape != (q.shape[0], 3):
@@ -116,7 +104,7 @@ def _tcp_of(kinematics: TcpKinematics, q: FloatArray) -> FloatArray:
     return tcp
 
 
-def measure_stop(result: StopResult, kinematics: TcpKinematics | None = None) -> StopMeasures:
+def measure_stop(result: StopResult, kinematics: Kinematics | None = None) -> StopMeasures:
     """Reduce one offline stop to its stopping numbers (one row of a stop map).
 
     Parameters
@@ -124,7 +112,7 @@ def measure_stop(result: StopResult, kinematics: TcpKinematics | None = None) ->
     result
         A stop from :func:`pathstop.simulate_stop`.
     kinematics
-        Optional forward kinematics for the TCP numbers (see :class:`TcpKinematics`).
+        Optional forward kinematics for the TCP numbers (any :class:`pathstop.Kinematics`).
 
     Returns
     -------
@@ -311,7 +299,7 @@ class _StopJob:
     final_stop: bool
     margin: float
     extra_steps: int
-    kinematics: TcpKinematics | None
+    kinematics: Kinematics | None
     options: AliOptions | None = None
 
 
@@ -430,7 +418,7 @@ def _check_workers(workers: Any) -> int:
     return int(workers)
 
 
-def _check_kinematics(kinematics: Any, n_axes: int, workers: int) -> TcpKinematics | None:
+def _check_kinematics(kinematics: Any, n_axes: int, workers: int) -> Kinematics | None:
     if kinematics is None:
         return None
     if not callable(getattr(kinematics, "tcp_positions", None)):
@@ -446,7 +434,7 @@ def _check_kinematics(kinematics: Any, n_axes: int, workers: int) -> TcpKinemati
                 f"kinematics of type {type(kinematics).__name__} cannot be pickled, so it cannot "
                 "be sent to worker processes; pass workers=1"
             ) from error
-    result: TcpKinematics = kinematics
+    result: Kinematics = kinematics
     _tcp_of(result, np.zeros((1, n_axes)))
     return result
 
@@ -462,7 +450,7 @@ def stop_map(
     limits: Limits,
     triggers: Any = None,
     method: str = "ali",
-    kinematics: TcpKinematics | None = None,
+    kinematics: Kinematics | None = None,
     speed_override: float = 1.0,
     *,
     interpolation: str = "cubic",
