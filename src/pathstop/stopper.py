@@ -443,7 +443,7 @@ class Stopper:
                     return None
                 kind = q_d_k.dtype.kind
                 if kind == "f" and q_d_k.dtype.itemsize == 8:
-                    sample = q_d_k.tolist()  # already Python floats
+                    sample = q_d_k.tolist()  # already Python floats  # type: ignore[assignment, unused-ignore]
                 elif kind in "fiu":
                     sample = [float(x) for x in q_d_k.tolist()]
                 else:
