@@ -17,7 +17,11 @@ Limits files
          "max_acceleration": [...], "max_jerk": [...], "cycle_time": 0.004}
 
     or the bundled robot-data form (``kuka_kr16_2.json``): ``units.angle``, ``units.time``,
-    ``acceleration_and_jerk.max_acceleration`` / ``max_jerk`` and ``sample_time``.
+    ``acceleration_and_jerk.max_acceleration`` / ``max_jerk`` and ``sample_time``. With a
+    robot's joint names (:meth:`pathstop.Limits.for_robot`, ``pathstop map --urdf``),
+    ``max_acceleration`` and ``max_jerk`` may instead map joint names to values, in any order::
+
+        "max_acceleration": {"shoulder_pan_joint": 10.0, "shoulder_lift_joint": 8.0, ...}
 """
 
 from __future__ import annotations
@@ -27,6 +31,7 @@ import io
 import json
 import math
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -378,7 +383,11 @@ def _load_mapping(text: str, name: str) -> Any:
         ) from error
 
 
-def read_limits(path: str | Path, cycle_time: float | None = None) -> Limits:
+def read_limits(
+    path: str | Path,
+    cycle_time: float | None = None,
+    joint_names: Sequence[str] | None = None,
+) -> Limits:
     """Read acceleration and jerk limits and the cycle time from JSON or YAML.
 
     Parameters
@@ -388,6 +397,9 @@ def read_limits(path: str | Path, cycle_time: float | None = None) -> Limits:
     cycle_time
         Cycle time [s] to use when the file states none (for example from the program's time
         column). If the file states one too, both must agree within 0.1 %; the file's wins.
+    joint_names
+        The robot's joints in axis order. With them a limit may be a mapping from joint name to
+        value (every joint named once, no other name); a list must have one entry per joint.
 
     Returns
     -------
@@ -406,11 +418,15 @@ def read_limits(path: str | Path, cycle_time: float | None = None) -> Limits:
         raise FileFormatError(name, None, None, f"cannot read the file: {error}") from error
     except UnicodeDecodeError as error:
         raise FileFormatError(name, None, None, f"not a UTF-8 text file: {error}") from error
-    return limits_from_mapping(_load_mapping(text, name), name, text, cycle_time)
+    return limits_from_mapping(_load_mapping(text, name), name, text, cycle_time, joint_names)
 
 
 def limits_from_mapping(
-    data: Any, name: str = "<limits>", text: str = "", cycle_time: float | None = None
+    data: Any,
+    name: str = "<limits>",
+    text: str = "",
+    cycle_time: float | None = None,
+    joint_names: Sequence[str] | None = None,
 ) -> Limits:
     """Build :class:`~pathstop.Limits` from a parsed limits mapping (see :func:`read_limits`).
 
@@ -445,8 +461,8 @@ def limits_from_mapping(
         acc_raw, jerk_raw = data.get(acc_key), data.get(jerk_key)
         time_raw = data.get(time_key)
         time = _unit(units, "time", _TIME_UNITS, fail) if time_raw is not None else 1.0
-    acceleration = _per_axis(acc_raw, acc_key, fail) * acc_scale
-    jerk = _per_axis(jerk_raw, jerk_key, fail) * jerk_scale
+    acceleration = _per_axis(acc_raw, acc_key, fail, joint_names) * acc_scale
+    jerk = _per_axis(jerk_raw, jerk_key, fail, joint_names) * jerk_scale
     if acceleration.size != jerk.size:
         raise fail(
             jerk_key,
@@ -491,16 +507,55 @@ def _unit(units: dict[str, Any], key: str, table: dict[str, float], fail: Any) -
     return table[unit]
 
 
-def _per_axis(raw: Any, key: str, fail: Any) -> FloatArray:
+def _by_joint_name(
+    raw: dict[Any, Any], key: str, fail: Any, joint_names: Sequence[str] | None
+) -> list[Any]:
+    """Values of a mapping from joint name to value, in the robot's joint order."""
+    if joint_names is None:
+        raise fail(
+            key,
+            f"{key} names joints ({', '.join(map(str, raw))}): reading it needs the robot's "
+            "joint names (pathstop.Limits.for_robot, or --urdf / --robot on the command line)",
+        )
+    unknown = [str(joint) for joint in raw if joint not in joint_names]
+    if unknown:
+        raise fail(
+            key,
+            f"{key} names joint {unknown[0]!r}, which the robot does not have; its joints: "
+            f"{', '.join(joint_names)}",
+        )
+    missing = [joint for joint in joint_names if joint not in raw]
+    if missing:
+        raise fail(key, f"{key} has no value for joint {missing[0]!r}: name every joint once")
+    return [raw[joint] for joint in joint_names]
+
+
+def _per_axis(
+    raw: Any, key: str, fail: Any, joint_names: Sequence[str] | None = None
+) -> FloatArray:
     if raw is None:
         raise fail(key, f"'{key}' is missing: give one value per axis")
+    axis_names = [f"A{axis + 1}" for axis in range(len(raw) if isinstance(raw, list) else 0)]
+    if isinstance(raw, dict) and raw:
+        raw = _by_joint_name(raw, key, fail, joint_names)
+        axis_names = list(joint_names or ())
+    elif joint_names is not None and isinstance(raw, list) and len(raw) != len(joint_names):
+        raise fail(
+            key,
+            f"{key} has {len(raw)} entries but the robot has {len(joint_names)} joints "
+            f"({', '.join(joint_names)})",
+        )
+    elif joint_names is not None and isinstance(raw, list):
+        axis_names = list(joint_names)
     if not isinstance(raw, list) or not raw:
         raise fail(key, f"{key} must be a non-empty list with one value per axis, got {raw!r}")
     values = []
     for axis, value in enumerate(raw):
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise fail(key, f"{key} of axis A{axis + 1} must be a number, got {value!r}")
+            raise fail(key, f"{key} of axis {axis_names[axis]} must be a number, got {value!r}")
         if not (math.isfinite(value) and value > 0.0):
-            raise fail(key, f"{key} of axis A{axis + 1} must be a positive number, got {value!r}")
+            raise fail(
+                key, f"{key} of axis {axis_names[axis]} must be a positive number, got {value!r}"
+            )
         values.append(float(value))
     return np.array(values)

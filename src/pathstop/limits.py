@@ -96,6 +96,31 @@ class Limits:
         jbar_array = as_per_axis(jbar, "jbar", abar_array.size)
         return cls(abar_array / cycle_time**2, jbar_array / cycle_time**3, cycle_time)
 
+    @classmethod
+    def for_robot(cls, robot: Any, path: Any, cycle_time: float | None = None) -> Limits:
+        """Acceleration and jerk limits of a robot from a limits file (a URDF states none).
+
+        Parameters
+        ----------
+        robot
+            A robot model with ``joint_names`` (:func:`pathstop.robots.from_urdf`,
+            :class:`pathstop.KR16`); the limits come in its axis order.
+        path
+            JSON or YAML limits file (:func:`pathstop.input_files.read_limits`); its
+            ``max_acceleration`` [rad/s^2] and ``max_jerk`` [rad/s^3] may map joint names to
+            values, or list one value per joint in the robot's order.
+        cycle_time
+            Cycle time [s] if the file states none.
+        """
+        from pathstop.input_files import read_limits
+
+        names = getattr(robot, "joint_names", None)
+        if names is None:
+            raise InvalidInputError(
+                f"robot must name its joints (joint_names), got {type(robot).__name__}"
+            )
+        return read_limits(path, cycle_time, tuple(str(name) for name in names))
+
     def scaled(self, factor: float) -> Limits:
         """Return these limits with acceleration and jerk multiplied by ``factor``."""
         return Limits(self.max_acceleration * factor, self.max_jerk * factor, self.cycle_time)
