@@ -32,6 +32,8 @@ def synthetic_map(override, joint_distance, axis_stop_time, tcp_distance=None, s
         infeasible_steps=np.zeros(n, dtype=np.intp),
         max_acc_ratio=np.full(n, 0.5),
         max_jerk_ratio=np.full(n, 0.5),
+        max_path_deviation=np.zeros(n),
+        max_tcp_deviation=None if tcp_distance is None else np.zeros(n),
         tcp_distance=None if tcp_distance is None else np.asarray(tcp_distance, dtype=float),
         trigger_tcp=None if tcp_distance is None else np.zeros((n, 3)),
         stop_tcp=None if tcp_distance is None else np.zeros((n, 3)),

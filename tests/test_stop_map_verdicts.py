@@ -77,6 +77,8 @@ def synthetic_map(
         infeasible_steps=np.array([s is pathstop.StopStatus.INFEASIBLE for s in status], np.intp),
         max_acc_ratio=np.array(max_acc_ratio, dtype=float),
         max_jerk_ratio=np.array(max_jerk_ratio, dtype=float),
+        max_path_deviation=np.zeros(n),
+        max_tcp_deviation=None if tcp is None else np.zeros(n),
         tcp_distance=tcp,
         trigger_tcp=None if tcp is None else np.zeros((n, 3)),
         stop_tcp=None if tcp is None else np.zeros((n, 3)),

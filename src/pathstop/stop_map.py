@@ -20,7 +20,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pathstop._validation import FloatArray, as_trajectory, check_choice, check_index
-from pathstop.checks import RELATIVE_TOLERANCE, LimitReport, backward_differences, check_limits
+from pathstop.checks import (
+    RELATIVE_TOLERANCE,
+    LimitReport,
+    backward_differences,
+    check_limits,
+    path_deviation,
+)
 from pathstop.errors import InvalidInputError
 from pathstop.kinematics import Kinematics
 from pathstop.limits import Limits
@@ -29,7 +35,7 @@ from pathstop.resample import INTERPOLATIONS, override_path_parameter, resample_
 from pathstop.simulate import DEFAULT_EXTRA_STEPS, StopResult, StopStatus, simulate_stop
 from pathstop.stopper import DEFAULT_MARGIN, Stopper
 
-__all__ = ["StopMap", "StopMeasures", "stop_map", "measure_stop"]
+__all__ = ["path_window", "StopMap", "StopMeasures", "stop_map", "measure_stop"]
 
 IntArray = NDArray[np.intp]
 
@@ -66,6 +72,13 @@ class StopMeasures:
     max_acc_ratio, max_jerk_ratio
         Largest ``|a|/abar`` and ``|j|/jbar`` of the commanded positions from the trigger on,
         over all axes (by backward differences; > 1 + 1e-6 is a limit violation).
+    max_path_deviation
+        Largest distance [rad] of a commanded position ``q_c(trigger .. stop_index)`` to the
+        path ahead: the polyline of the desired samples from ``q_d(trigger - 1)`` on, over the
+        stretch the stop can reach (:func:`path_window`). 0 for a stop on the path.
+    max_tcp_deviation
+        The same in TCP space [m]: largest distance of a commanded TCP position to the polyline
+        of the TCP positions of the same desired samples; ``nan`` without kinematics.
     tcp_distance
         TCP path length travelled [m]: the sum of the segment lengths of the commanded TCP
         positions from ``trigger - 1`` to standstill; ``nan`` without kinematics.
@@ -86,9 +99,41 @@ class StopMeasures:
     infeasible_steps: int
     max_acc_ratio: float
     max_jerk_ratio: float
+    max_path_deviation: float
+    max_tcp_deviation: float
     tcp_distance: float
     trigger_tcp: FloatArray
     stop_tcp: FloatArray
+
+
+def path_window(q_desired: FloatArray, trigger: int, travel: float) -> FloatArray:
+    """The desired samples a stop's path deviation is measured against: the path ahead.
+
+    Parameters
+    ----------
+    q_desired
+        The program [rad], shape ``(N, n_axes)``.
+    trigger
+        The stop's first braking cycle; the path ahead starts at ``q_d(trigger - 1)``.
+    travel
+        The stop's joint-space travel [rad]: the sum of the step lengths
+        ``|q_c(k) - q_c(k-1)|`` from ``trigger`` to standstill.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``q_desired[trigger - 1 : j + 1]``, where ``j`` is the first sample whose arc length
+        along the polyline from ``q_d(trigger - 1)`` is at least ``2 * travel``, plus one
+        sample (or the last sample). No commanded position lies farther than ``travel`` from
+        ``q_d(trigger - 1)``, so a point of the path ahead beyond that arc length is nearer to
+        none of them unless the path turns back towards its start.
+    """
+    start = trigger - 1
+    steps = np.linalg.norm(np.diff(q_desired[start:], axis=0), axis=1)
+    reach = np.flatnonzero(np.cumsum(steps) >= 2.0 * travel)
+    end = start + int(reach[0]) + 2 if reach.size else q_desired.shape[0]
+    window: FloatArray = q_desired[start : min(end + 1, q_desired.shape[0])]
+    return window
 
 
 def _tcp_of(kinematics: Kinematics, q: FloatArray) -> FloatArray:
@@ -140,12 +185,16 @@ def measure_stop(result: StopResult, kinematics: Kinematics | None = None) -> St
     last_change = low + changed.shape[0] - np.argmax(changed[::-1], axis=0)
     axis_standstill = np.where(moved, np.maximum(last_change + 2, trigger), trigger)
     axis_standstill = np.where(axis_standstill > stop_index, stop_index, axis_standstill)
+    travel = float(np.linalg.norm(np.diff(segment, axis=0), axis=1).sum())
+    window = path_window(result.q_desired, trigger, travel)
+    max_path_deviation = float(path_deviation(segment[1:], window).max())
     if kinematics is not None:
         tcp = _tcp_of(kinematics, segment)
         tcp_distance = float(np.linalg.norm(np.diff(tcp, axis=0), axis=1).sum())
         trigger_tcp, stop_tcp = tcp[0], tcp[-1]
+        max_tcp_deviation = float(path_deviation(tcp[1:], _tcp_of(kinematics, window)).max())
     else:
-        tcp_distance = math.nan
+        tcp_distance = max_tcp_deviation = math.nan
         trigger_tcp = stop_tcp = np.full(3, math.nan)
     return StopMeasures(
         trigger=trigger,
@@ -160,6 +209,8 @@ def measure_stop(result: StopResult, kinematics: Kinematics | None = None) -> St
         infeasible_steps=result.infeasible_steps,
         max_acc_ratio=max_acc_ratio,
         max_jerk_ratio=max_jerk_ratio,
+        max_path_deviation=max_path_deviation,
+        max_tcp_deviation=max_tcp_deviation,
         tcp_distance=tcp_distance,
         trigger_tcp=np.array(trigger_tcp),
         stop_tcp=np.array(stop_tcp),
@@ -196,6 +247,11 @@ class StopMap:
         Braking cycles without a command within the limits, ``(n_triggers,)``.
     max_acc_ratio, max_jerk_ratio
         Largest ``|a|/abar`` and ``|j|/jbar`` of each stop, ``(n_triggers,)``.
+    max_path_deviation
+        Largest distance [rad] of each stop's commanded positions to the path ahead
+        (:class:`StopMeasures`), ``(n_triggers,)``.
+    max_tcp_deviation
+        The same in TCP space [m], ``(n_triggers,)``; ``None`` without kinematics.
     tcp_distance
         TCP path length travelled [m], ``(n_triggers,)``; ``None`` without kinematics.
     trigger_tcp, stop_tcp
@@ -229,6 +285,8 @@ class StopMap:
     infeasible_steps: IntArray
     max_acc_ratio: FloatArray
     max_jerk_ratio: FloatArray
+    max_path_deviation: FloatArray
+    max_tcp_deviation: FloatArray | None
     tcp_distance: FloatArray | None
     trigger_tcp: FloatArray | None
     stop_tcp: FloatArray | None
@@ -546,6 +604,8 @@ def stop_map(
         infeasible_steps=_stack(rows, "infeasible_steps", np.intp),
         max_acc_ratio=_stack(rows, "max_acc_ratio"),
         max_jerk_ratio=_stack(rows, "max_jerk_ratio"),
+        max_path_deviation=_stack(rows, "max_path_deviation"),
+        max_tcp_deviation=_stack(rows, "max_tcp_deviation") if has_tcp else None,
         tcp_distance=_stack(rows, "tcp_distance") if has_tcp else None,
         trigger_tcp=_stack(rows, "trigger_tcp") if has_tcp else None,
         stop_tcp=_stack(rows, "stop_tcp") if has_tcp else None,

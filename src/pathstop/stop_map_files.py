@@ -35,11 +35,12 @@ def stop_map_csv_header(n_axes: int, with_tcp: bool) -> list[str]:
         "infeasible_steps",
         "max_acc_ratio",
         "max_jerk_ratio",
+        "max_path_deviation [rad]",
     ]
     for name, unit in _PER_AXIS:
         header += [f"{name}_A{axis + 1} [{unit}]" for axis in range(n_axes)]
     if with_tcp:
-        header.append("tcp_distance [m]")
+        header += ["tcp_distance [m]", "max_tcp_deviation [m]"]
         for name, unit in _TCP:
             header += [f"{name}_{c} [{unit}]" for c in "xyz"]
     return header
@@ -79,12 +80,15 @@ def stop_map_csv(maps: StopMap | Sequence[StopMap]) -> str:
                 str(int(stop_map.infeasible_steps[i])),
                 repr(float(stop_map.max_acc_ratio[i])),
                 repr(float(stop_map.max_jerk_ratio[i])),
+                repr(float(stop_map.max_path_deviation[i])),
             ]
             for name, _ in _PER_AXIS:
                 row += [repr(float(x)) for x in getattr(stop_map, name)[i]]
             if with_tcp:
                 assert stop_map.tcp_distance is not None
+                assert stop_map.max_tcp_deviation is not None
                 row.append(repr(float(stop_map.tcp_distance[i])))
+                row.append(repr(float(stop_map.max_tcp_deviation[i])))
                 for name, _ in _TCP:
                     row += [repr(float(x)) for x in getattr(stop_map, name)[i]]
             writer.writerow(row)
