@@ -21,7 +21,7 @@ from pathstop.errors import InvalidInputError, MissingExtraError, PathstopError
 from pathstop.kinematics import KR16, Kinematics, tcp_deviation
 from pathstop.limits import Limits
 from pathstop.methods import METHODS, AliOptions
-from pathstop.resample import resample_program
+from pathstop.resample import resample_in_time, resample_program
 from pathstop.scenarios import Scenario, blended_lin, sine_overlay
 from pathstop.simulate import StopReport, StopResult, StopStatus, simulate_stop
 from pathstop.status import ActiveConstraint, ConstraintKind, StepInfo, StepStatus, StopperState
@@ -61,6 +61,7 @@ __all__ = [
     "lower_bound_steps",
     "measure_stop",
     "path_deviation",
+    "resample_in_time",
     "resample_program",
     "simulate_stop",
     "sine_overlay",

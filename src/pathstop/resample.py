@@ -24,6 +24,11 @@ samples the program has to be interpolated; two interpolations are offered:
 
 With ``r = 1`` both return the program itself, bit for bit. Replayed samples at integer ``s``
 are the program's samples, bit for bit, for any ``r``.
+
+:func:`resample_in_time` samples a time-stamped program (a planned trajectory's points, at any
+times) once per control cycle: with evenly spaced stamps it is :func:`resample_program` at the
+override ``cycle_time / spacing``; otherwise the clamped cubic spline through the points at
+their times, the same spline for knots of unequal spacing.
 """
 
 from __future__ import annotations
@@ -36,10 +41,20 @@ import numpy as np
 from pathstop._validation import FloatArray, as_float_array, check_choice, check_finite
 from pathstop.errors import InvalidInputError
 
-__all__ = ["INTERPOLATIONS", "resample_program", "override_path_parameter", "spline_slopes"]
+__all__ = [
+    "INTERPOLATIONS",
+    "resample_program",
+    "resample_in_time",
+    "override_path_parameter",
+    "spline_slopes",
+    "EVEN_SPACING_TOLERANCE",
+]
 
 INTERPOLATIONS = ("cubic", "linear")
 """Interpolations between samples that :func:`resample_program` offers."""
+
+EVEN_SPACING_TOLERANCE = 1e-6
+"""Relative spread of the time steps under which :func:`resample_in_time` calls them even."""
 
 _END_TOLERANCE = 1e-9
 """A replayed ``s`` within this many samples of the program's end counts as the end."""
@@ -182,5 +197,119 @@ def resample_program(
     h01 = -2.0 * t3 + 3.0 * t2
     h11 = t3 - t2
     out[inner] = h00 * q0 + h10 * m0 + h01 * q1 + h11 * m1
+    result: FloatArray = out
+    return result
+
+
+def _time_spline_slopes(times: FloatArray, q: FloatArray) -> FloatArray:
+    """Slopes ``dq/dt`` at the knots of the clamped cubic spline with knots at ``times``.
+
+    Zero at both ends; the interior slopes solve, for knot spacings ``h``,
+    ``h(j) m(j-1) + 2 (h(j-1) + h(j)) m(j) + h(j-1) m(j+1)
+    = 3 (h(j) d(j-1) + h(j-1) d(j))`` with ``d(j) = (q(j+1) - q(j)) / h(j)`` (continuity of the
+    second derivative), by the Thomas algorithm.
+    """
+    n = q.shape[0]
+    slopes = np.zeros_like(q)
+    if n < 3:
+        return slopes
+    h = np.diff(times)
+    d = np.diff(q, axis=0) / h[:, None]
+    lower, upper = h[1:], h[:-1]  # coefficients of m(j-1) and m(j+1), rows j = 1 .. n-2
+    diagonal = 2.0 * (h[:-1] + h[1:])
+    rhs = 3.0 * (h[1:, None] * d[:-1] + h[:-1, None] * d[1:])
+    size = n - 2
+    factor = np.empty(size)
+    reduced = np.empty_like(rhs)
+    factor[0] = upper[0] / diagonal[0]
+    reduced[0] = rhs[0] / diagonal[0]
+    for j in range(1, size):
+        pivot = diagonal[j] - lower[j] * factor[j - 1]
+        factor[j] = upper[j] / pivot
+        reduced[j] = (rhs[j] - lower[j] * reduced[j - 1]) / pivot
+    interior = slopes[1:-1]
+    interior[-1] = reduced[-1]
+    for j in range(size - 2, -1, -1):
+        interior[j] = reduced[j] - factor[j] * interior[j + 1]
+    return slopes
+
+
+def resample_in_time(times: Any, q: Any, cycle_time: float) -> FloatArray:
+    """A time-stamped program sampled once per control cycle, from its first stamp on.
+
+    Parameters
+    ----------
+    times
+        Time stamps [s] of the points, strictly increasing, shape ``(N,)``.
+    q
+        Positions [rad] at the stamps, shape ``(N, n_axes)``.
+    cycle_time
+        Control cycle [s].
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape ``(K + 1, n_axes)``: row ``k`` is the program at ``times[0] + k * cycle_time``,
+        ``K`` the first cycle at or past the last stamp, the last row the last point. With
+        stamps evenly spaced by ``dt >= cycle_time`` (steps within
+        :data:`EVEN_SPACING_TOLERANCE`), this is ``resample_program(q, cycle_time / dt)``;
+        otherwise the clamped cubic spline (zero end velocities) through the points at their
+        stamps, which for even stamps is the same curve.
+
+    Raises
+    ------
+    InvalidInputError
+        For stamps that are not finite or not strictly increasing, naming the first such index.
+    """
+    stamps = as_float_array(times, "times")
+    points = as_float_array(q, "q")
+    if points.ndim == 1:
+        points = points.reshape(-1, 1)
+    if stamps.ndim != 1 or points.ndim != 2 or stamps.size != points.shape[0]:
+        raise InvalidInputError(
+            f"times must have shape (N,) and q shape (N, n_axes), got {stamps.shape} and "
+            f"{points.shape}"
+        )
+    if stamps.size < 2:
+        raise InvalidInputError(f"a timed program needs at least 2 points, got {stamps.size}")
+    check_finite(stamps, "times")
+    check_finite(points, "q")
+    period = as_float_array(cycle_time, "cycle_time")
+    if period.ndim != 0 or not (math.isfinite(float(period)) and float(period) > 0.0):
+        raise InvalidInputError(f"cycle_time must be a positive number, got {cycle_time!r}")
+    t0 = float(period)
+    steps = np.diff(stamps)
+    bad = np.flatnonzero(~(steps > 0.0))
+    if bad.size:
+        index = int(bad[0]) + 1
+        raise InvalidInputError(
+            f"times[{index}] = {float(stamps[index])!r} s is not after times[{index - 1}] = "
+            f"{float(stamps[index - 1])!r} s: stamps must be strictly increasing"
+        )
+    spacing = float(np.median(steps))
+    if float(np.abs(steps - spacing).max()) <= EVEN_SPACING_TOLERANCE * spacing and (spacing >= t0):
+        return resample_program(points, t0 / spacing if spacing > t0 else 1.0)
+    relative = stamps - stamps[0]
+    end = float(relative[-1])
+    last = max(math.ceil(end / t0 - _END_TOLERANCE), 1)
+    t = np.arange(last + 1, dtype=np.float64) * t0
+    t[-1] = end
+    segment = np.clip(np.searchsorted(relative, t, side="right") - 1, 0, stamps.size - 2)
+    h = (relative[segment + 1] - relative[segment])[:, None]
+    u = (t[:, None] - relative[segment][:, None]) / h
+    slopes = _time_spline_slopes(relative, points)
+    q0, q1 = points[segment], points[segment + 1]
+    m0, m1 = slopes[segment] * h, slopes[segment + 1] * h
+    u2 = u * u
+    u3 = u2 * u
+    out = (
+        (2.0 * u3 - 3.0 * u2 + 1.0) * q0
+        + (u3 - 2.0 * u2 + u) * m0
+        + (-2.0 * u3 + 3.0 * u2) * q1
+        + (u3 - u2) * m1
+    )
+    on_knot = u[:, 0] == 0.0
+    out[on_knot] = q0[on_knot]
+    out[-1] = points[-1]
     result: FloatArray = out
     return result
