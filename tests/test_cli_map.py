@@ -1,5 +1,4 @@
 import csv
-import importlib.util
 import json
 import sys
 
@@ -10,8 +9,6 @@ import pathstop
 from pathstop.cli import main
 from pathstop.cli_map import NOT_SAFETY_RATED, parse_overrides
 from toy_robots import PlanarArm, blended_ptp, limits_3axis, quintic
-
-HAS_KINEMATICS = importlib.util.find_spec("pathstop.kinematics") is not None
 
 
 @pytest.fixture()
@@ -173,7 +170,6 @@ def kr16_program():
     return home + delta * quintic((t - 0.04) / 1.0)[:, None]
 
 
-@pytest.mark.skipif(not HAS_KINEMATICS, reason="pathstop.kinematics (KR16) is not on this branch")
 def test_robot_kr16_adds_tcp_columns_with_the_bundled_limits(tmp_path, capsys):
     program = tmp_path / "kr16.npy"
     np.save(program, kr16_program())
@@ -198,15 +194,6 @@ def test_robot_kr16_adds_tcp_columns_with_the_bundled_limits(tmp_path, capsys):
         rows = list(csv.DictReader(handle))
     distances = [float(row["tcp_distance [m]"]) for row in rows]
     assert all(np.isfinite(distances)) and max(distances) > 0.0
-
-
-@pytest.mark.skipif(HAS_KINEMATICS, reason="pathstop.kinematics is installed")
-def test_robot_kr16_without_kinematics_is_a_clear_error(tmp_path, capsys):
-    program = tmp_path / "kr16.npy"
-    np.save(program, kr16_program())
-    code = main(["map", str(program), "--robot", "kr16", "--out", str(tmp_path / "m.csv")])
-    assert code == 2
-    assert "needs the KR 16-2 kinematics (pathstop.kinematics.KR16)" in capsys.readouterr().err
 
 
 def test_plot_with_kinematics_has_the_tcp_panels(tmp_path):
@@ -252,45 +239,30 @@ def test_missing_extras_say_which_to_install(tmp_path, monkeypatch):
         read_limits(path)
 
 
-class _StandInKR16:
-    """Plays pathstop.kinematics.KR16 (the real one lives on another branch)."""
-
-    def tcp_positions(self, q):
-        return PlanarArm((0.68, 0.67, 0.158)).tcp_positions(np.asarray(q)[:, 1:4])
-
-
-@pytest.mark.parametrize("as_instance", [False, True])
-def test_robot_option_uses_pathstop_kinematics_kr16(tmp_path, monkeypatch, capsys, as_instance):
-    import types
-
-    module = types.ModuleType("pathstop.kinematics")
-    module.KR16 = _StandInKR16() if as_instance else _StandInKR16
-    monkeypatch.setitem(sys.modules, "pathstop.kinematics", module)
+def test_robot_kr16_equals_the_api_with_kr16(tmp_path, capsys):
     program = tmp_path / "kr16.npy"
     np.save(program, kr16_program())
     out = tmp_path / "kr16.csv"
     code = main(
-        [
-            "map",
-            str(program),
-            "--robot",
-            "kr16",
-            "--out",
-            str(out),
-            "--every",
-            "25",
-            "--workers",
-            "1",
-            "--no-progress",
-        ]
+        ["map", str(program), "--robot", "kr16", "--out", str(out), "--every", "25"]
+        + ["--workers", "1", "--no-progress"]
     )
     assert code == 0, capsys.readouterr().err
     with out.open() as handle:
         rows = list(csv.DictReader(handle))
-    q = kr16_program()
     bundled = pathstop.cli_map._bundled_limits(None)
     expected = pathstop.stop_map(
-        q, bundled, triggers=range(1, 300, 25), kinematics=_StandInKR16(), workers=1
+        kr16_program(), bundled, triggers=range(1, 300, 25), kinematics=pathstop.KR16(), workers=1
     )
     assert [float(r["tcp_distance [m]"]) for r in rows] == expected.tcp_distance.tolist()
-    assert "TCP distance [mm]" in capsys.readouterr().out
+    assert [float(r["max_tcp_deviation [m]"]) for r in rows] == expected.max_tcp_deviation.tolist()
+    printed = capsys.readouterr().out
+    assert "TCP distance [mm]" in printed and "mm at the TCP" in printed
+
+
+def test_robot_without_a_name_lists_the_built_in_robots(capsys):
+    assert main(["map", "--robot"]) == 0
+    printed = capsys.readouterr().out
+    assert "kr16" in printed and "KUKA KR 16-2" in printed and "--urdf FILE --tip LINK" in printed
+    assert main(["map", "p.csv", "--robot", "ur5", "--out", "m.csv"]) == 2
+    assert "unknown robot 'ur5'; available: kr16" in capsys.readouterr().err

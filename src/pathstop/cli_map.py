@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import importlib
 import math
 import sys
 from collections.abc import Callable, Iterator
@@ -12,43 +11,23 @@ from importlib import resources
 from pathlib import Path
 
 from pathstop.annex_b import annex_b_summary
+from pathstop.bags import JOINT_TRAJECTORY, bag_topics, read_bag_program
 from pathstop.errors import InvalidInputError, PathstopError
 from pathstop.input_files import Program, read_limits, read_program
 from pathstop.kinematics import Kinematics
 from pathstop.limits import Limits
 from pathstop.methods import METHODS
 from pathstop.resample import INTERPOLATIONS, override_path_parameter
+from pathstop.robots import BUILTIN_ROBOTS, builtin_robot, from_urdf
 from pathstop.stop_map import StopMap, stop_map
 from pathstop.stop_map_files import write_stop_map_csv
 
-__all__ = ["add_parser", "run_map", "ROBOTS", "NOT_SAFETY_RATED"]
-
-ROBOTS = ("kr16",)
-"""Robots ``--robot`` knows (kinematics from :mod:`pathstop.kinematics`)."""
+__all__ = ["add_parser", "run_map", "load_robot", "parse_locked", "NOT_SAFETY_RATED"]
 
 NOT_SAFETY_RATED = (
     "pathstop is not a safety-rated component: these are simulated stops of the commanded "
     "positions; stops must still be monitored by a certified safety controller."
 )
-
-
-def load_robot(name: str) -> Kinematics:
-    """The kinematics of a built-in robot, imported only when asked for."""
-    if name not in ROBOTS:
-        raise InvalidInputError(f"unknown robot {name!r}; available: {', '.join(ROBOTS)}")
-    try:
-        module = importlib.import_module("pathstop.kinematics")
-        robot = module.KR16
-    except (ImportError, AttributeError) as error:
-        raise InvalidInputError(
-            f"--robot {name} needs the KR 16-2 kinematics (pathstop.kinematics.KR16), which this "
-            f"installation of pathstop does not provide ({error})"
-        ) from error
-    kinematics = robot() if isinstance(robot, type) else robot
-    if not callable(getattr(kinematics, "tcp_positions", None)):
-        raise InvalidInputError("pathstop.kinematics.KR16 has no tcp_positions method")
-    result: Kinematics = kinematics
-    return result
 
 
 def _bundled_limits(cycle_time: float | None) -> Limits:
@@ -98,24 +77,105 @@ def _summary_path(out: Path, summary: str | None) -> Path:
     return out.with_name(out.stem + "-annex-b.csv")
 
 
+def parse_locked(text: str | None) -> dict[str, float]:
+    """``"panda_finger_joint1=0.04,panda_finger_joint2=0.04"`` to ``{name: value}``."""
+    locked: dict[str, float] = {}
+    for item in (text or "").split(","):
+        if not item.strip():
+            continue
+        name, sign, value = item.partition("=")
+        try:
+            number = float(value)
+        except ValueError:
+            number = math.nan
+        if not sign or not name.strip() or not math.isfinite(number):
+            raise InvalidInputError(
+                f"--lock: {item.strip()!r} is not JOINT=VALUE with a finite value [rad or m]"
+            )
+        locked[name.strip()] = number
+    return locked
+
+
+def load_robot(args: argparse.Namespace) -> Kinematics | None:
+    """The robot of ``--robot NAME`` or ``--urdf FILE --tip LINK``, or ``None``."""
+    if args.urdf is not None and args.robot:
+        raise InvalidInputError("give either --robot or --urdf, not both")
+    if args.urdf is None:
+        for option, value in (("--tip", args.tip), ("--base", args.base), ("--lock", args.lock)):
+            if value is not None:
+                raise InvalidInputError(f"{option} needs --urdf")
+        return builtin_robot(args.robot) if args.robot else None
+    if args.tip is None:
+        raise InvalidInputError("--urdf needs --tip LINK: the link whose origin is the TCP")
+    return from_urdf(args.urdf, args.tip, args.base, parse_locked(args.lock))
+
+
+def _is_bag(path: str) -> bool:
+    bag = Path(path)
+    return (bag / "metadata.yaml").is_file() or (bag.parent / "metadata.yaml").is_file()
+
+
+def _read_input(args: argparse.Namespace, robot: Kinematics | None) -> tuple[Program, Limits]:
+    """The program (a file or a bag's topic) and its limits, with one cycle time for both."""
+    names = getattr(robot, "joint_names", None)
+
+    def load_limits(cycle_time: float | None) -> Limits:
+        if args.limits is None:
+            if args.robot == "kr16":
+                return _bundled_limits(cycle_time)
+            raise InvalidInputError(
+                "--limits is required (it may be left out only with --robot kr16): a URDF "
+                "states no acceleration and jerk limits"
+            )
+        if robot is not None:
+            return Limits.for_robot(robot, args.limits, cycle_time)
+        return read_limits(args.limits, cycle_time)
+
+    if args.topic is None and _is_bag(args.program):
+        topics = ", ".join(f"{t} ({k})" for t, k in sorted(bag_topics(args.program).items()))
+        raise InvalidInputError(f"{args.program} is a ROS 2 bag: give --topic, one of: {topics}")
+    if args.topic is None:
+        if args.message is not None:
+            raise InvalidInputError("--message needs --topic")
+        program = read_program(
+            args.program, time_column=True if args.time_column else None, degrees=args.degrees
+        )
+        cycle_time = program.cycle_time if args.cycle_time is None else args.cycle_time
+        return program, load_limits(cycle_time)
+    cycle_time = args.cycle_time
+    if cycle_time is None and bag_topics(args.program).get(args.topic) == JOINT_TRAJECTORY:
+        cycle_time = load_limits(None).cycle_time  # a plan is sampled at the limits' cycle
+    program = read_bag_program(args.program, args.topic, names, cycle_time, args.message)
+    return program, load_limits(program.cycle_time if cycle_time is None else cycle_time)
+
+
+def _print_robots() -> None:
+    print("built-in robots (--robot NAME):")
+    for name, description in BUILTIN_ROBOTS.items():
+        print(f"  {name:<8} {description}")
+    print("any other robot: --urdf FILE --tip LINK [--base LINK] [--lock JOINT=VALUE,...]")
+
+
 def run_map(args: argparse.Namespace) -> list[StopMap]:
     """Run ``pathstop map`` on parsed arguments; returns the maps (one per override)."""
-    program: Program = read_program(
-        args.program, time_column=True if args.time_column else None, degrees=args.degrees
-    )
-    cycle_time = program.cycle_time if args.cycle_time is None else args.cycle_time
-    if args.limits is not None:
-        limits = read_limits(args.limits, cycle_time)
-    elif args.robot == "kr16":
-        limits = _bundled_limits(cycle_time)
-    else:
-        raise InvalidInputError("--limits is required (it may be left out only with --robot)")
+    if args.robot == "":
+        _print_robots()
+        return []
+    if args.program is None or args.out is None:
+        raise InvalidInputError("pathstop map needs PROGRAM and --out FILE")
+    kinematics = load_robot(args)
+    program, limits = _read_input(args, kinematics)
     if limits.n_axes != program.q.shape[1]:
         raise InvalidInputError(
             f"{args.limits or 'the robot limits'} has limits for {limits.n_axes} axes but "
             f"{args.program} has {program.q.shape[1]} axis columns"
         )
-    kinematics = load_robot(args.robot) if args.robot else None
+    n_joints = len(getattr(kinematics, "joint_names", ())) or program.q.shape[1]
+    if n_joints != program.q.shape[1]:
+        raise InvalidInputError(
+            f"the robot has {n_joints} joints but {args.program} has {program.q.shape[1]} axis "
+            "columns"
+        )
     overrides = parse_overrides(args.override)
     if args.every < 1:
         raise InvalidInputError(f"--every must be a positive integer, got {args.every}")
@@ -153,6 +213,13 @@ def run_map(args: argparse.Namespace) -> list[StopMap]:
             f"({counts}); program as replayed uses {use.max_acc_ratio:.3f} of the acceleration "
             f"and {use.max_jerk_ratio:.3f} of the jerk limit"
         )
+        deviation = f"  largest path deviation {1e3 * stop_map_.max_path_deviation.max():.4f} mrad"
+        if stop_map_.max_tcp_deviation is not None and stop_map_.tcp_distance is not None:
+            deviation += (
+                f", {1e3 * stop_map_.max_tcp_deviation.max():.4f} mm at the TCP; "
+                f"longest TCP stopping distance {1e3 * stop_map_.tcp_distance.max():.1f} mm"
+            )
+        print(deviation)
         if not use.ok:
             print(
                 f"  warning: the program as replayed at {stop_map_.speed_override * 100:.0f} % "
@@ -197,8 +264,9 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     )
     parser.add_argument(
         "program",
+        nargs="?",
         help="CSV (one row per cycle, one column per axis [rad], optional header and time "
-        "column) or .npy",
+        "column), .npy, or a ROS 2 bag directory (with --topic)",
     )
     parser.add_argument(
         "--limits",
@@ -206,8 +274,38 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
         help="JSON or YAML file with max_acceleration, max_jerk, cycle_time and their units "
         "(optional with --robot: the robot's bundled default limits)",
     )
-    parser.add_argument("--out", required=True, help="CSV file for the map (one row per stop)")
-    parser.add_argument("--robot", choices=ROBOTS, default=None, help="kinematics for TCP data")
+    parser.add_argument("--out", default=None, help="CSV file for the map (one row per stop)")
+    parser.add_argument(
+        "--robot",
+        nargs="?",
+        const="",
+        default=None,
+        metavar="NAME",
+        help=f"a built-in robot for TCP data ({', '.join(BUILTIN_ROBOTS)}); "
+        "without NAME: list the built-in robots",
+    )
+    parser.add_argument("--urdf", default=None, help="URDF file of the robot (TCP data)")
+    parser.add_argument("--tip", default=None, help="with --urdf: the TCP link, e.g. tool0")
+    parser.add_argument(
+        "--base", default=None, help="with --urdf: the base link (default: the URDF's root)"
+    )
+    parser.add_argument(
+        "--lock",
+        default=None,
+        metavar="JOINT=VALUE,...",
+        help="with --urdf: joints held at a value [rad or m], e.g. panda_finger_joint1=0.04",
+    )
+    parser.add_argument(
+        "--topic",
+        default=None,
+        help="the bag's topic (JointTrajectory, JointState or Float64MultiArray)",
+    )
+    parser.add_argument(
+        "--message",
+        type=int,
+        default=None,
+        help="with --topic: which JointTrajectory message (0-based) of several",
+    )
     parser.add_argument("--plot", default=None, help="image file for the plot (e.g. map.png)")
     parser.add_argument(
         "--override",
