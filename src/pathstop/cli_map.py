@@ -213,10 +213,10 @@ def run_map(args: argparse.Namespace) -> list[StopMap]:
             f"({counts}); program as replayed uses {use.max_acc_ratio:.3f} of the acceleration "
             f"and {use.max_jerk_ratio:.3f} of the jerk limit"
         )
-        deviation = f"  largest path deviation {1e3 * stop_map_.max_path_deviation.max():.4f} mrad"
+        deviation = f"  largest path deviation {1e3 * stop_map_.max_path_deviation.max():.3g} mrad"
         if stop_map_.max_tcp_deviation is not None and stop_map_.tcp_distance is not None:
             deviation += (
-                f", {1e3 * stop_map_.max_tcp_deviation.max():.4f} mm at the TCP; "
+                f", {1e3 * stop_map_.max_tcp_deviation.max():.3g} mm at the TCP; "
                 f"longest TCP stopping distance {1e3 * stop_map_.tcp_distance.max():.1f} mm"
             )
         print(deviation)
