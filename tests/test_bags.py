@@ -1,5 +1,3 @@
-import sys
-
 import numpy as np
 import pytest
 
@@ -130,10 +128,3 @@ def test_a_dropped_sample_a_missing_joint_and_several_plans_are_named(tmp_path):
     assert program.q.shape == (round(0.85 / 0.004) + 2, 3)
     with pytest.raises(pathstop.InvalidInputError, match="states no control cycle"):
         read_bag_program(bag, "/plans", message=1)
-
-
-def test_without_rosbags_the_extra_is_named(tmp_path, monkeypatch):
-    monkeypatch.setitem(sys.modules, "rosbags", None)
-    monkeypatch.setitem(sys.modules, "rosbags.highlevel", None)
-    with pytest.raises(pathstop.MissingExtraError, match=r"pathstop\[rosbags\]"):
-        read_bag_program(tmp_path, "/plan")

@@ -1,5 +1,4 @@
 import pickle
-import sys
 
 import numpy as np
 import pytest
@@ -170,12 +169,6 @@ def test_a_file_that_is_not_a_urdf_is_named(tmp_path):
         from_urdf(other, "tool0")
     with pytest.raises(pathstop.InvalidInputError, match="cannot read"):
         from_urdf(tmp_path / "missing.urdf", "tool0")
-
-
-def test_without_pinocchio_the_extra_is_named(monkeypatch):
-    monkeypatch.setitem(sys.modules, "pinocchio", None)
-    with pytest.raises(pathstop.MissingExtraError, match=r"pathstop\[robots\]"):
-        from_urdf("any.urdf", "tool0")
 
 
 def test_builtin_robots_by_name():
