@@ -77,6 +77,8 @@ def test_the_window_reaches_twice_the_travel_plus_one_sample():
     window = path_window(program, trigger=3, travel=0.25)  # from q_d(2), arc 0.5 at q_d(7)
     np.testing.assert_array_equal(window, program[2:9])
     np.testing.assert_array_equal(path_window(program, 3, 10.0), program[2:])
+    for look_ahead in (2, 5, 7, 100):  # the first slice's size changes nothing
+        np.testing.assert_array_equal(path_window(program, 3, 0.25, look_ahead), program[2:9])
 
 
 def test_csv_has_the_deviation_columns():

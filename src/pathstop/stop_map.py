@@ -25,7 +25,6 @@ from pathstop.checks import (
     LimitReport,
     backward_differences,
     check_limits,
-    path_deviation,
 )
 from pathstop.errors import InvalidInputError
 from pathstop.kinematics import Kinematics
@@ -38,6 +37,7 @@ from pathstop.stopper import DEFAULT_MARGIN, Stopper
 __all__ = ["path_window", "StopMap", "StopMeasures", "stop_map", "measure_stop"]
 
 IntArray = NDArray[np.intp]
+_EPS = float(np.finfo(np.float64).eps)
 
 
 @dataclass(frozen=True)
@@ -106,7 +106,46 @@ class StopMeasures:
     stop_tcp: FloatArray
 
 
-def path_window(q_desired: FloatArray, trigger: int, travel: float) -> FloatArray:
+def _largest_deviation(points: FloatArray, polyline: FloatArray) -> float:
+    """Largest distance of ``points`` to ``polyline``, as ``path_deviation(...).max()``.
+
+    Each point is measured, by the formula of :func:`pathstop.path_deviation`, only against the
+    segments that can hold its nearest point: a segment from ``a`` to ``b`` is at least
+    ``(|p - a| + |p - b| - |b - a|) / 2`` from ``p``, and ``p`` is at most its distance to the
+    nearest vertex from the polyline, so segments whose bound exceeds that cannot be nearest.
+    The result equals ``path_deviation(points, polyline).max()`` bit for bit.
+    """
+    if polyline.shape[0] == 1:
+        return float(np.sqrt(np.square(points - polyline[0]).sum(axis=1)).max())
+    # vertex distances by one matrix product, about the window's start (small coordinates);
+    # ``slack`` covers their rounding, so no segment that can be nearest is left out
+    local_points = points - polyline[0]
+    local_vertices = polyline - polyline[0]
+    point2 = np.einsum("ij,ij->i", local_points, local_points)
+    vertex2 = np.einsum("ij,ij->i", local_vertices, local_vertices)
+    squared = point2[:, None] - 2.0 * (local_points @ local_vertices.T) + vertex2[None, :]
+    vertex = np.sqrt(np.maximum(squared, 0.0))
+    scale2 = max(float(point2.max()), float(vertex2.max()))
+    slack = 4.0 * math.sqrt(64.0 * _EPS * scale2) + 1e-300
+    seg = polyline[1:] - polyline[:-1]
+    length2 = np.einsum("ij,ij->i", seg, seg)
+    bound = 0.5 * (vertex[:, :-1] + vertex[:, 1:] - np.sqrt(length2))
+    nearest_vertex = vertex.min(axis=1)
+    rows, cols = np.nonzero(bound <= nearest_vertex[:, None] + slack)
+    rel = points[rows] - polyline[cols]
+    seg_c, length2_c = seg[cols], length2[cols]
+    moving = length2_c > 0.0
+    t = np.einsum("ij,ij->i", rel, seg_c) / np.where(moving, length2_c, 1.0)
+    t = np.minimum(np.maximum(np.where(moving, t, 0.0), 0.0), 1.0)
+    dist = rel - t[:, None] * seg_c
+    distance = np.sqrt(np.einsum("ij,ij->i", dist, dist))
+    first = np.flatnonzero(np.concatenate(([True], rows[1:] != rows[:-1])))
+    return float(np.minimum.reduceat(distance, first).max())
+
+
+def path_window(
+    q_desired: FloatArray, trigger: int, travel: float, look_ahead: int = 16
+) -> FloatArray:
     """The desired samples a stop's path deviation is measured against: the path ahead.
 
     Parameters
@@ -118,6 +157,10 @@ def path_window(q_desired: FloatArray, trigger: int, travel: float) -> FloatArra
     travel
         The stop's joint-space travel [rad]: the sum of the step lengths
         ``|q_c(k) - q_c(k-1)|`` from ``trigger`` to standstill.
+    look_ahead
+        Samples to look at first (the window is searched in slices growing from this size; a
+        good guess, such as twice the stop's length, saves time, and any size gives the same
+        window).
 
     Returns
     -------
@@ -129,10 +172,17 @@ def path_window(q_desired: FloatArray, trigger: int, travel: float) -> FloatArra
         none of them unless the path turns back towards its start.
     """
     start = trigger - 1
-    steps = np.linalg.norm(np.diff(q_desired[start:], axis=0), axis=1)
-    reach = np.flatnonzero(np.cumsum(steps) >= 2.0 * travel)
-    end = start + int(reach[0]) + 2 if reach.size else q_desired.shape[0]
-    window: FloatArray = q_desired[start : min(end + 1, q_desired.shape[0])]
+    n = q_desired.shape[0]
+    length = max(int(look_ahead), 2)
+    while True:  # look ahead in growing slices: the cost follows the window, not the program
+        stop = min(start + length, n)
+        steps = np.sqrt(np.square(np.diff(q_desired[start:stop], axis=0)).sum(axis=1))
+        reach = np.flatnonzero(np.cumsum(steps) >= 2.0 * travel)
+        if reach.size or stop == n:
+            break
+        length *= 4
+    end = start + int(reach[0]) + 2 if reach.size else n
+    window: FloatArray = q_desired[start : min(end + 1, n)]
     return window
 
 
@@ -149,7 +199,12 @@ def _tcp_of(kinematics: Kinematics, q: FloatArray) -> FloatArray:
     return tcp
 
 
-def measure_stop(result: StopResult, kinematics: Kinematics | None = None) -> StopMeasures:
+def measure_stop(
+    result: StopResult,
+    kinematics: Kinematics | None = None,
+    *,
+    desired_tcp: FloatArray | None = None,
+) -> StopMeasures:
     """Reduce one offline stop to its stopping numbers (one row of a stop map).
 
     Parameters
@@ -158,6 +213,10 @@ def measure_stop(result: StopResult, kinematics: Kinematics | None = None) -> St
         A stop from :func:`pathstop.simulate_stop`.
     kinematics
         Optional forward kinematics for the TCP numbers (any :class:`pathstop.Kinematics`).
+    desired_tcp
+        ``kinematics.tcp_positions(result.q_desired)`` [m], shape ``(N, 3)``, where already
+        known (a stop map computes it once for all its stops); default: the TCP positions of
+        the desired samples the deviation needs, computed here.
 
     Returns
     -------
@@ -186,13 +245,17 @@ def measure_stop(result: StopResult, kinematics: Kinematics | None = None) -> St
     axis_standstill = np.where(moved, np.maximum(last_change + 2, trigger), trigger)
     axis_standstill = np.where(axis_standstill > stop_index, stop_index, axis_standstill)
     travel = float(np.linalg.norm(np.diff(segment, axis=0), axis=1).sum())
-    window = path_window(result.q_desired, trigger, travel)
-    max_path_deviation = float(path_deviation(segment[1:], window).max())
+    window = path_window(result.q_desired, trigger, travel, 2 * segment.shape[0])
+    max_path_deviation = _largest_deviation(segment[1:], window)
     if kinematics is not None:
         tcp = _tcp_of(kinematics, segment)
         tcp_distance = float(np.linalg.norm(np.diff(tcp, axis=0), axis=1).sum())
         trigger_tcp, stop_tcp = tcp[0], tcp[-1]
-        max_tcp_deviation = float(path_deviation(tcp[1:], _tcp_of(kinematics, window)).max())
+        if desired_tcp is None:
+            window_tcp = _tcp_of(kinematics, window)
+        else:
+            window_tcp = desired_tcp[trigger - 1 : trigger - 1 + window.shape[0]]
+        max_tcp_deviation = _largest_deviation(tcp[1:], window_tcp)
     else:
         tcp_distance = max_tcp_deviation = math.nan
         trigger_tcp = stop_tcp = np.full(3, math.nan)
@@ -358,6 +421,7 @@ class _StopJob:
     margin: float
     extra_steps: int
     kinematics: Kinematics | None
+    desired_tcp: FloatArray | None
     options: AliOptions | None = None
 
 
@@ -375,6 +439,7 @@ def _run_stops(job: _StopJob, triggers: IntArray) -> list[StopMeasures]:
                 options=job.options,
             ),
             job.kinematics,
+            desired_tcp=job.desired_tcp,
         )
         for trigger in triggers
     ]
@@ -575,6 +640,7 @@ def stop_map(
         raise InvalidInputError(f"progress must be callable or None, got {progress!r}")
     Stopper(limits, method=method, final_stop=final_stop, margin=margin, options=options)
     extra_steps = check_index(extra_steps, "extra_steps", 0, 10**9)
+    desired_tcp = None if checked_kinematics is None else _tcp_of(checked_kinematics, replayed)
     job = _StopJob(
         replayed,
         limits,
@@ -583,6 +649,7 @@ def stop_map(
         float(margin),
         extra_steps,
         checked_kinematics,
+        desired_tcp,
         options,
     )
     rows = _run_all(job, trigger_array, n_workers, progress)
