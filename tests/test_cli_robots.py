@@ -120,6 +120,22 @@ def test_panda_stop_map_from_a_csv_with_locked_fingers(tmp_path, capsys):
     rows = read_rows(out)
     assert [float(r["tcp_distance [m]"]) for r in rows] == expected.tcp_distance.tolist()
     assert [float(r["stop_tcp_z [m]"]) for r in rows] == expected.stop_tcp[:, 2].tolist()
+    # columns in another order, and one more, are taken by the header's joint names
+    order = [6, 2, 0, 5, 1, 3, 4]
+    shuffled = tmp_path / "shuffled.csv"
+    header = ",".join(["time [s]", "panda_finger_joint1", *(joints[i] for i in order)])
+    lines = [header] + [
+        ",".join(repr(float(v)) for v in [t, 0.02, *row[order]]) for t, row in zip(times, q)
+    ]
+    shuffled.write_text("\n".join(lines[:-1]) + "\n")
+    again = tmp_path / "shuffled.map"
+    code = main(
+        ["map", str(shuffled), "--urdf", str(urdf), "--tip", "panda_hand_tcp", "--lock", lock]
+        + ["--limits", str(limits), "--out", str(again), "--every", "10", "--workers", "1"]
+        + ["--no-progress"]
+    )
+    assert code == 0, capsys.readouterr().err
+    assert again.read_text() == out.read_text()
 
 
 @pytest.mark.parametrize(

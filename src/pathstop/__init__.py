@@ -7,6 +7,7 @@ arc-length interpolation (ALI), with the final stop without rebound.
 
 from __future__ import annotations
 
+from pathstop import bags, robots
 from pathstop.annex_b import AnnexBSummary, annex_b_summary
 from pathstop.bounds import lower_bound_steps
 from pathstop.checks import (
@@ -55,6 +56,7 @@ __all__ = [
     "StopperState",
     "annex_b_summary",
     "backward_differences",
+    "bags",
     "blended_lin",
     "check_limits",
     "has_rebound",
@@ -63,6 +65,7 @@ __all__ = [
     "path_deviation",
     "resample_in_time",
     "resample_program",
+    "robots",
     "simulate_stop",
     "sine_overlay",
     "standstill_index",

@@ -140,6 +140,12 @@ def _read_input(args: argparse.Namespace, robot: Kinematics | None) -> tuple[Pro
         program = read_program(
             args.program, time_column=True if args.time_column else None, degrees=args.degrees
         )
+        if names is not None and set(names) <= set(program.axis_names):
+            # the header names the robot's joints: take them by name, in the robot's order
+            columns = [program.axis_names.index(name) for name in names]
+            q = program.q[:, columns]
+            q.setflags(write=False)
+            program = Program(q, program.time, program.cycle_time, tuple(names))
         cycle_time = program.cycle_time if args.cycle_time is None else args.cycle_time
         return program, load_limits(cycle_time)
     cycle_time = args.cycle_time
@@ -266,7 +272,8 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
         "program",
         nargs="?",
         help="CSV (one row per cycle, one column per axis [rad], optional header and time "
-        "column), .npy, or a ROS 2 bag directory (with --topic)",
+        "column; a header naming the robot's joints is matched by name), .npy, or a ROS 2 bag "
+        "directory (with --topic)",
     )
     parser.add_argument(
         "--limits",
