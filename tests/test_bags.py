@@ -71,6 +71,11 @@ def test_missing_topic_and_wrong_type_are_named(tmp_path):
     assert bag_topics(bag) == {"/chatter": "std_msgs/msg/String"}
     with pytest.raises(pathstop.InvalidInputError, match="does not exist"):
         read_bag_program(tmp_path / "other", "/plan")
+    (tmp_path / "empty").mkdir()
+    (tmp_path / "plan.txt").write_text("not a bag")
+    for path in (tmp_path / "empty", tmp_path / "plan.txt"):
+        with pytest.raises(pathstop.InvalidInputError, match="cannot be read as a ROS 2 bag"):
+            read_bag_program(path, "/plan")
 
 
 def test_duplicated_and_unsorted_stamps_are_named(tmp_path):

@@ -72,11 +72,14 @@ class _Bag:
     def __init__(self, path: str | Path) -> None:
         highlevel = _import_rosbags()
         self.name = str(path)
-        self._reader = highlevel.AnyReader([_bag_directory(path)])
         try:
+            self._reader = highlevel.AnyReader([_bag_directory(path)])
             self._reader.open()
-        except highlevel.AnyReaderError as error:
-            raise InvalidInputError(f"bag {self.name!r} cannot be read: {error}") from error
+        except (highlevel.AnyReaderError, OSError) as error:
+            raise InvalidInputError(
+                f"bag {self.name!r} cannot be read as a ROS 2 bag (a folder with metadata.yaml): "
+                f"{error}"
+            ) from error
 
     def __enter__(self) -> _Bag:
         return self
