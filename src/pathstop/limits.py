@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -97,7 +98,7 @@ class Limits:
         return cls(abar_array / cycle_time**2, jbar_array / cycle_time**3, cycle_time)
 
     @classmethod
-    def for_robot(cls, robot: Any, path: Any, cycle_time: float | None = None) -> Limits:
+    def for_robot(cls, robot: Any, path: str | Path, cycle_time: float | None = None) -> Limits:
         """Acceleration and jerk limits of a robot from a limits file (a URDF states none).
 
         Parameters
