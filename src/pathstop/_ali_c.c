@@ -6,7 +6,7 @@
  * src/pathstop/final_stop.py and the per-axis stop of src/pathstop/methods/axis_stop.py, made to
  * give the SAME BITS as the Python reference: every command q, every s and every StepOutcome
  * field, every step. method.py is the
- * readable reference and documents the method (the numbered steps (2.)-(6.) below are those of
+ * readable reference and documents the method (the stages named below are those of
  * its module docstring, the equation numbers those of the paper); this file follows it function
  * by function, in the same floating-point operation order:
  *
@@ -2481,7 +2481,7 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
     int tested = 0;         /* ... and tested this step */
     int onset = 0; /* the joint-space ramp runs this step only: its braking still builds up */
     int ramp;
-    int line = 0;           /* the exact line stop of (3.) runs this step */
+    int line = 0;           /* the exact line stop of stage 5 runs this step */
     long iterations;
 
     if (self->axis_stop) {
@@ -2576,7 +2576,7 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
         return make_outcome(q, n, s, NULL, 1, 1, on_path_at(self, s));
     }
 
-    /* (2.) capacities of this step, from the curve linearised at the zero-jerk continuation */
+    /* stage 2: capacities of this step, from the curve linearised at the zero-jerk continuation */
     nat = sigma1 + alpha1;
     s_lin = py_min2(py_max2(s1 + nat, s1), s_top);
     sigma_lin = s_lin - s1;
@@ -2598,7 +2598,7 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
         jerk_down = jerk_up = 1.0;
     }
 
-    /* (3.) the final stop of Section II-B on the scalar s */
+    /* stage 4: the final approach of Section II-B on the scalar s */
     /* (on a path straight at the trigger, with no reserve for the unreceived path: its timing
        cannot matter to the joint-space ramp below) */
     if (ramp && !tested) {
@@ -2626,7 +2626,7 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
             }
         }
         if (line) {
-            /* (3.) the exact line stop: each axis' own final stop, (7)-(10) with kappa of (8) */
+            /* stage 5: the exact line stop: each axis' own final stop, (7)-(10) with kappa of (8) */
             double reduced[n], jerk[n], zeros[n], share = line_jerk_share(self);
             Py_ssize_t i;
             for (i = 0; i < n; i++) {
@@ -2706,7 +2706,7 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
         return NULL;
     }
 
-    /* (4.) exact check, and the nearest feasible s if it fails */
+    /* stage 2: exact check, and the nearest feasible s if it fails */
     if (settle(self, p, s1 + sigma, s1, q1, v1, a1, lim, &s, q, &feasible, &iterations) < 0) {
         return NULL;
     }
@@ -2723,7 +2723,7 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
         }
     }
 
-    /* (5.) look-ahead: take a step only if a checked plan to standstill continues from it */
+    /* stage 6: take a step only if a checked plan to standstill continues from it */
     plan_valid = self->plan_revision == p->revision && has_plan(self);
     if (line && feasible) {
         /* the line stop is checked each step and ends on received samples; a plan in s would
@@ -2768,7 +2768,7 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
         if (r < 0) {
             return NULL;
         }
-        /* (5.) no next step from it, on the path continued by its extrapolation: brake less */
+        /* stage 7: no next step from it, on the path continued by its extrapolation: brake less */
         if (!r && rescue(self, p, &s, q, s1, q1, v1, a1, lim) < 0) {
             return NULL;
         }
@@ -2784,7 +2784,7 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
             }
         }
         if (within) {
-            /* (6.) no point of the path is within the limits: leave it rather than exceed one */
+            /* stage 8: no point of the path is within the limits: leave it rather than exceed one */
             self->axis_stop = 1;
             drop_plan(self);
             return axis_step(q1, v1, a1, s1, lim, n);

@@ -1,63 +1,40 @@
 """The project's arc-length interpolation, ``"ali"``: the paper's idea, made robust.
 
 The paper's ALI (Section III-A, :mod:`pathstop.methods.ali_paper`) takes, each step, the
-smallest path parameter ``s`` that satisfies every axis, on straight segments between samples.
-Measured on blended corners it runs out of feasible answers and jumps (FINDINGS.md, points 2-5).
-This method keeps its representation -- the command is a point of the desired path at a path
-parameter ``s(k)`` that never decreases -- and changes how ``s(k)`` is chosen:
+smallest path parameter ``s`` that satisfies every axis, on straight segments between samples;
+on curved paths it runs out of feasible answers and jumps to ``q_d(k)``. This method keeps its
+representation -- the command is the point of the desired path at a path parameter ``s(k)``
+that never decreases -- and chooses ``s(k)`` in stages (``docs/robust-ali.md`` states each with
+its job, its principle and its equations):
 
-1. **A smooth curve.** Between samples the path is the causal C2 quintic of
-   :mod:`pathstop.curve`, not a straight segment, so a step shorter than a sample no longer
-   takes a sample's whole turn (point 3).
-2. **Braking planned in the path parameter.** ``s`` moves like one axis with per-step velocity
-   ``sigma = s(k) - s(k-1)`` and acceleration ``alpha``. Each step, the curve is linearised at
-   the zero-jerk continuation ``sigma1 + alpha1`` and every axis' acceleration and jerk bounds
-   on ``v_c(k)`` (eqs. (20), (21)) are mapped onto ``sigma``: that gives this step's scalar
-   deceleration capacity and its jerk capacity down and up. The step brakes with them as the
-   paper's single axis would, with (13)/(14) in ``s``.
-3. **The final stop in the path parameter** (point 4). Eqs. (5)-(10) are applied to the scalar
-   ``s`` with the smallest upward jerk capacity of the last steps, the geometry of the rest of
-   the stop (each axis' jerk limit through its slope there, and beyond the newest sample a bound
-   on how fast a feasible desired trajectory can steepen: by its jerk and by its acceleration
-   limit) and a share ``final_share``. Where the received curve is a straight line at the
-   trigger (and the desired does not come to rest within the stop, where it might turn back),
-   no axis also brakes harder than its own final stop, eqs. (7)-(10) per axis in joint space
-   (with all but 1e-4 of its jerk while the received path ahead stays one line, 0.99 of it
-   from a bend on or where the desired comes to rest; (10) with the whole jerk, so that the
-   rounding of the positions never accumulates, see :func:`eased_limits`), and the unreceived
-   path gets no reserve: on a line the desired timing cannot matter. Once the rest of such a
-   stop lies on received samples of the line (up to the sample it ends before; also where the
-   desired comes to rest), the step is exactly each axis' own final stop (``line_share`` of
-   its jerk limit, ``kappa`` of (8) for every axis, as ``ali-paper``
-   on a line), solved on the curve by Newton steps, with neither the ramp in ``s`` nor a
-   look-ahead plan braking it less.
-4. **Exact check.** The chosen ``s`` is checked on the exact backward differences of the
-   positions on the curve. If it fails, Newton steps on the linearised feasible range, then a
-   search, find the nearest feasible ``s``; if none exists the least bad one is taken and
-   reported with ``feasible=False``. It never jumps to ``q_d(k)``.
-5. **Look-ahead** (point 5). As soon as the rest of a stop fits into the received samples, the
-   scalar final stop from the new state is simulated to standstill and each of its steps checked
-   exactly. A step is only taken if such a checked plan continues from it; otherwise the next
-   step of the last checked plan is taken, which was checked with this very history, so once a
-   plan exists every later step is within the limits. Before a plan exists, a step after which
-   ``viable_depth`` more steps do not pass the check (with ``viable_margin`` of each limit kept
-   free, on the path continued by its quadratic extrapolation) is replaced by one that brakes
-   less and has them.
-6. **Leaving the path rather than a limit.** If no checked plan exists and no ``s`` passes the
-   check (the desired path itself is infeasible there: a correction with a kink or noise beyond
-   the limits, or an ignored sample the path then departs from), the stop is finished off the
-   path by :mod:`pathstop.methods.axis_stop`, every axis braking on its own within its limits;
-   those steps report ``on_path=False``. This also brings a state beyond an acceleration limit
-   (an infeasible history at the trigger) back within it at once, where the jerk limit allows
-   that (``|a| <= abar + jbar``); beyond that the least bad ``s`` is taken, ``feasible=False``.
+1. **The path between samples** is the causal C2 quintic of :mod:`pathstop.curve`, so a step
+   shorter than a sample never takes a sample's whole turn.
+2. **The feasible interval of s.** The curve is linearised at the zero-jerk continuation
+   ``sigma1 + alpha1``; every axis' bounds (20), (21) on ``v_c(k)`` map onto an interval of ``s``
+   (:meth:`Ali._shift_range`). A chosen ``s`` is checked on the exact backward differences
+   (:meth:`Ali._violation`); Newton steps and a search find the nearest ``s`` that passes, else
+   the least bad one is taken with ``feasible=False`` (:meth:`Ali._settle`).
+3. **Braking in s**: ``sigma = s(k) - s(k-1)`` follows (13), (14) with the capacities of stage 2.
+4. **The final approach**, (5)-(10) on the scalar ``s`` with the smallest upward jerk capacity of
+   the last steps times ``final_share``, bounded by each axis' jerk through its slope over the
+   rest of the stop and, beyond the newest sample, by what a desired within its limits can do
+   (:meth:`Ali._final_jerk`).
+5. **Straight paths**: the axes decouple, so no axis brakes harder than its own final stop
+   (:meth:`Ali._joint_floor`), and once the rest lies on received samples each axis takes its
+   own exact stop (:meth:`Ali._line_stop_fits`).
+6. **A checked plan**: once the rest of a stop fits into the received samples, a step is taken
+   only if a plan to standstill from it passes the exact check (:meth:`Ali._braking_plan`).
+7. **Viability** before that: a step after which ``viable_depth`` steps on the extrapolated path
+   cannot keep the limits is replaced by one that brakes less (:meth:`Ali._viable`,
+   :meth:`Ali._rescue`).
+8. **The fallback**: where no ``s`` keeps the limits, every axis stops on its own
+   (:mod:`pathstop.methods.axis_stop`), reported ``on_path=False``.
 
-Standstill within the step is taken whenever it and holding still are within the limits.
-With ``final_stop=False`` there is no final ramp and no look-ahead: ``s`` still never
-decreases, so the velocity reaches zero with the deceleration still on, and the jerk limit is
-then exceeded in the step that holds the stop (the rebound of the paper's Fig. 8, reported as
+The options are :class:`~pathstop.methods.ali.options.AliOptions`; the numerics are the private
+:class:`~pathstop.methods.ali.tuning.Tuning`. With ``final_stop=False`` there is no final
+approach and no plan: the velocity reaches zero with the deceleration still on and the step
+that holds the stop exceeds the jerk limit (the rebound of the paper's Fig. 8, reported
 ``feasible=False``) instead of the robot moving back along the path.
-The causal curve costs path accuracy against the straight segments only where the samples turn:
-the command is always on the curve, and the curve passes through every sample.
 """
 
 from __future__ import annotations
@@ -334,7 +311,7 @@ class Ali(BrakingMethod):
             on_path = not (join is not None and self._join_off_path and s < join[1])
             return StepOutcome(q, s, None, 1, True, on_path)
 
-        # (2.) capacities of this step, from the curve linearised at the zero-jerk continuation
+        # stage 2: capacities of this step, from the curve linearised at the zero-jerk continuation
         nat = sigma1 + alpha1
         s_lin = min(max(s1 + nat, s1), s_top)
         sigma_lin = s_lin - s1
@@ -351,7 +328,7 @@ class Ali(BrakingMethod):
         else:
             jerk_down = jerk_up = 1.0
 
-        # (3.) the final stop of Section II-B on the scalar s
+        # stage 4: the final approach of Section II-B on the scalar s
         # (on a path straight at the trigger, with no reserve for the unreceived path: its timing
         # cannot matter to the joint-space ramp below)
         reserve = 0.0 if ramp else self._options.beyond_reserve
@@ -361,7 +338,7 @@ class Ali(BrakingMethod):
             path, jerk_up, sigma1, acc_s, s1, s_top, reserve, ramp and straight, limits
         )
         sigma_acc = sigma1 - acc_s
-        line = False  # the exact line stop of (3.) runs this step
+        line = False  # the exact line stop of stage 5 runs this step
         if limits.final_stop and acc_s > 0.0:
             # no upward capacity: plan with almost none, i.e. brake no harder than now
             jerk_final = max(jerk_final, 1e-12 * acc_s)
@@ -372,7 +349,7 @@ class Ali(BrakingMethod):
                 and self._line_stop_fits(path, s1, q1, v1, a1, limits)
             )
             if line:
-                # (3.) the exact line stop: each axis' own final stop, (7)-(10) with kappa of (8)
+                # stage 5, the exact line stop: each axis' own final stop, (7)-(10), kappa of (8)
                 share = self._line_jerk_share()
                 # (with the whole jerk in (10): see eased_limits)
                 reduced = eased_limits(
@@ -426,13 +403,13 @@ class Ali(BrakingMethod):
                 sigma = min(max(sigma_acc, (at - s1) + shift_at.lo), (at - s1) + shift_at.hi)
         sigma = min(max(sigma, 0.0), s_top - s1)  # s never decreases and stays on known samples
 
-        # (4.) exact check, and the nearest feasible s if it fails
+        # stage 2: exact check, and the nearest feasible s if it fails
         s, q, feasible, iterations = self._settle(path, s1 + sigma, s1, q1, v1, a1, limits)
         if s != s1 and limits.final_stop and self._stops_here(path, s1, s2, q1, v1, a1, limits):
             s, q, feasible = s1, q1, True
             self._plan = None
 
-        # (5.) look-ahead: take a step only if a checked plan to standstill continues from it
+        # stage 6: take a step only if a checked plan to standstill continues from it
         plan = self._plan if self._plan_revision == path.revision else None
         if line and feasible:
             # the line stop is checked each step and ends on received samples; a plan in s
@@ -466,14 +443,14 @@ class Ali(BrakingMethod):
             and self._join is None
             and not self._viable(path, s, q, s1, q1, v1, limits)
         ):
-            # (5.) no next step from it, on the path continued by its extrapolation: brake less
+            # stage 7: no next step from it, on the path continued by its extrapolation: brake less
             s, q = self._rescue(path, s, q, s1, q1, v1, a1, limits)
         if (
             not feasible
             and limits.final_stop
             and can_keep_limits(a1, limits.acc_target, limits.jerk_target)
         ):
-            # (6.) no point of the path is within the limits: leave it rather than exceed one
+            # stage 8: no point of the path is within the limits: leave it rather than exceed one
             self._axis_stop = True
             self._plan = None
             return self._axis_step(q1, v1, a1, s1, limits)
