@@ -11,7 +11,7 @@ OUT ?= demo-out
 $(STAMP): pyproject.toml setup.py src/pathstop/_ali_c.c
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[dev,bench,progress,robots,rosbags,examples]'
+	$(PY) -m pip install --quiet -e '.[dev,bench,progress,robots,rosbags,examples,distributed]'
 	touch $(STAMP)
 
 lint: $(STAMP)

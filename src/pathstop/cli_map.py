@@ -3,16 +3,19 @@
 from __future__ import annotations
 
 import argparse
+import importlib
 import math
 import sys
 from collections.abc import Callable, Iterator
+from concurrent.futures import Executor
 from contextlib import contextmanager
 from importlib import resources
 from pathlib import Path
+from typing import Any
 
 from pathstop.annex_b import annex_b_summary
 from pathstop.bags import JOINT_TRAJECTORY, bag_topics, read_bag_program
-from pathstop.errors import InvalidInputError, PathstopError
+from pathstop.errors import InvalidInputError, MissingExtraError, PathstopError
 from pathstop.input_files import Program, read_limits, read_program
 from pathstop.kinematics import Kinematics
 from pathstop.limits import Limits
@@ -190,7 +193,10 @@ def run_map(args: argparse.Namespace) -> list[StopMap]:
         for r in overrides
     ]
     maps: list[StopMap] = []
-    with _progress_bar(sum(map(len, trigger_lists)), not args.no_progress) as progress:
+    with (
+        _progress_bar(sum(map(len, trigger_lists)), not args.no_progress) as progress,
+        _scheduler_executor(args.scheduler) as executor,
+    ):
         for override, triggers in zip(overrides, trigger_lists):
             maps.append(
                 stop_map(
@@ -203,6 +209,7 @@ def run_map(args: argparse.Namespace) -> list[StopMap]:
                     interpolation=args.interpolation,
                     workers=args.workers,
                     progress=progress,
+                    executor=executor,
                 )
             )
     out = Path(args.out)
@@ -243,6 +250,32 @@ def run_map(args: argparse.Namespace) -> list[StopMap]:
         print(f"wrote {args.plot}")
     print(NOT_SAFETY_RATED)
     return maps
+
+
+SCHEDULER_TIMEOUT = 10.0
+"""Seconds ``--scheduler`` waits for the Dask scheduler to answer."""
+
+
+@contextmanager
+def _scheduler_executor(address: str | None) -> Iterator[Executor | None]:
+    """An executor of the Dask scheduler at ``address`` (extra ``distributed``), or ``None``."""
+    if address is None:
+        yield None
+        return
+    try:
+        distributed: Any = importlib.import_module("distributed")
+    except ImportError as error:
+        raise MissingExtraError("distributed", "distributed", "--scheduler") from error
+    try:
+        client = distributed.Client(address, timeout=SCHEDULER_TIMEOUT)
+    except (OSError, TimeoutError) as error:
+        raise InvalidInputError(
+            f"--scheduler: no Dask scheduler answers at {address!r} ({error})"
+        ) from error
+    try:
+        yield client.get_executor()
+    finally:
+        client.close()
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -328,6 +361,13 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     )
     parser.add_argument("--every", type=int, default=1, help="trigger every N-th sample")
     parser.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    parser.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="run the stops on the Dask scheduler at ADDRESS, e.g. tcp://10.0.0.5:8786 "
+        "(extra distributed)",
+    )
     parser.add_argument(
         "--summary", default=None, help="CSV for the summary (default: OUT-annex-b.csv)"
     )

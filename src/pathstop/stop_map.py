@@ -12,7 +12,7 @@ import math
 import os
 import pickle
 from collections.abc import Callable, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -468,8 +468,9 @@ def _run_all(
     triggers: IntArray,
     workers: int,
     progress: Callable[[int], None] | None,
+    executor: Executor | None = None,
 ) -> list[StopMeasures]:
-    if workers == 1 or triggers.size < 2:
+    if executor is None and (workers == 1 or triggers.size < 2):
         rows: list[StopMeasures] = []
         size = _chunk_size(triggers.size, 1)
         for start in range(0, triggers.size, size):
@@ -480,20 +481,36 @@ def _run_all(
         return rows
     size = _chunk_size(triggers.size, workers)
     chunks = [triggers[start : start + size] for start in range(0, triggers.size, size)]
-    results: list[list[StopMeasures] | None] = [None] * len(chunks)
+    if executor is not None:  # the caller's executor: each task carries the job
+        return _gather(
+            {executor.submit(_run_stops, job, chunk): i for i, chunk in enumerate(chunks)},
+            chunks,
+            progress,
+        )
     with ProcessPoolExecutor(
         max_workers=min(workers, len(chunks)), initializer=_init_worker, initargs=(job,)
     ) as pool:
-        pending: dict[Future[list[StopMeasures]], int] = {
-            pool.submit(_run_chunk_in_worker, chunk): index for index, chunk in enumerate(chunks)
-        }
-        while pending:
-            done, _ = wait(pending, return_when=FIRST_COMPLETED)
-            for future in done:
-                index = pending.pop(future)
-                results[index] = future.result()
-                if progress is not None:
-                    progress(int(chunks[index].size))
+        return _gather(
+            {pool.submit(_run_chunk_in_worker, chunk): i for i, chunk in enumerate(chunks)},
+            chunks,
+            progress,
+        )
+
+
+def _gather(
+    pending: dict[Future[list[StopMeasures]], int],
+    chunks: list[IntArray],
+    progress: Callable[[int], None] | None,
+) -> list[StopMeasures]:
+    """The rows of every chunk in the order of ``chunks``, reporting each as it finishes."""
+    results: list[list[StopMeasures] | None] = [None] * len(chunks)
+    while pending:
+        done, _ = wait(pending, return_when=FIRST_COMPLETED)
+        for future in done:
+            index = pending.pop(future)
+            results[index] = future.result()
+            if progress is not None:
+                progress(int(chunks[index].size))
     return [row for chunk_rows in results if chunk_rows is not None for row in chunk_rows]
 
 
@@ -583,6 +600,7 @@ def stop_map(
     workers: int | None = None,
     progress: Callable[[int], None] | None = None,
     options: AliOptions | None = None,
+    executor: Executor | None = None,
 ) -> StopMap:
     """Stopping time and distance for a stop triggered at each of many instants of a program.
 
@@ -612,10 +630,18 @@ def stop_map(
         Passed to :func:`pathstop.simulate_stop`.
     workers
         Worker processes; ``None`` (default) means ``os.cpu_count()``; 1 runs in this process.
+        With ``executor``, the number of its workers the stops are split for (``None``:
+        ``os.cpu_count()``).
     progress
         Called with the number of stops just finished after each chunk (for a progress bar).
     options
         :class:`~pathstop.AliOptions` of ``method="ali"``, as for :class:`~pathstop.Stopper`.
+    executor
+        Any :class:`concurrent.futures.Executor` to run the stops on instead of a process pool
+        of this machine: a ``ProcessPoolExecutor`` of the caller's, or a Dask cluster's
+        (``dask.distributed.Client(address).get_executor()``, extra ``distributed``). The
+        stops are sent in chunks with the program; the executor is not shut down. The rows
+        are the same bits whichever runs them.
 
     Returns
     -------
@@ -635,7 +661,13 @@ def stop_map(
     replayed.setflags(write=False)
     trigger_array = _check_triggers(triggers, replayed.shape[0])
     n_workers = _check_workers(workers)
-    checked_kinematics = _check_kinematics(kinematics, limits.n_axes, n_workers)
+    if executor is not None and not isinstance(executor, Executor):
+        raise InvalidInputError(
+            f"executor must be a concurrent.futures.Executor or None, got {type(executor).__name__}"
+        )
+    checked_kinematics = _check_kinematics(
+        kinematics, limits.n_axes, 2 if executor is not None else n_workers
+    )
     if progress is not None and not callable(progress):
         raise InvalidInputError(f"progress must be callable or None, got {progress!r}")
     Stopper(limits, method=method, final_stop=final_stop, margin=margin, options=options)
@@ -652,7 +684,7 @@ def stop_map(
         desired_tcp,
         options,
     )
-    rows = _run_all(job, trigger_array, n_workers, progress)
+    rows = _run_all(job, trigger_array, n_workers, progress, executor)
     has_tcp = checked_kinematics is not None
     path_parameter = s[trigger_array]
     path_parameter.setflags(write=False)
