@@ -9,6 +9,7 @@ import sys
 from collections.abc import Callable, Iterator
 from concurrent.futures import Executor
 from contextlib import contextmanager
+from dataclasses import fields
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -19,7 +20,7 @@ from pathstop.errors import InvalidInputError, MissingExtraError, PathstopError
 from pathstop.input_files import Program, read_limits, read_program
 from pathstop.kinematics import Kinematics
 from pathstop.limits import Limits
-from pathstop.methods import METHODS
+from pathstop.methods import METHODS, AliOptions
 from pathstop.resample import INTERPOLATIONS, override_path_parameter
 from pathstop.robots import BUILTIN_ROBOTS, builtin_robot, from_urdf
 from pathstop.stop_map import StopMap, stop_map
@@ -54,6 +55,28 @@ def parse_overrides(text: str) -> list[float]:
     if not overrides:
         raise InvalidInputError("--override needs at least one value")
     return overrides
+
+
+def parse_ali_options(text: str | None) -> AliOptions | None:
+    """``"final_share=0.8,viable_depth=8"`` to :class:`~pathstop.AliOptions` (``None``: none)."""
+    if text is None:
+        return None
+    names = {field.name: field.type for field in fields(AliOptions)}
+    values: dict[str, float | int] = {}
+    for item in text.split(","):
+        name, sep, value = (part.strip() for part in item.partition("="))
+        if not sep or name not in names:
+            raise InvalidInputError(
+                f"--ali-options: {item.strip()!r} is not NAME=VALUE with NAME one of "
+                f"{', '.join(names)}"
+            )
+        try:
+            values[name] = int(value) if names[name] in (int, "int") else float(value)
+        except ValueError:
+            raise InvalidInputError(
+                f"--ali-options: cannot read {value!r} of {name} as a number"
+            ) from None
+    return AliOptions(**values)  # type: ignore[arg-type]
 
 
 @contextmanager
@@ -192,6 +215,9 @@ def run_map(args: argparse.Namespace) -> list[StopMap]:
         list(range(1, override_path_parameter(program.q.shape[0], r).size, args.every))
         for r in overrides
     ]
+    options = parse_ali_options(args.ali_options)
+    if options is not None and args.method != "ali":
+        raise InvalidInputError(f"--ali-options: method {args.method!r} takes no options")
     maps: list[StopMap] = []
     with (
         _progress_bar(sum(map(len, trigger_lists)), not args.no_progress) as progress,
@@ -210,6 +236,7 @@ def run_map(args: argparse.Namespace) -> list[StopMap]:
                     workers=args.workers,
                     progress=progress,
                     executor=executor,
+                    options=options,
                 )
             )
     out = Path(args.out)
@@ -353,6 +380,12 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
         help="comma-separated speed overrides in (0, 1], e.g. 0.33,0.66,1.0 (default 1.0)",
     )
     parser.add_argument("--method", choices=tuple(METHODS), default="ali")
+    parser.add_argument(
+        "--ali-options",
+        default=None,
+        metavar="NAME=VALUE,...",
+        help="options of method ali (pathstop.AliOptions), e.g. arrival_credit=0,viable_depth=8",
+    )
     parser.add_argument(
         "--interpolation",
         choices=INTERPOLATIONS,
