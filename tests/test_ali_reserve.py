@@ -79,7 +79,7 @@ def test_a_stop_that_had_no_next_step_is_rescued_on_the_path():
     # without the check of the next step the same stop ends off the path (within the limits)
     with patch.object(Ali, "_viable", lambda *args: True):
         without = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
-    assert without.status is pathstop.StopStatus.OFF_PATH
+    assert without.left_path
     assert without.check().limits.ok
 
 
@@ -183,8 +183,8 @@ def test_a_narrow_corridor_needs_two_steps_checked_with_a_margin_and_a_finer_res
         for trigger in NARROW_CORRIDOR:
             result = pathstop.simulate_stop(program[: trigger + 400], trigger, limits, "ali")
             assert result.check().limits.ok, trigger  # off the path or not: within the limits
-            if result.status is not pathstop.StopStatus.STOPPED:
-                assert result.status is pathstop.StopStatus.OFF_PATH, trigger
+            if result.status is not pathstop.StopStatus.STOPPED or result.left_path:
+                assert result.left_path, trigger
                 off.add(trigger)
     assert off == off_path
 
@@ -214,8 +214,8 @@ def test_with_the_arrival_credit_the_check_needs_both_extrapolations(changes, of
         for trigger in CREDIT_CORRIDOR:
             result = pathstop.simulate_stop(program[: trigger + 400], trigger, limits, "ali")
             assert result.check().limits.ok, trigger
-            if result.status is not pathstop.StopStatus.STOPPED:
-                assert result.status is pathstop.StopStatus.OFF_PATH, trigger
+            if result.status is not pathstop.StopStatus.STOPPED or result.left_path:
+                assert result.left_path, trigger
                 off.add(trigger)
     assert off == off_path
 
@@ -237,7 +237,7 @@ def test_a_fuzz_stop_needs_two_steps_checked_on_the_cubic_extrapolation(cubic_de
     with tuned(cubic_depth=cubic_depth):
         outcome = run_case(draw_case(20291368, "full"))
     assert outcome.kind == "clean" and outcome.limits_ok
-    assert outcome.status == status
+    assert ("off_path" if outcome.left_path else outcome.status) == status
 
 
 def test_a_corpus_stop_needs_four_steps_checked_on_the_cubic_extrapolation():

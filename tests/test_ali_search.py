@@ -38,7 +38,7 @@ def test_the_wide_search_keeps_a_slowing_stop_on_the_path(python):
     report = found.check()
     assert report.limits.ok and not report.rebound
     # without it, no step near the plan passes the check and the stop leaves the path
-    assert narrow.status is pathstop.StopStatus.OFF_PATH
+    assert narrow.left_path
     assert narrow.check().limits.ok
 
 

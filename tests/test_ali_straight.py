@@ -93,7 +93,7 @@ def test_linearising_the_joint_ramp_again_keeps_stops_at_the_end_of_a_line_on_th
             with tuned(joint_newton_steps=0):
                 once = run_case(params)
             again = run_case(params)
-        assert once.status == "off_path" and once.rebound, seed
+        assert once.left_path and once.rebound, seed
         assert again.status == "stopped" and not again.failures, (seed, again.failures)
         assert again.limits_ok and again.stop_steps <= once.stop_steps
         with tuned(rest_margin=0.0, joint_newton_steps=0):
@@ -253,7 +253,7 @@ def test_past_its_onset_the_joint_space_ramp_waits_for_the_desired():
         params = draw_case(seed, "full")
         assert run_case(params).status == "stopped", seed
         with patch.object(Ali, "_onset_brakes_first", lambda self, v1, a1, limits: True):
-            assert run_case(params).status == "off_path", seed
+            assert run_case(params).left_path, seed
 
 
 def test_each_axis_own_stop_builds_up_its_braking_until_its_ramp_down():
@@ -314,6 +314,8 @@ def _stop_map_status(trigger: int) -> pathstop.StopStatus:
     result = pathstop.simulate_stop(q[: trigger + 400], trigger, limits, "ali")
     if result.status is pathstop.StopStatus.STOPPED:
         assert result.check().limits.ok, trigger
+    if result.left_path:  # off the method's curve, within the path tolerance or not
+        return pathstop.StopStatus.OFF_PATH
     return result.status
 
 
@@ -417,7 +419,7 @@ def test_where_the_desired_turns_back_soon_the_joint_space_ramp_keeps_out():
         params = draw_case(seed, "full")
         assert run_case(params).status == "stopped", seed
         with tuned(rest_margin=0.0, joint_straight_share=TUNING.joint_final_share):
-            assert run_case(params).status == "off_path", seed
+            assert run_case(params).left_path, seed
 
 
 def test_the_line_stop_where_the_desired_comes_to_rest_keeps_a_larger_jerk_share():
@@ -431,7 +433,8 @@ def test_the_line_stop_where_the_desired_comes_to_rest_keeps_a_larger_jerk_share
     assert outcome.stop_steps == 2
     with tuned(rest_line_share=TUNING.line_share):
         tight = run_case(params)
-    assert tight.status == "off_path", tight.status
+    # the samples at rest are the path's end: the tight share leaves it or rebounds there
+    assert "clean_stop" in tight.failures and (tight.left_path or tight.rebound), tight.status
 
 
 def test_a_line_stop_that_starts_runs_every_later_step_and_ends_before_its_end_sample(
@@ -567,7 +570,7 @@ def test_a_path_straight_at_the_trigger_keeps_its_own_reach_floor_and_credit(str
         for seed in STRAIGHT_TURN_BACKS:
             outcome = run_case(draw_case(seed, "full"))
             assert outcome.kind == "clean" and outcome.failures.keys() <= {"clean_stop"}, seed
-            if outcome.status != "stopped":
-                assert outcome.status == "off_path", (seed, outcome.status)
+            if outcome.status != "stopped" or outcome.left_path:
+                assert outcome.left_path, (seed, outcome.status)
                 off.add(seed)
     assert off == off_path

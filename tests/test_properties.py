@@ -161,6 +161,8 @@ def test_curves_online_equals_offline_causal_monotone_and_held(method, case):
     assert pathstop.standstill_index(result.q, start=trigger) == result.stop_index
     stopper = pathstop.Stopper(limits, method=method)
     for k in range(result.stop_index + 5):
+        if k == q.shape[0]:
+            stopper.end_path()  # as simulate_stop does after the last row
         if k == trigger:
             stopper.trigger()
         out = stopper.update(q[min(k, q.shape[0] - 1)])

@@ -18,11 +18,11 @@ from pathstop.status import StepInfo, StepStatus
 from pathstop.stop_map import StopMap, measure_stop
 
 STOPPED = pathstop.StopStatus.STOPPED
-CYCLE_TIME = 0.25  # dyadic, so that every time below is exact
+CYCLE_TIME = 0.0625  # dyadic, so that every time below is exact
 
-# five stops of a three-axis robot, replayed at half speed: triggers 4, 10, .. are at
-# s = 2, 5, .. along the program, program times 0.5, 1.25, 2.0, 2.75, 3.5 s
-TRIGGERS = [4, 10, 16, 22, 28]
+# five stops of a three-axis robot, replayed at half speed: triggers 16, 40, .. are at
+# s = 8, 20, .. along the program, program times 0.5, 1.25, 2.0, 2.75, 3.5 s
+TRIGGERS = [16, 40, 64, 88, 112]
 STATUS = [STOPPED, STOPPED, STOPPED, pathstop.StopStatus.INFEASIBLE, STOPPED]
 MAX_ACC_RATIO = [1.0, 1.0001, 0.75, 0.5, 0.25]  # stop 1 is 1e-4 over the acceleration limit
 MAX_JERK_RATIO = [1.0000005, 0.5, 0.25, 0.5, 1.0001]  # stop 4 over the jerk limit
@@ -113,7 +113,7 @@ def test_clean_needs_standstill_and_both_ratios_within_the_tolerance():
 )
 def test_clean_reads_each_limit_ratio(acc, jerk, clean):
     one = synthetic_map(
-        triggers=[4],
+        triggers=[16],
         status=[STOPPED],
         max_acc_ratio=[acc],
         max_jerk_ratio=[jerk],
@@ -127,7 +127,7 @@ def test_clean_reads_each_limit_ratio(acc, jerk, clean):
 @pytest.mark.parametrize("status", [s for s in pathstop.StopStatus if s is not STOPPED])
 def test_a_stop_that_did_not_end_stopped_is_never_clean(status):
     one = synthetic_map(
-        triggers=[4],
+        triggers=[16],
         status=[status],
         max_acc_ratio=[0.5],
         max_jerk_ratio=[0.5],
@@ -152,9 +152,9 @@ def test_map_times_and_counts():
 # per axis: (max time, its trigger, its program time, max distance, its trigger, its program
 # time, time stop clean, distance stop clean, max clean time, max clean distance)
 EXPECTED_ROWS = {
-    0: (0.50, 10, 1.25, 0.8, 16, 2.0, False, True, 0.30, 0.8),
-    1: (0.60, 22, 2.75, 0.9, 4, 0.5, False, True, 0.35, 0.9),
-    2: (0.45, 16, 2.0, 0.9, 28, 3.5, True, False, 0.45, 0.2),
+    0: (0.50, 40, 1.25, 0.8, 64, 2.0, False, True, 0.30, 0.8),
+    1: (0.60, 88, 2.75, 0.9, 16, 0.5, False, True, 0.35, 0.9),
+    2: (0.45, 64, 2.0, 0.9, 112, 3.5, True, False, 0.45, 0.2),
 }
 
 
@@ -203,10 +203,10 @@ def test_annex_b_keeps_the_order_of_the_maps_and_reads_each_its_own():
     assert _row_numbers(summary.rows[0]) == EXPECTED_ROWS[0]
     assert _row_numbers(summary.rows[1]) == (
         0.55,
-        28,
+        112,
         7.0,
         0.8,
-        16,
+        64,
         4.0,
         False,
         True,
@@ -223,7 +223,7 @@ def test_annex_b_keeps_the_order_of_the_maps_and_reads_each_its_own():
 
 def test_annex_b_ties_go_to_the_first_trigger():
     tied = synthetic_map(
-        triggers=[4, 10, 16],
+        triggers=[16, 40, 64],
         status=[STOPPED] * 3,
         max_acc_ratio=[0.5] * 3,
         max_jerk_ratio=[0.5] * 3,
@@ -232,8 +232,8 @@ def test_annex_b_ties_go_to_the_first_trigger():
         tcp_distance=None,
     )
     rows = annex_b_summary(tied).rows
-    assert [r.stop_time_trigger for r in rows] == [10, 4, 4]
-    assert [r.distance_trigger for r in rows] == [10, 4, 4]
+    assert [r.stop_time_trigger for r in rows] == [40, 16, 16]
+    assert [r.distance_trigger for r in rows] == [40, 16, 16]
 
 
 def test_annex_b_csv_and_text_carry_each_figure_in_its_column():
@@ -242,11 +242,11 @@ def test_annex_b_csv_and_text_carry_each_figure_in_its_column():
     cells = dict(zip(header.split(","), lines[0].split(",")))
     assert cells["axis"] == "A1"
     assert float(cells["max_stop_time [s]"]) == 0.5
-    assert cells["stop_time_trigger"] == "10"
+    assert cells["stop_time_trigger"] == "40"
     assert float(cells["stop_time_program_time [s]"]) == 1.25
     assert float(cells["max_distance [rad]"]) == 0.8
     assert float(cells["max_distance [deg]"]) == math.degrees(0.8)
-    assert cells["distance_trigger"] == "16"
+    assert cells["distance_trigger"] == "64"
     assert float(cells["distance_program_time [s]"]) == 2.0
     assert (cells["stop_time_clean"], cells["distance_clean"]) == ("false", "true")
     assert float(cells["max_clean_stop_time [s]"]) == 0.3
@@ -305,10 +305,10 @@ def _hand_stop():
 def test_measure_stop_of_a_stop_worked_out_by_hand():
     measures = measure_stop(_hand_stop(), _PlaneTcp())
     assert measures.trigger == 3 and measures.status is pathstop.StopStatus.INFEASIBLE
-    assert measures.stop_steps == 5 and measures.stop_time == 1.25
+    assert measures.stop_steps == 5 and measures.stop_time == 5 * CYCLE_TIME
     assert measures.infeasible_steps == 1
     # axis 0 changes last at row 6, axis 1 at row 4: standstill two rows later, 8 and 6
-    assert measures.axis_stop_time.tolist() == [1.25, 0.75]
+    assert measures.axis_stop_time.tolist() == [5 * CYCLE_TIME, 3 * CYCLE_TIME]
     assert measures.trigger_position.tolist() == [1.0, 0.5]
     assert measures.stop_position.tolist() == [3.5, 0.875]
     assert measures.joint_distance.tolist() == [2.5, 0.625]  # axis 1: 0.5 out, 0.125 back

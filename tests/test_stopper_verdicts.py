@@ -27,16 +27,18 @@ def line(n_samples):
 
 def test_after_the_path_ends_its_samples_continue_forward_along_the_last_segment():
     # 60 samples, a stop from sample 55: braking needs about 70 cycles, so the samples end
-    # (repeat) long before standstill and the stopper continues the path itself
+    # (end_path after sample 59) long before standstill and the stopper continues the path
     q = line(60)
     stopper = pathstop.Stopper(LIMITS)
     stopper.follow(q[:55])
     stopper.trigger()
     for m in range(55, 66):
+        if m == 60:
+            stopper.end_path()
         stopper.update(q[min(m, 59)])
     path = stopper.path
     assert [path.sample(m) for m in range(56, 60)] == q[56:60].tolist()
-    # sample 60 arrived equal to 59: from there the path is 59 + n steps along DIRECTION
+    # the path ended at sample 59: from there it is 59 + n steps along DIRECTION
     for n in range(1, 7):
         assert path.sample(59 + n) == [(59 + n) * 2.0**-8, -(59 + n) * 2.0**-9]
 

@@ -18,18 +18,19 @@ def test_a_limit_check_at_the_first_rows_is_within_at_half_the_limit():
 
 
 def test_scaled_limits_multiply_acceleration_and_jerk_and_keep_the_cycle_time():
-    scaled = Limits([2.0, 4.0], [10.0, 20.0], 0.5).scaled(0.25)
+    scaled = Limits([2.0, 4.0], [10.0, 20.0], 0.0625).scaled(0.25)
     assert scaled.max_acceleration.tolist() == [0.5, 1.0]
     assert scaled.max_jerk.tolist() == [2.5, 5.0]
-    assert scaled.cycle_time == 0.5
-    assert scaled.abar.tolist() == [0.125, 0.25]  # 0.5 * 0.5**2, 1.0 * 0.5**2
-    assert scaled.jbar.tolist() == [0.3125, 0.625]  # 2.5 * 0.5**3, 5.0 * 0.5**3
+    assert scaled.cycle_time == 0.0625
+    assert scaled.abar.tolist() == [2.0**-9, 2.0**-8]  # 0.5 * 0.0625**2, 1.0 * 0.0625**2
+    assert scaled.jbar.tolist() == [2.5 * 2.0**-12, 5.0 * 2.0**-12]  # 2.5, 5.0 times 0.0625**3
 
 
-def test_per_step_limits_default_to_a_cycle_of_one_second_and_spread_a_scalar_jerk():
+def test_per_step_limits_default_to_a_cycle_of_2_to_the_minus_10_s_and_spread_a_scalar_jerk():
     limits = Limits.from_per_step([1.0, 2.0], 0.5)
-    assert limits.cycle_time == 1.0
-    assert limits.max_acceleration.tolist() == [1.0, 2.0]
+    assert limits.cycle_time == 2.0**-10
+    assert limits.max_acceleration.tolist() == [2.0**20, 2.0**21]
+    assert limits.abar.tolist() == [1.0, 2.0]
     assert limits.jbar.tolist() == [0.5, 0.5]
 
 

@@ -12,11 +12,11 @@ import numpy as np
 import pytest
 
 import pathstop
-from pathstop import StepStatus, StopperState
+from pathstop import StepFlags, StepStatus, StopperState
 from pathstop.errors import InvalidInputError
 
-# T = 1/8 s: abar = 4 / 64 = 1/16 rad/step^2, jbar = 16 / 512 = 1/32 rad/step^3, both exact
-COARSE = pathstop.Limits([4.0], [16.0], cycle_time=0.125)
+# T = 1/16 s: abar = 16 / 256 = 1/16 rad/step^2, jbar = 128 / 4096 = 1/32 rad/step^3, both exact
+COARSE = pathstop.Limits([16.0], [128.0], cycle_time=0.0625)
 STEP = 0.25  # rad per sample along the path
 
 # abar = 0.1 * 1e-6 = 1e-7 rad/step^2, jbar = 1000 * 1e-9 = 1e-6 rad/step^3
@@ -28,7 +28,7 @@ DIRECTION = np.array([2.0**-8, -(2.0**-9)])
 
 
 def test_the_path_past_its_end_runs_along_the_last_segment_then_holds():
-    # samples 0, 1/4, 1/2, 3/4; the stop starts at sample 3, sample 4 repeats sample 3: the path
+    # samples 0, 1/4, 1/2, 3/4; the stop starts at sample 3, then the path ends (end_path): it
     # has ended at index 3 with direction 1/4. reach = 10 + ceil(|d| / abar + abar / jbar)
     # = 10 + ceil(4 + 2) = 16, so sample m (m >= 4) is 3/4 + min(m - 3, 16) / 4: 1.0 at m = 4,
     # 4.75 from m = 19 on. Invalid samples afterwards are replaced by that same extrapolation,
@@ -38,6 +38,7 @@ def test_the_path_past_its_end_runs_along_the_last_segment_then_holds():
         stopper.update([k * STEP])
     stopper.trigger()
     stopper.update([3 * STEP])
+    stopper.end_path()
     stopper.update([3 * STEP])
     assert stopper.path.samples[-1] == [1.0]
     for _ in range(5, 26):
@@ -146,7 +147,10 @@ def test_an_invalid_sample_that_starts_an_infeasible_stop_keeps_its_feasible_fla
     for k in range(55):
         stopper.update(q[k])
     stopper.update([math.nan, 0.0])  # ignored, and starts the stop
-    assert stopper.last_step.status is StepStatus.INVALID_SAMPLE
+    # the worse of the two is the status, both are flags
+    assert stopper.last_step.status is StepStatus.INFEASIBLE
+    assert stopper.last_step.flags & StepFlags.INVALID_SAMPLE
+    assert stopper.last_step.flags & StepFlags.INFEASIBLE
     assert stopper.last_step.feasible is False
 
 
@@ -205,8 +209,9 @@ def test_a_step_past_the_path_end_keeps_its_feasible_flag():
     # without the final stop the stop rebounds (the paper's Fig. 8) and its last steps cannot
     # keep the limits. Past the end at sample 50 the path runs on along its last segment,
     # 50 * DIRECTION + n * DIRECTION: the same straight line as the samples that keep coming,
-    # so both stops command the same positions; the ended one reports every step from 51 on
-    # (all ahead of 50 * DIRECTION) as PATH_END, with the feasible flags of the other
+    # so both stops command the same positions; the ended one flags every step from 51 on
+    # (all ahead of 50 * DIRECTION) PAST_PATH_END, with the feasible flags of the other, and
+    # reports PATH_END where the step is feasible, INFEASIBLE where it is not
     runs = []
     for ended in (True, False):
         stopper = pathstop.Stopper(LIMITS, final_stop=False)
@@ -215,6 +220,8 @@ def test_a_step_past_the_path_end_keeps_its_feasible_flag():
         stopper.trigger()
         commands, steps = [], []
         for k in range(50, 200):
+            if ended and k == 51:
+                stopper.end_path()
             commands.append(stopper.update((50 if ended else k) * DIRECTION).tolist())
             steps.append(stopper.last_step)
             if stopper.state is StopperState.STOPPED:
@@ -222,7 +229,11 @@ def test_a_step_past_the_path_end_keeps_its_feasible_flag():
         runs.append((commands, steps))
     (ended_q, ended_steps), (plain_q, plain_steps) = runs
     assert ended_q == plain_q
-    assert {step.status for step in ended_steps[1:]} == {StepStatus.PATH_END}
+    assert all(step.flags & StepFlags.PAST_PATH_END for step in ended_steps[1:])
+    assert [step.status for step in ended_steps[1:]] == [
+        StepStatus.PATH_END if step.feasible else StepStatus.INFEASIBLE
+        for step in ended_steps[1:]
+    ]
     assert [step.feasible for step in ended_steps] == [step.feasible for step in plain_steps]
     infeasible = [step.k for step in plain_steps if not step.feasible]
     assert infeasible and all(

@@ -17,7 +17,7 @@ from pathstop.final_stop import (
     reduced_acceleration_limits,
 )
 from pathstop.simulate import StopStatus, simulate_stop
-from pathstop.status import ActiveConstraint, ConstraintKind, StepInfo, StepStatus
+from pathstop.status import ActiveConstraint, ConstraintKind, StepFlags, StepInfo, StepStatus
 from pathstop.stop_map import _check_workers, _chunk_size, measure_stop, stop_map
 from pathstop.stopper import _plain_reach, rounding_margins
 
@@ -325,7 +325,9 @@ def test_step_infos_of_following_braking_an_invalid_sample_and_the_path_end():
     stopper.trigger()
     expected_s = {5: 4.99, 6: 5.96, 7: 6.90, 8: 7.80, 9: 8.65, 10: 9.44, 11: 10.16}
     for k in range(5, 12):
-        # k = 9: a non-finite sample; k = 11: sample 10 again, the path ends at s = 10
+        # k = 9: a non-finite sample; after sample 10 the path ends (end_path), at s = 10
+        if k == 11:
+            stopper.end_path()
         stopper.update([math.nan] if k == 9 else q[min(k, 10)])
         info = stopper.last_step
         status = {9: StepStatus.INVALID_SAMPLE, 11: StepStatus.PATH_END}.get(k, StepStatus.BRAKING)
@@ -361,9 +363,9 @@ def test_a_simulated_stop_keeps_its_margin_below_the_limits():
 
 
 def test_limits_spread_a_scalar_over_the_axes_of_the_other_limit():
-    limits = Limits(2.0, [10.0, 20.0, 30.0], 0.5)
+    limits = Limits(2.0, [10.0, 20.0, 30.0], 0.05)
     assert limits.max_acceleration.tolist() == [2.0, 2.0, 2.0]
-    limits = Limits([1.0, 2.0], 5.0, 0.5)
+    limits = Limits([1.0, 2.0], 5.0, 0.05)
     assert limits.max_jerk.tolist() == [5.0, 5.0]
 
 
@@ -383,9 +385,15 @@ def test_updates_while_following_and_after_the_standstill():
     # 0.01 rad/step, trigger at k = 3: a = -1e-4 (k - 2) at the jerk limit, then the final stop
     q = 0.01 * np.arange(60.0).reshape(-1, 1)
     stopper = pathstop.Stopper(Limits.from_per_step([1e-3], [1e-4]))
-    for k in range(3):
+    # the desired starts from rest at 0.01 rad/step: a = 0.01 = 10 abar at sample 1, and
+    # j = 0.01 and -0.01 = 100 jbar at samples 1 and 2
+    for k, ratio in enumerate((0.0, 100.0, 100.0)):
         stopper.update(q[k])
-        assert stopper.last_step == StepInfo(k, float(k), StepStatus.FOLLOWING)
+        info = stopper.last_step
+        assert info[:6] == StepInfo(k, float(k), StepStatus.FOLLOWING)[:6]
+        assert info.path_distance == 0.0 and info.desired_ratio == pytest.approx(ratio)
+        over = StepFlags.DESIRED_OVER_LIMITS if ratio else StepFlags.NONE
+        assert info.flags == over
         assert stopper.s == float(k)
     stopper.trigger()
     k = 3
@@ -397,5 +405,8 @@ def test_updates_while_following_and_after_the_standstill():
     held = stopper.last_step.s
     for later in (k, k + 1):  # at standstill: the same command, the same path parameter
         stopper_q = stopper.update(q[later])
-        assert stopper.last_step == StepInfo(later, held, StepStatus.STOPPED)
+        info = stopper.last_step
+        assert info[:6] == StepInfo(later, held, StepStatus.STOPPED)[:6]
+        # the desired moves on at 0.01 rad/step: its differences only round
+        assert info.flags == StepFlags.NONE and info.desired_ratio < 1e-9
         assert stopper_q.tolist() == pytest.approx([0.01 * held])

@@ -25,7 +25,14 @@ from pathstop.methods import METHODS, AliOptions
 from pathstop.resample import resample_in_time, resample_program
 from pathstop.scenarios import Scenario, blended_lin, sine_overlay
 from pathstop.simulate import StopReport, StopResult, StopStatus, simulate_stop
-from pathstop.status import ActiveConstraint, ConstraintKind, StepInfo, StepStatus, StopperState
+from pathstop.status import (
+    ActiveConstraint,
+    ConstraintKind,
+    StepFlags,
+    StepInfo,
+    StepStatus,
+    StopperState,
+)
 from pathstop.stop_map import StopMap, StopMeasures, measure_stop, stop_map
 from pathstop.stopper import Stopper
 
@@ -45,6 +52,7 @@ __all__ = [
     "MissingExtraError",
     "PathstopError",
     "Scenario",
+    "StepFlags",
     "StepInfo",
     "StepStatus",
     "StopReport",

@@ -8,15 +8,26 @@ from typing import Any
 
 import numpy as np
 
-from pathstop._validation import FloatArray, as_float_array, as_per_axis
+from pathstop._validation import FloatArray, as_float_array, as_per_axis, check_finite
 from pathstop.errors import InvalidInputError
 
-__all__ = ["Limits"]
+__all__ = ["Limits", "MIN_CYCLE_TIME", "MAX_CYCLE_TIME", "PER_STEP_CYCLE_TIME"]
+
+MIN_CYCLE_TIME = 1e-4
+"""Shortest cycle time accepted [s] (0.1 ms, 10 kHz)."""
+
+PER_STEP_CYCLE_TIME = 2.0**-10
+"""Cycle time [s] of :meth:`Limits.from_per_step` by default: about 1 ms, and a power of two,
+so that per-step limits convert to SI and back without rounding."""
+
+MAX_CYCLE_TIME = 0.1
+"""Longest cycle time accepted [s] (100 ms, 10 Hz): a value above it is most likely a cycle
+time in milliseconds given where seconds are meant."""
 
 
 @dataclass(frozen=True, init=False)
 class Limits:
-    """Per-axis acceleration and jerk limits and the cycle time.
+    """Per-axis acceleration and jerk limits, optional velocity and position limits, the cycle time.
 
     Parameters
     ----------
@@ -26,16 +37,26 @@ class Limits:
     max_jerk
         Maximum absolute joint jerk per axis in [rad/s^3]. Shape ``(n_axes,)``.
     cycle_time
-        Sampling period ``T0`` of the controller in [s], for example 0.004 for 250 Hz.
+        Sampling period ``T0`` of the controller in [s], for example 0.004 for 250 Hz; it must
+        lie in [:data:`MIN_CYCLE_TIME`, :data:`MAX_CYCLE_TIME`] (0.1 ms to 100 ms).
     n_axes
         Number of axes, only needed when both limits are scalars.
+    max_velocity
+        Optional maximum absolute joint velocity per axis in [rad/s] (or [m/s]), shape
+        ``(n_axes,)`` or a scalar for every axis. ``None`` (default): no velocity limit.
+    position_limits
+        Optional joint range per axis in [rad] (or [m]), shape ``(n_axes, 2)``: ``[min, max]``
+        per row, ``min < max``. ``None`` (default): no position limit.
 
     Notes
     -----
     The methods work in per-step units, as the paper's appendix does: with backward differences
     ``v(k) = q(k) - q(k-1)``, ``a(k) = v(k) - v(k-1)`` and ``j(k) = a(k) - a(k-1)``, the limits
     become ``abar = max_acceleration * T0**2`` and ``jbar = max_jerk * T0**3``. A controller such
-    as the KUKA KRC4 checks exactly these differences.
+    as the KUKA KRC4 checks exactly these differences. The velocity limit becomes
+    ``vbar = max_velocity * T0`` per step, checked on ``|v(k)|``; positions are checked as they
+    are. A :class:`~pathstop.Stopper` never commands a position outside ``position_limits`` nor
+    a step faster than ``vbar``.
     """
 
     max_acceleration: FloatArray
@@ -43,6 +64,9 @@ class Limits:
     cycle_time: float
     abar: FloatArray = field(repr=False)
     jbar: FloatArray = field(repr=False)
+    max_velocity: FloatArray | None = None
+    position_limits: FloatArray | None = None
+    vbar: FloatArray | None = field(repr=False, default=None)
 
     def __init__(
         self,
@@ -50,6 +74,8 @@ class Limits:
         max_jerk: Any,
         cycle_time: float,
         n_axes: int | None = None,
+        max_velocity: Any = None,
+        position_limits: Any = None,
     ) -> None:
         acc = as_float_array(max_acceleration, "max_acceleration")
         jerk = as_float_array(max_jerk, "max_jerk")
@@ -75,6 +101,12 @@ class Limits:
                 f"cycle_time must be a positive finite number, got {cycle_time!r}"
             )
         t = float(t0)
+        if not MIN_CYCLE_TIME <= t <= MAX_CYCLE_TIME:
+            raise InvalidInputError(
+                f"cycle_time is in seconds and must lie in [{MIN_CYCLE_TIME:g}, "
+                f"{MAX_CYCLE_TIME:g}] s (0.1 ms to 100 ms), got {t:g} s"
+                + (f"; for {t:g} ms pass {t / 1000.0:g}" if t >= 1.0 else "")
+            )
         for name, value in (
             ("max_acceleration", acc),
             ("max_jerk", jerk),
@@ -84,15 +116,57 @@ class Limits:
             value.setflags(write=False)
             object.__setattr__(self, name, value)
         object.__setattr__(self, "cycle_time", t)
+        n = acc.size
+        vel: FloatArray | None = None
+        vbar: FloatArray | None = None
+        if max_velocity is not None:
+            vel = as_per_axis(max_velocity, "max_velocity", n)
+            for axis, value in enumerate(vel):
+                if value <= 0.0:
+                    raise InvalidInputError(
+                        f"max_velocity of axis {axis} must be positive, got {value}"
+                    )
+            vbar = vel * t
+            vel.setflags(write=False)
+            vbar.setflags(write=False)
+        ranges: FloatArray | None = None
+        if position_limits is not None:
+            ranges = as_float_array(position_limits, "position_limits")
+            if ranges.ndim == 1 and ranges.size == 2 and n == 1:
+                ranges = ranges.reshape(1, 2)
+            if ranges.shape != (n, 2):
+                raise InvalidInputError(
+                    f"position_limits must have shape ({n}, 2), one [min, max] per axis, "
+                    f"got shape {ranges.shape}"
+                )
+            check_finite(ranges, "position_limits")
+            for axis, (low, high) in enumerate(ranges.tolist()):
+                if not low < high:
+                    raise InvalidInputError(
+                        f"position_limits of axis {axis} must have min < max, got [{low}, {high}]"
+                    )
+            ranges.setflags(write=False)
+        object.__setattr__(self, "max_velocity", vel)
+        object.__setattr__(self, "vbar", vbar)
+        object.__setattr__(self, "position_limits", ranges)
 
     @property
     def n_axes(self) -> int:
         """Number of axes."""
         return int(self.max_acceleration.size)
 
+    @property
+    def has_motion_range(self) -> bool:
+        """True if a velocity or a position limit is set."""
+        return self.vbar is not None or self.position_limits is not None
+
     @classmethod
-    def from_per_step(cls, abar: Any, jbar: Any, cycle_time: float = 1.0) -> Limits:
-        """Build limits from per-step values ``abar`` [rad/step^2] and ``jbar`` [rad/step^3]."""
+    def from_per_step(cls, abar: Any, jbar: Any, cycle_time: float = PER_STEP_CYCLE_TIME) -> Limits:
+        """Build limits from per-step values ``abar`` [rad/step^2] and ``jbar`` [rad/step^3].
+
+        ``cycle_time`` [s] sets the SI values ``abar / T0**2`` and ``jbar / T0**3``; the default,
+        :data:`PER_STEP_CYCLE_TIME` (a power of two), gives back ``abar`` and ``jbar`` exactly.
+        """
         abar_array = as_per_axis(abar, "abar")
         jbar_array = as_per_axis(jbar, "jbar", abar_array.size)
         return cls(abar_array / cycle_time**2, jbar_array / cycle_time**3, cycle_time)
@@ -123,5 +197,14 @@ class Limits:
         return read_limits(path, cycle_time, tuple(str(name) for name in names))
 
     def scaled(self, factor: float) -> Limits:
-        """Return these limits with acceleration and jerk multiplied by ``factor``."""
-        return Limits(self.max_acceleration * factor, self.max_jerk * factor, self.cycle_time)
+        """Return these limits with acceleration and jerk multiplied by ``factor``.
+
+        Velocity and position limits are kept as they are.
+        """
+        return Limits(
+            self.max_acceleration * factor,
+            self.max_jerk * factor,
+            self.cycle_time,
+            max_velocity=self.max_velocity,
+            position_limits=self.position_limits,
+        )

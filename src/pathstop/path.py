@@ -11,14 +11,55 @@ results never depend on how much was dropped.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
-__all__ = ["DesiredPath", "KEEP_BEHIND"]
+__all__ = ["DesiredPath", "KEEP_BEHIND", "point_to_segments"]
 
 KEEP_BEHIND = 4
 """Samples kept before ``floor(s)``: context for curves through the samples."""
 
 _TRIM_SLACK = 256  # drop old samples in batches of at least this many
+
+
+def point_to_segments(
+    q: list[float], samples: list[list[float]], first: int, last: int
+) -> tuple[float, int]:
+    """Distance from ``q`` to the polyline through ``samples[first..last]``; its nearest segment.
+
+    Parameters
+    ----------
+    q
+        A position [rad], ``n_axes`` floats.
+    samples
+        Positions [rad]; the polyline joins ``samples[m]`` and ``samples[m + 1]`` for
+        ``first <= m < last`` (the point ``samples[first]`` when ``first == last``).
+    first, last
+        List indices, ``0 <= first <= last < len(samples)``.
+
+    Returns
+    -------
+    distance, index
+        Euclidean distance [rad] and the list index ``m`` of the nearest segment.
+    """
+    best = math.inf
+    nearest = first
+    for m in range(first, max(last, first + 1)):
+        a = samples[m]
+        b = samples[m + 1] if m < last else a
+        rr = re = ee = 0.0
+        for qi, ai, bi in zip(q, a, b):
+            r = qi - ai
+            e = bi - ai
+            rr += r * r
+            re += r * e
+            ee += e * e
+        t = re / ee if ee > 0.0 else 0.0
+        t = 0.0 if t < 0.0 else 1.0 if t > 1.0 else t
+        d2 = rr - t * (2.0 * re - t * ee)
+        if d2 < best:
+            best, nearest = d2, m
+    return math.sqrt(best) if best > 0.0 else 0.0, nearest
 
 
 class DesiredPath:

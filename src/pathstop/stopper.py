@@ -12,11 +12,21 @@ from pathstop.errors import InvalidInputError
 from pathstop.final_stop import reduced_acceleration_limits
 from pathstop.limits import Limits
 from pathstop.methods import METHODS, AliOptions, check_options, make_method
-from pathstop.methods.base import StepLimits, velocity_and_acceleration
-from pathstop.path import KEEP_BEHIND, DesiredPath
-from pathstop.status import StepInfo, StepStatus, StopperState
+from pathstop.methods.axis_stop import axis_stop_velocities, stop_keeps_range
+from pathstop.methods.base import StepLimits, velocity_and_acceleration, violates
+from pathstop.path import KEEP_BEHIND, DesiredPath, point_to_segments
+from pathstop.status import StepFlags, StepInfo, StepStatus, StopperState, flags_of
 
-__all__ = ["Stopper", "DEFAULT_MARGIN", "MAX_ROUNDING_MARGIN", "ROUNDING_ULPS", "rounding_margins"]
+__all__ = [
+    "Stopper",
+    "DEFAULT_MARGIN",
+    "DEFAULT_PATH_TOLERANCE",
+    "DESIRED_POLICIES",
+    "MAX_BRIDGED_SAMPLES",
+    "MAX_ROUNDING_MARGIN",
+    "ROUNDING_ULPS",
+    "rounding_margins",
+]
 
 DEFAULT_MARGIN = 1e-7
 """Relative margin inside the limits: the paper's epsilon, as a fraction of each limit."""
@@ -25,6 +35,21 @@ ROUNDING_ULPS = 16.0
 """Units in the last place of a position that a limit's margin covers at least: a third
 difference of rounded positions carries up to 4 of them, the curve's evaluation a few more."""
 
+
+DEFAULT_PATH_TOLERANCE = 1e-4
+"""Distance [rad] from the path beyond which a command is reported ``OFF_PATH``: three times
+the largest gap between ``"ali"``'s curve and the polyline through the samples in the corpus."""
+
+DESIRED_POLICIES = ("pass", "stop")
+"""What a :class:`Stopper` does while following with a desired over the acceleration or jerk
+limits: pass it through (and report it), or start a stop."""
+
+MAX_BRIDGED_SAMPLES = 10
+"""Consecutive ignored samples (invalid or late) the extrapolation of the path bridges: at the
+next one the stream counts as ended (:meth:`Stopper.end_path` at the last sample of the path)."""
+
+OVER_LIMIT = 1.0 + 1e-6
+"""A ratio of a difference to its limit above this exceeds the limit (DESIGN.md)."""
 
 MAX_ROUNDING_MARGIN = 1e-2
 """Largest share of a limit the rounding of the positions may take: a per-step limit that
@@ -71,6 +96,15 @@ _S_INVALID_SAMPLE = StepStatus.INVALID_SAMPLE
 _S_OFF_PATH = StepStatus.OFF_PATH
 _S_PATH_END = StepStatus.PATH_END
 _S_STOPPED = StepStatus.STOPPED
+_F_INFEASIBLE = StepFlags.INFEASIBLE.value
+_F_OFF_PATH = StepFlags.OFF_PATH.value
+_F_PAST_PATH_END = StepFlags.PAST_PATH_END.value
+_F_DESIRED_OVER_LIMITS = StepFlags.DESIRED_OVER_LIMITS.value
+_F_INVALID_SAMPLE = StepFlags.INVALID_SAMPLE.value
+_F_LATE_SAMPLE = StepFlags.LATE_SAMPLE.value
+_F_RANGE_STOP = StepFlags.RANGE_STOP.value
+_F_LEFT_PATH = StepFlags.LEFT_PATH.value
+_NO_FLAGS = StepFlags.NONE
 _BRAKING = StopperState.BRAKING
 _FOLLOWING = StopperState.FOLLOWING
 _STOPPED = StopperState.STOPPED
@@ -90,6 +124,15 @@ class Stopper:
         Apply the reduced acceleration limit of Section II-B, eqs. (5)-(10), so that the
         robot reaches standstill without rebound. With ``False`` the paper's Fig. 8 rebound
         appears.
+    desired_over_limits
+        While following, a desired sample over the acceleration or jerk limits
+        (:attr:`StepInfo.desired_ratio` above ``1 + 1e-6``) is passed through and reported
+        (``"pass"``, default) or starts a stop (``"stop"``). Velocity and position limits are
+        never passed through: a sample that would cross one (or leave no stop within it) starts
+        a stop in either case.
+    path_tolerance
+        Distance [rad] from the path beyond which a command is reported ``OFF_PATH``
+        (:data:`DEFAULT_PATH_TOLERANCE`), a positive number.
     margin
         Relative margin epsilon inside every limit (the paper's ``abar - epsilon``). The method
         aims at ``(1 - 2 margin)`` times each limit and accepts a step up to ``(1 - margin)``
@@ -121,6 +164,16 @@ class Stopper:
     received so far, so an offline run (:func:`pathstop.simulate_stop`) gives the same bits.
     Standstill is the first braking step ``k`` with ``q_c(k) = q_c(k-1) = q_c(k-2)``; the
     command is held there.
+
+    The stream contract: every sample is a sample of the path; the path ends only at
+    :meth:`end_path`. A sample that repeats its predecessor exactly while the desired was
+    moving (stopping there would exceed a limit) is a late packet: like a non-finite one it is
+    ignored, the path is continued by extrapolation, and while following a stop starts. A
+    repeat after the desired came to rest within the limits is a sample (the program holds
+    still). With a velocity or position limit in ``limits``, every command keeps it: a step is
+    taken only if the per-axis stop of :mod:`pathstop.methods.axis_stop` from the state it
+    reaches keeps both; otherwise every axis brakes on its own from the state before
+    (``StepFlags.RANGE_STOP``).
     """
 
     def __init__(
@@ -129,6 +182,8 @@ class Stopper:
         method: str = "ali",
         final_stop: bool = True,
         margin: float = DEFAULT_MARGIN,
+        desired_over_limits: str = "pass",
+        path_tolerance: float = DEFAULT_PATH_TOLERANCE,
         options: AliOptions | None = None,
     ) -> None:
         if not isinstance(limits, Limits):
@@ -140,6 +195,18 @@ class Stopper:
             raise InvalidInputError(f"final_stop must be True or False, got {final_stop!r}")
         if not (isinstance(margin, (int, float)) and 0.0 <= margin <= 1e-3):
             raise InvalidInputError(f"margin must be a number in [0, 1e-3], got {margin!r}")
+        check_choice(desired_over_limits, "desired_over_limits", DESIRED_POLICIES)
+        if not (
+            isinstance(path_tolerance, (int, float))
+            and not isinstance(path_tolerance, bool)
+            and 0.0 < path_tolerance < math.inf
+        ):
+            raise InvalidInputError(
+                f"path_tolerance must be a positive finite distance in rad, got {path_tolerance!r}"
+            )
+        self.desired_over_limits = desired_over_limits
+        self._stop_on_over = desired_over_limits == "stop"
+        self.path_tolerance = float(path_tolerance)
         self.limits = limits
         self.method = method
         self.final_stop = bool(final_stop)
@@ -154,13 +221,33 @@ class Stopper:
         self._static_limits: StepLimits
         self._acc_check_factor: list[float]
         self._set_margins([0.0] * n)
-        self._plain_limits = (self._static_limits, self._acc_check_factor)
+        self._plain_limits: tuple[StepLimits, list[float]] = (
+            self._static_limits,
+            self._acc_check_factor,
+        )
         # positions up to which the rounding stays within ``margin`` of every limit
         self._plain_reach = min(
             min(_plain_reach(a, margin), _plain_reach(j, margin))
             for a, j in zip(limits.abar, limits.jbar)
         )
         self._margins_raised = False
+        self._abar = [float(x) for x in limits.abar]
+        self._jbar = [float(x) for x in limits.jbar]
+        self._vbar_limit = None if limits.vbar is None else [float(x) for x in limits.vbar]
+        # a late packet: stopping at the previous sample would exceed one of these
+        self._rest_speed = [
+            min(float(a), float(j)) * OVER_LIMIT for a, j in zip(limits.abar, limits.jbar)
+        ]
+        self._rest_jerk = [float(j) * OVER_LIMIT for j in limits.jbar]
+        self._range = limits.has_motion_range
+        self._vbar = (
+            [math.inf] * n
+            if limits.vbar is None
+            else [float(x) * (1.0 - self.margin) for x in limits.vbar]
+        )
+        ranges = limits.position_limits
+        self._low = [-math.inf] * n if ranges is None else [float(x) for x in ranges[:, 0]]
+        self._high = [math.inf] * n if ranges is None else [float(x) for x in ranges[:, 1]]
         self.reset()
 
     # ----------------------------------------------------------------------------------------
@@ -192,6 +279,16 @@ class Stopper:
         return self._s
 
     @property
+    def stop_start(self) -> int | None:
+        """Index of the first braking step of the current stop, ``None`` while following."""
+        return self._stop_start
+
+    @property
+    def path_ended(self) -> bool:
+        """True once :meth:`end_path` was called."""
+        return self._path_end is not None
+
+    @property
     def path(self) -> DesiredPath:
         """The desired samples received so far (read it; change it only through the API)."""
         return self._path
@@ -206,11 +303,47 @@ class Stopper:
         self._q3: list[float] = []
         self._s = math.nan
         self._last: StepInfo | None = None
-        self._path_end: tuple[int, list[float], list[float]] | None = None
+        self._path_end: tuple[int, list[float], list[float], int] | None = None
+        self._stop_start: int | None = None
+        self._ignored = 0  # consecutive samples ignored
+        self._range_stop = False
+        self._near = 0  # nearest segment of a method without path parameter
         self._method.reset()
 
     def trigger(self) -> None:
         """Request a stop: the next :meth:`update` is the first braking step."""
+        if self._state is _FOLLOWING:
+            self._trigger_pending = True
+
+    def end_path(self) -> None:
+        """Declare the end of the stream: the last sample received is the last point of the path.
+
+        Samples given to later :meth:`update` calls are ignored. While following, a stop starts
+        (the next :meth:`update` is its first braking step): a desired that came to rest stops
+        at its last sample; one still moving is braked on the path and, if the stop needs more
+        path than is left, along the direction of its last segment, for as far as a stop from
+        that segment's speed needs and no farther than the position limits (then held). Steps
+        past the last sample report ``PATH_END``. Raises :class:`InvalidInputError` before the
+        first sample; a second call does nothing.
+        """
+        samples = self._path.samples
+        if not samples:
+            raise InvalidInputError("end_path() needs at least one sample received by update()")
+        if self._path_end is not None:
+            return
+        last = samples[-1]
+        before = samples[-2] if len(samples) >= 2 else last
+        direction = [a - b for a, b in zip(last, before)]
+        limits = self.limits
+        reach = 10 + max(
+            math.ceil(abs(d) / a + a / j) for d, a, j in zip(direction, limits.abar, limits.jbar)
+        )
+        for x, d, low, high in zip(last, direction, self._low, self._high):
+            if d > 0.0 and high < math.inf:
+                reach = min(reach, max(math.floor((high - x) / d), 0))
+            elif d < 0.0 and low > -math.inf:
+                reach = min(reach, max(math.floor((low - x) / d), 0))
+        self._path_end = (self._path.newest, list(last), direction, reach)
         if self._state is _FOLLOWING:
             self._trigger_pending = True
 
@@ -284,31 +417,57 @@ class Stopper:
 
         Notes
         -----
-        Never raises on a bad sample inside the loop: a non-finite or wrongly shaped sample is
-        ignored (replaced by the extrapolation of the last segment), reported as
+        Never raises on a bad sample inside the loop: a non-finite or wrongly shaped sample, or
+        a late packet (a sample equal to its predecessor while the desired was moving), is
+        ignored (replaced by the extrapolation of the path), reported as
         ``StepStatus.INVALID_SAMPLE``, and, while following, starts a stop on the path known so
-        far. While braking, a sample equal to the previous one means the desired path has
-        ended (or stopped changing): from then on the path continues along its last segment,
-        later samples are ignored, and steps past the end are reported as
-        ``StepStatus.PATH_END``.
+        far. After :data:`MAX_BRIDGED_SAMPLES` ignored samples in a row the stream counts as
+        ended (:meth:`end_path`). After :meth:`end_path` every sample is ignored.
+        :attr:`last_step` reports the step's status, every condition that holds (``flags``),
+        the estimated distance of the
+        command from the path and the desired's own use of the limits.
         """
         sample = self._read_sample(q_d_k)
-        invalid = sample is None
-        if sample is None:
-            if not self._path.samples:
+        path = self._path
+        samples = path.samples
+        bits = 0
+        if self._path_end is not None:
+            sample = self._extrapolated(path.newest + 1)
+        elif sample is None:
+            if not samples:
                 raise InvalidInputError(
                     f"the first sample must be finite with shape ({self._n},), got {q_d_k!r}"
                 )
-            sample = self._predicted_sample()
+            bits = _F_INVALID_SAMPLE
+        elif samples and sample == samples[-1] and self._moving():
+            bits = _F_LATE_SAMPLE
+        if bits:
+            self._ignored += 1
+            if self._ignored > MAX_BRIDGED_SAMPLES:
+                self.end_path()  # the stream has stalled
+                assert self._path_end is not None
+                sample = self._extrapolated(path.newest + 1)
+            else:
+                sample = path.predicted()
             if self._state is _FOLLOWING:
                 self._trigger_pending = True
-        elif self._state is _BRAKING:
-            sample = self._check_path_end(sample)
-        self._path.append(sample)
-        k = self._path.newest
+        else:
+            self._ignored = 0
+        assert sample is not None
+        path.append(sample)
+        k = path.newest
         if k == 0:
             self._check_resolution(sample)
+            self._check_range(sample)
             self._q1 = self._q2 = self._q3 = sample
+        ratio = 0.0 if self._path_end is not None else self._desired_ratio()
+        if ratio > OVER_LIMIT:
+            bits |= _F_DESIRED_OVER_LIMITS
+        if self._state is _FOLLOWING and not self._trigger_pending:
+            if (self._stop_on_over and ratio > OVER_LIMIT) or (
+                self._range and not self._range_ok(sample, self._targets_at(sample))
+            ):
+                self._trigger_pending = True
         if self._trigger_pending:
             self._trigger_pending = False
             if max(map(abs, self._q1)) > self._plain_reach:
@@ -319,26 +478,57 @@ class Stopper:
                 self._margins_raised = False
             self._state = _BRAKING
             self._s = float(k - 1) if k > 0 else 0.0
-            self._path_end = None
+            self._stop_start = k
+            self._range_stop = False
+            self._near = max(k - 1, 0)
             self._method.reset()
         if self._state is _FOLLOWING:
             q = sample
             self._s = float(k)
-            info = StepInfo(k, float(k), _S_FOLLOWING)
-            self._path.forget_before(k - KEEP_BEHIND)
-        elif self._state is _STOPPED:
+            info = StepInfo(k, float(k), _S_FOLLOWING, None, 0, True, 0.0, ratio, flags_of(bits))
+            path.forget_before(k - KEEP_BEHIND)
+            self._q3, self._q2, self._q1 = self._q2, self._q1, q
+            self._last = info
+            return np.array(q)
+        held = self._state is _STOPPED
+        if held:
             q = self._q1
-            info = StepInfo(k, self._s, _S_STOPPED)
+            last = self._last
+            assert last is not None
+            s, active, iterations, feasible, distance = self._s, None, 0, True, last.path_distance
+            off_path = bool(last.flags.value & _F_OFF_PATH)
+            # held where the stop ended: past the end of the path or not, off the curve or not
+            bits |= last.flags.value & (_F_LEFT_PATH | _F_PAST_PATH_END)
+            status = _S_STOPPED
         else:
-            q, info = self._brake(k)
-        if invalid:
-            info = StepInfo(
-                k, info.s, _S_INVALID_SAMPLE, info.active, info.iterations, info.feasible
-            )
-        elif self._path_end is not None and info.status is not _S_FOLLOWING:
-            end_q, direction = self._path_end[1], self._path_end[2]
+            q, s, active, iterations, feasible, status, on_path = self._brake(k)
+            if not on_path:
+                bits |= _F_LEFT_PATH
+            distance, off_path = self._path_distance(q)
+        if self._range_stop:
+            bits |= _F_RANGE_STOP
+        if not feasible:
+            bits |= _F_INFEASIBLE
+        if off_path:
+            bits |= _F_OFF_PATH
+        end = self._path_end
+        if end is not None and not held:
+            end_q, direction = end[1], end[2]
             if sum((a - b) * d for a, b, d in zip(q, end_q, direction)) > 0.0:
-                info = StepInfo(k, info.s, _S_PATH_END, info.active, info.iterations, info.feasible)
+                bits |= _F_PAST_PATH_END
+        if not feasible:
+            status = _S_INFEASIBLE
+        elif bits & (_F_INVALID_SAMPLE | _F_LATE_SAMPLE):
+            status = _S_INVALID_SAMPLE
+        elif bits & _F_PAST_PATH_END:
+            status = _S_PATH_END
+        elif bits & _F_OFF_PATH and status is not _S_STOPPED:
+            status = _S_OFF_PATH
+        # StepInfo(...) without its Python-level __new__ (the hot path of a braking cycle)
+        info = _new_tuple(
+            StepInfo,
+            (k, s, status, active, iterations, feasible, distance, ratio, flags_of(bits)),
+        )
         self._q3, self._q2, self._q1 = self._q2, self._q1, q
         self._last = info
         return np.array(q)
@@ -353,11 +543,14 @@ class Stopper:
 
         Notes
         -----
-        Equivalent, bit for bit, to calling :meth:`update` on every row while following, but
-        without the per-row cost: only the last samples are kept, so an offline stop or a stop
-        map costs the length of the stop, not the position of its trigger. Raises
-        :class:`InvalidInputError` on a non-finite row or when not following (it is meant for
-        offline use, not the control loop).
+        Equivalent, bit for bit, to calling :meth:`update` on every row, but without the
+        per-row cost: only the last samples are kept, so an offline stop or a stop map costs
+        the length of the stop, not the position of its trigger. Where a row would start a stop
+        by itself (a late packet, or, with velocity or position limits or
+        ``desired_over_limits="stop"``, any row may), the rows are given to :meth:`update` one
+        by one, and the stopper may be braking afterwards. Raises :class:`InvalidInputError` on
+        a non-finite row or when not following (it is meant for offline use, not the control
+        loop).
         """
         if self._state is not _FOLLOWING or self._trigger_pending:
             raise InvalidInputError(
@@ -366,6 +559,10 @@ class Stopper:
             )
         rows = as_trajectory(q_desired, "q_desired", self._n)
         if rows.shape[0] == 0:
+            return
+        if self._path_end is not None or self._range or self._stop_on_over or self._has_late(rows):
+            for row in rows:
+                self.update(row)
             return
         tail = rows[-(KEEP_BEHIND + 1) :].tolist()
         if self._path.newest < 0:
@@ -379,52 +576,162 @@ class Stopper:
         self._path.extend_tail(tail, rows.shape[0])
         k = self._path.newest
         self._s = float(k)
-        self._last = StepInfo(k, float(k), _S_FOLLOWING)
+        ratio = self._desired_ratio()
+        bits = _F_DESIRED_OVER_LIMITS if ratio > OVER_LIMIT else 0
+        self._last = StepInfo(k, float(k), _S_FOLLOWING, None, 0, True, 0.0, ratio, flags_of(bits))
 
     # ----------------------------------------------------------------------------------------
     # internals
 
-    def _predicted_sample(self) -> list[float]:
-        """The next sample, extrapolated (for a sample that is ignored).
+    def _has_late(self, rows: FloatArray) -> bool:
+        """True if a row of ``rows`` (given after the samples so far) would be a late packet."""
+        samples = self._path.samples
+        if samples:
+            before = np.array(samples[-3:])
+            history = np.concatenate([np.repeat(before[:1], 3 - before.shape[0], axis=0), before])
+        else:
+            history = np.repeat(rows[:1], 3, axis=0)
+        full = np.concatenate([history, rows])
+        repeats = np.flatnonzero(np.all(full[3:] == full[2:-1], axis=1)) + 3
+        if repeats.size == 0:
+            return False
+        v1 = full[repeats - 1] - full[repeats - 2]
+        a1 = v1 - (full[repeats - 2] - full[repeats - 3])
+        rest_speed = np.array(self._rest_speed)
+        rest_jerk = np.array(self._rest_jerk)
+        return bool(np.any((np.abs(v1) > rest_speed) | (np.abs(v1 + a1) > rest_jerk)))
 
-        Past the path's end along its last segment, else :meth:`DesiredPath.predicted`: the
-        quadratic through the last three samples, so the curve through the samples bends no
-        more than a desired trajectory within the limits does. A linear extrapolation would flip
-        the curvature at the ignored sample.
-        """
-        if self._path_end is not None:
-            return self._extrapolated(self._path.newest + 1)
-        return self._path.predicted()
+    def _moving(self) -> bool:
+        """True if stopping at the newest sample would exceed a limit: the desired was moving.
 
-    def _check_path_end(self, sample: list[float]) -> list[float]:
-        """While braking, a sample equal to the previous one ends the path (or it has ended).
-
-        From then on the path continues along the direction of its last segment (for as far as a
-        stop needs, then it is held), so that a stop that needs more path than is left keeps the
-        limits and ends as close to the end as they allow; steps past the end are reported as
-        ``PATH_END``.
+        Coming to rest at ``q_d(k-1)`` gives ``a(k) = -v(k-1)``, ``j(k) = -v(k-1) - a(k-1)``
+        and, held, ``j(k+1) = v(k-1)``; a repeat of ``q_d(k-1)`` after a desired for which one
+        of these exceeds its limit is a late packet.
         """
         samples = self._path.samples
-        if self._path_end is None:
-            if sample != samples[-1]:
-                return sample
-            last = samples[-1]
-            before = samples[-2] if len(samples) >= 2 else last
-            self._path_end = (self._path.newest, list(last), [a - b for a, b in zip(last, before)])
-        return self._extrapolated(self._path.newest + 1)
+        d1 = samples[-1]
+        d2 = samples[-2] if len(samples) >= 2 else d1
+        d3 = samples[-3] if len(samples) >= 3 else d2
+        for x1, x2, x3, speed, jerk in zip(d1, d2, d3, self._rest_speed, self._rest_jerk):
+            v = x1 - x2
+            if abs(v) > speed or abs(v + v - (x2 - x3)) > jerk:
+                return True
+        return False
+
+    def _desired_ratio(self) -> float:
+        """Largest ``|a|/abar``, ``|j|/jbar`` (``|v|/vbar``) of the newest sample of the path."""
+        samples = self._path.samples
+        d0 = samples[-1]
+        d1 = samples[-2] if len(samples) >= 2 else d0
+        d2 = samples[-3] if len(samples) >= 3 else d1
+        d3 = samples[-4] if len(samples) >= 4 else d2
+        worst = 0.0
+        for x0, x1, x2, x3, abar, jbar in zip(d0, d1, d2, d3, self._abar, self._jbar):
+            w = x1 - x2
+            a = (x0 - x1) - w
+            r = abs(a) / abar
+            if r > worst:
+                worst = r
+            r = abs(a - (w - (x2 - x3))) / jbar
+            if r > worst:
+                worst = r
+        vbar = self._vbar_limit
+        if vbar is not None:
+            for x0, x1, limit in zip(d0, d1, vbar):
+                r = abs(x0 - x1) / limit
+                if r > worst:
+                    worst = r
+        return worst
+
+    def _check_range(self, sample: list[float]) -> None:
+        """Reject a first sample outside the position limits."""
+        for axis, (x, low, high) in enumerate(zip(sample, self._low, self._high)):
+            if not low <= x <= high:
+                raise InvalidInputError(
+                    f"the first sample is outside position_limits: axis {axis} is at {x:g} rad, "
+                    f"its range is [{low:g}, {high:g}] rad"
+                )
+
+    def _targets_at(self, q: list[float]) -> StepLimits:
+        """The per-step limits of a stop that starts at the command ``q`` (as ``update`` sets)."""
+        if max(map(abs, q)) <= self._plain_reach:
+            return self._plain_limits[0]
+        kept = (self._static_limits, self._acc_check_factor)
+        self._set_margins(q)
+        targets = self._static_limits
+        self._static_limits, self._acc_check_factor = kept
+        return targets
+
+    def _range_ok(self, q: list[float], limits: StepLimits) -> bool:
+        """True if ``q`` after the last two commands leaves a per-axis stop within the range."""
+        for args in zip(
+            q,
+            self._q1,
+            self._q2,
+            limits.acc_target,
+            limits.jerk_target,
+            self._vbar,
+            self._low,
+            self._high,
+        ):
+            if not stop_keeps_range(*args):
+                return False
+        return True
+
+    def _path_distance(self, q: list[float]) -> tuple[float, bool]:
+        """Estimated distance [rad] of the command ``q`` from the received path, and if it is off.
+
+        With a path parameter: the distance to the polyline's point at ``s`` if that is within
+        :attr:`path_tolerance`, else the distance to the nearest of the segments around ``s``.
+        Without (DPI): the nearest of the segments around the nearest one of the step before.
+        Past the end of a path that ended, its last sample is its last point. Off the path:
+        farther than :attr:`path_tolerance` plus a quarter of the largest second difference of
+        the samples at the nearest segment (a curve through the samples runs up to about an
+        eighth of it from their polyline: the samples do not say where the path runs between).
+        """
+        path = self._path
+        samples = path.samples
+        offset = path.offset
+        end = path.newest if self._path_end is None else self._path_end[0]
+        last = end - offset
+        s = self._s
+        tolerance = self.path_tolerance
+        if s == s:
+            m = math.floor(s)
+            if m >= end:
+                d = math.sqrt(sum((a - b) ** 2 for a, b in zip(q, samples[last])))
+            else:
+                f = s - m
+                d = math.sqrt(
+                    sum(
+                        (x - a - f * (b - a)) ** 2
+                        for x, a, b in zip(q, samples[m - offset], samples[m + 1 - offset])
+                    )
+                )
+            if d <= tolerance:
+                return d, False
+            first = min(max(m - 2 - offset, 0), last)
+            d, nearest = point_to_segments(q, samples, first, min(max(m + 3 - offset, first), last))
+        else:
+            first = min(max(self._near - 1 - offset, 0), last)
+            d, nearest = point_to_segments(q, samples, first, min(first + 9, last))
+            self._near = nearest + offset
+        if d <= tolerance:
+            return d, False
+        bend = 0.0
+        for i in range(max(nearest, 1), min(nearest + 2, last)):
+            a, b, c = samples[i - 1], samples[i], samples[i + 1]
+            bend = max(bend, math.sqrt(sum((x - 2.0 * y + z) ** 2 for x, y, z in zip(a, b, c))))
+        return d, d > tolerance + 0.25 * bend
 
     def _extrapolated(self, m: int) -> list[float]:
         """Sample ``m`` past the path's end.
 
         Along the last segment, for as many samples as a stop from the last segment's speed
-        needs under these limits, then held.
+        needs under these limits and the position limits allow (:meth:`end_path`), then held.
         """
         assert self._path_end is not None
-        end, end_q, direction = self._path_end
-        reach = 10 + max(
-            math.ceil(abs(d) / a + a / j)
-            for d, a, j in zip(direction, self.limits.abar, self.limits.jbar)
-        )
+        end, end_q, direction, reach = self._path_end
         steps = min(m - end, reach)
         return [a + steps * d for a, d in zip(end_q, direction)]
 
@@ -513,36 +820,54 @@ class Stopper:
                         f"{MAX_ROUNDING_MARGIN:g}); use a longer cycle time or larger limits"
                     )
 
-    def _brake(self, k: int) -> tuple[list[float], StepInfo]:
+    def _brake(self, k: int) -> tuple[list[float], float, Any, int, bool, StepStatus, bool]:
         q1, q2, q3 = self._q1, self._q2, self._q3
-        if not self._from_history:
-            v1, a1 = velocity_and_acceleration(q1, q2, q3)
-            plain = self._static_limits
-            acc_target = reduced_acceleration_limits(v1, a1, plain.acc_target, plain.jerk_target)
-            limits = StepLimits(
-                acc_target,
-                plain.jerk_target,
-                [x * f for x, f in zip(acc_target, self._acc_check_factor)],
-                plain.jerk_check,
-                self.final_stop,
-            )
-            outcome = self._method.step(self._path, q1, v1, a1, self._s, limits)
+        if self._range_stop:
+            q, feasible = self._range_step()
+            s, active, iterations, on_path = self._s, None, 1, False
         else:
-            outcome = self._method.step_from_history(
-                self._path, q1, q2, q3, self._s, self._static_limits
-            )
-        q, s, active, iterations, feasible, on_path = outcome
-        self._s = s
-        self._path.forget_before((k if s != s else math.floor(s)) - KEEP_BEHIND)  # nan: k
-        if not feasible:
-            status = _S_INFEASIBLE
-        elif not on_path:
-            status = _S_OFF_PATH
-        else:
-            status = _S_BRAKING
+            if not self._from_history:
+                v1, a1 = velocity_and_acceleration(q1, q2, q3)
+                plain = self._static_limits
+                acc_target = reduced_acceleration_limits(
+                    v1, a1, plain.acc_target, plain.jerk_target
+                )
+                limits = StepLimits(
+                    acc_target,
+                    plain.jerk_target,
+                    [x * f for x, f in zip(acc_target, self._acc_check_factor)],
+                    plain.jerk_check,
+                    self.final_stop,
+                )
+                outcome = self._method.step(self._path, q1, v1, a1, self._s, limits)
+            else:
+                outcome = self._method.step_from_history(
+                    self._path, q1, q2, q3, self._s, self._static_limits
+                )
+            q, s, active, iterations, feasible, on_path = outcome
+            if self._range and not self._range_ok(q, self._static_limits):
+                # the step would leave no stop within the velocity or position limits
+                self._range_stop = True
+                q, feasible = self._range_step()
+                s, active, on_path = self._s, None, False
+            self._s = s
+        # keep the samples from the command's on (without a path parameter, from the nearest
+        # segment) and the path's last one
+        keep = min(k, self._near) if s != s else math.floor(s)
+        if self._path_end is not None:
+            keep = min(keep, self._path_end[0])
+        self._path.forget_before(keep - KEEP_BEHIND)
+        status = _S_BRAKING
         if q == q1 and q1 == q2:
             self._state = _STOPPED
-            if feasible:
-                status = _S_STOPPED
-        # StepInfo(...) without its Python-level __new__ (the hot path of a braking cycle)
-        return q, _new_tuple(StepInfo, (k, s, status, active, iterations, feasible))
+            status = _S_STOPPED
+        return q, s, active, iterations, feasible, status, on_path
+
+    def _range_step(self) -> tuple[list[float], bool]:
+        """A step of the per-axis stop (:mod:`pathstop.methods.axis_stop`) and its feasibility."""
+        q1 = self._q1
+        v1, a1 = velocity_and_acceleration(q1, self._q2, self._q3)
+        limits = self._static_limits
+        velocities = axis_stop_velocities(v1, a1, limits.acc_target, limits.jerk_target)
+        q = [x + v for x, v in zip(q1, velocities)]
+        return q, not violates(q, q1, v1, a1, limits)

@@ -25,7 +25,10 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["axis_stop_velocities", "can_keep_limits"]
+__all__ = ["axis_stop_velocities", "can_keep_limits", "stop_keeps_range", "MAX_RANGE_STEPS"]
+
+MAX_RANGE_STEPS = 1_000_000
+"""Steps :func:`stop_keeps_range` runs ahead at most; a stop not at rest by then fails it."""
 
 
 def can_keep_limits(a1: list[float], acc: list[float], jerk: list[float]) -> bool:
@@ -81,3 +84,72 @@ def axis_stop_velocities(
         hi = min(v + ab, v + a + jb)
         out.append(min(max(v_next, lo), hi))  # a no-op from a state within the limits
     return out
+
+
+def _peak_speed(v: float, a: float, jerk: float) -> float:
+    """Upper bound of ``|v|`` on the per-axis stop from ``v``, ``a`` within the limits.
+
+    Where the acceleration pushes the speed up, the rule ramps it down at ``jerk`` per step:
+    the speed grows by at most :func:`_ramp_down_loss` of it; an axis braking too hard for
+    its speed reverses, to at most that loss less the speed (one ``jerk`` more for rounding).
+    """
+    return abs(v) + _ramp_down_loss(abs(a), jerk) + jerk
+
+
+def stop_keeps_range(
+    q: float,
+    q1: float,
+    q2: float,
+    acc: float,
+    jerk: float,
+    vbar: float,
+    low: float,
+    high: float,
+) -> bool:
+    """True if the per-axis stop from the commands ``q_c(k), q_c(k-1), q_c(k-2)`` keeps the range.
+
+    Parameters
+    ----------
+    q, q1, q2
+        The axis' last three commands [rad], newest first: the state ``v = q - q1``,
+        ``a = v - (q1 - q2)`` in per-step units.
+    acc, jerk
+        Per-step acceleration and jerk limits the stop keeps (as for
+        :func:`axis_stop_velocities`).
+    vbar
+        Velocity limit [rad/step] for ``|v|`` of every step, ``inf`` for none.
+    low, high
+        Position range [rad] for every command, ``-inf``/``inf`` for none.
+
+    Notes
+    -----
+    The state itself is checked, then, unless a bound (the speed's peak times a count of steps
+    no stop from this state exceeds) shows the stop far enough inside the range, the stop is
+    run ahead with the rule of :func:`axis_stop_velocities`, the velocity and acceleration of
+    each step taken from the positions as the stopper takes them, to standstill.
+    """
+    if not low <= q <= high:
+        return False
+    v = q - q1
+    a = v - (q1 - q2)
+    if abs(v) > vbar:
+        return False
+    peak = _peak_speed(v, a, jerk) if abs(a) <= acc + jerk else math.inf
+    if peak <= vbar:
+        if low == -math.inf and high == math.inf:
+            return True
+        steps = 2.0 * (abs(a) / jerk + peak / acc + 2.0 * acc / jerk) + 8.0
+        reach = peak * steps
+        if low + reach < q < high - reach:
+            return True
+    x, x1, x2 = q, q1, q2
+    for _ in range(MAX_RANGE_STEPS):
+        v = x - x1
+        a = v - (x1 - x2)
+        if v == 0.0 and a == 0.0:
+            return True
+        v_next = axis_stop_velocities([v], [a], [acc], [jerk])[0]
+        x, x1, x2 = x + v_next, x, x1
+        if not low <= x <= high or abs(x - x1) > vbar:
+            return False
+    return False
