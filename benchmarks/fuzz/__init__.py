@@ -3,7 +3,7 @@
 ``python -m benchmarks.fuzz --cases N`` (or ``make fuzz N=...``); see docs/fuzz.md.
 """
 
-from benchmarks.fuzz.cases import Case, CaseParams, build_case, draw_case
+from benchmarks.fuzz.cases import Case, CaseParams, build_case, draw_case, draw_sweep_case
 from benchmarks.fuzz.invariants import INVARIANTS, CaseOutcome, run_built, run_case
 from benchmarks.fuzz.sweep import Summary, run_sweep
 
@@ -15,6 +15,7 @@ __all__ = [
     "Summary",
     "build_case",
     "draw_case",
+    "draw_sweep_case",
     "run_built",
     "run_case",
     "run_sweep",

@@ -9,7 +9,7 @@ import sys
 from collections.abc import Iterable
 from pathlib import Path
 
-from benchmarks.fuzz.cases import PROFILES, CaseParams, build_case, draw_case
+from benchmarks.fuzz.cases import PROFILES, CaseParams, build_case, draw_sweep_case
 from benchmarks.fuzz.invariants import CaseOutcome, run_case
 from benchmarks.fuzz.regressions import write_regressions
 from benchmarks.fuzz.reproduce import reproducer
@@ -67,7 +67,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.replay is not None:
             params = CaseParams.from_json(json.loads(args.replay.read_text())["params"])
         else:
-            params = draw_case(args.show, args.profile)
+            params = draw_sweep_case(args.show, args.profile)
         outcome = run_case(params)
         print(json.dumps(params.to_json(), indent=1))
         print(f"kind {outcome.kind}, status {outcome.status}, failures {outcome.failures}")

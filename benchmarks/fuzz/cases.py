@@ -37,6 +37,7 @@ __all__ = [
     "InvalidSample",
     "Case",
     "draw_case",
+    "draw_sweep_case",
     "build_case",
     "JERK_FLOOR",
 ]
@@ -45,8 +46,8 @@ BUILD_VERSION = 1
 """Bumped whenever :func:`build_case` changes the arrays made from the same parameters (a
 regression file stores parameters, so it stays valid while this is unchanged)."""
 
-DRAW_VERSION = 2
-"""Bumped whenever :func:`draw_case` changes the parameters drawn from a seed (a sweep's
+DRAW_VERSION = 3
+"""Bumped whenever :func:`draw_sweep_case` changes the parameters drawn from a seed (a sweep's
 digest and the seeds named in regression files refer to one draw version)."""
 
 JERK_FLOOR = 1e-7
@@ -163,6 +164,19 @@ class CaseParams:
     causality_shift: float = 1e-3
     draws: int = 1
     """Draws from the seed's stream until one passed verification (1 = the first)."""
+    late: tuple[int, ...] = ()
+    """Cycles at which the online stream sends the sample of the cycle before again (a late
+    packet: the sample of that cycle is lost)."""
+    velocity_share: float = 0.0
+    """With a velocity limit: the desired's largest speed per axis as a share of the limit
+    (0: no velocity limit)."""
+    position_share: float = 0.0
+    """With position limits: the desired's range per axis, widened on either side by this
+    share of it (at least ``16 abar`` of the axis) (0: no position limits)."""
+    ends_stream: bool = False
+    """Online (cases with faults): the stream ends with :meth:`pathstop.Stopper.end_path` after
+    its last row; ``False``: it repeats the last row instead, as the streams of draw version 2
+    did (plain cases always end it, as :func:`pathstop.simulate_stop` does)."""
 
     def to_json(self) -> dict[str, Any]:
         """Plain JSON-able dict (floats keep every bit through ``repr``)."""
@@ -181,6 +195,7 @@ class CaseParams:
             values[name] = tuple(data[name])
         values["path_coefficients"] = tuple(tuple(c) for c in data["path_coefficients"])
         values["modulation"] = tuple(tuple(m) for m in data["modulation"])
+        values["late"] = tuple(data.get("late", ()))
         return cls(**values)
 
     @property
@@ -219,8 +234,8 @@ class Case:
 
     @property
     def plain(self) -> bool:
-        """True if the input is a plain array: no invalid samples, no corrections."""
-        return not self.params.invalid and not self.params.corrections
+        """True if the input is a plain array: no invalid or late samples, no corrections."""
+        return not self.params.invalid and not self.params.corrections and not self.params.late
 
     @property
     def clean(self) -> bool:
@@ -367,6 +382,39 @@ def draw_case(seed: int, profile: str = "full") -> CaseParams:
         if _verified(params):
             return dataclasses.replace(params, draws=attempt + 1)
     raise RuntimeError(f"case {seed}: no feasible trajectory in 50 draws")  # pragma: no cover
+
+
+def draw_sweep_case(seed: int, profile: str = "full") -> CaseParams:
+    """Case ``seed`` of a sweep: :func:`draw_case`, then the stream contract's parameters.
+
+    Late packets, velocity and position limits and how the online stream ends are drawn from a
+    stream of their own, ``default_rng([seed, 1])``, so every other parameter of a seed is that
+    of :func:`draw_case` (and of draw version 2), which the tests name by seed.
+    """
+    return _draw_stream_contract(draw_case(seed, profile), np.random.default_rng([seed, 1]))
+
+
+def _draw_stream_contract(params: CaseParams, rng: np.random.Generator) -> CaseParams:
+    """Late packets, velocity and position limits, how the stream ends (see draw_sweep_case)."""
+    n = params.window_end - params.window_start + 1 + params.hold
+    trigger = _trigger(params.trigger_rule, params.trigger_draw, n)
+    late: list[int] = []
+    if rng.uniform() < 0.15:
+        for _ in range(int(rng.integers(1, 4))):
+            where = rng.uniform()
+            index = (
+                int(rng.integers(1, max(trigger, 1) + 1)) if where < 0.3 else trigger + _delay(rng)
+            )
+            late.append(index)
+    velocity_share = float(rng.uniform(0.5, 0.99)) if rng.uniform() < 0.25 else 0.0
+    position_share = float(10.0 ** rng.uniform(-3.0, 0.0)) if rng.uniform() < 0.25 else 0.0
+    return dataclasses.replace(
+        params,
+        late=tuple(sorted(set(late))),
+        velocity_share=velocity_share,
+        position_share=position_share,
+        ends_stream=bool(rng.uniform() < 0.7),
+    )
 
 
 def _draw_once(rng: np.random.Generator, seed: int, size: Profile, method: str) -> CaseParams:
@@ -584,12 +632,38 @@ def _per_step_limits(params: CaseParams, shape: np.ndarray) -> tuple[np.ndarray,
     return jbar, ratios * jbar
 
 
+def _with_motion_range(
+    params: CaseParams, q: np.ndarray, limits: pathstop.Limits
+) -> pathstop.Limits:
+    """``limits`` with the velocity and position limits of the shares in ``params``."""
+    max_velocity = None
+    if params.velocity_share > 0.0:
+        v, _, _ = pathstop.backward_differences(q)
+        speed = np.abs(v).max(axis=0)
+        floor = 16.0 * limits.abar  # an axis at rest still gets a limit it can brake within
+        max_velocity = np.maximum(speed / params.velocity_share, floor) / params.cycle_time
+    position_limits = None
+    if params.position_share > 0.0:
+        low, high = q.min(axis=0), q.max(axis=0)
+        margin = np.maximum(params.position_share * (high - low), 16.0 * limits.abar)
+        position_limits = np.column_stack([low - margin, high + margin])
+    return pathstop.Limits(
+        limits.max_acceleration,
+        limits.max_jerk,
+        limits.cycle_time,
+        max_velocity=max_velocity,
+        position_limits=position_limits,
+    )
+
+
 def build_case(params: CaseParams) -> Case:
     """Arrays of a case, from its parameters alone (no random numbers)."""
     shape = _shape(params)
     jbar, abar = _per_step_limits(params, shape)
     q = np.asarray(shape * params.stroke + np.array(params.offsets), dtype=np.float64)
     limits = pathstop.Limits.from_per_step(abar, jbar, cycle_time=params.cycle_time)
+    if params.velocity_share > 0.0 or params.position_share > 0.0:
+        limits = _with_motion_range(params, q, limits)
     check_from = 3 if params.starts_moving else 0
     _, a, j = pathstop.backward_differences(q)
     usage = 0.0

@@ -20,16 +20,23 @@ Invariants (the names are the keys of :attr:`CaseOutcome.failures`):
     Before the stop starts, the command is the desired sample, bit for bit.
 ``clean_stop``
     (6) ``ali`` on clean cases (plain array, history within the limits, program ending at
-    rest): status ``STOPPED``, no limit violation from the trigger on (tolerance 1e-6), no
-    rebound. For ``ali-paper`` and ``dpi`` the same quantities are recorded, not failed.
+    rest): status ``STOPPED``, never off the method's own curve (``StepFlags.LEFT_PATH``), no
+    limit violation from the trigger on (tolerance 1e-6), no rebound. For ``ali-paper`` and
+    ``dpi`` the same quantities are recorded, not failed.
+``motion_range``
+    Every method, online and offline: no command outside the position limits, no step faster
+    than the velocity limit (tolerance 1e-6), when the case has them.
 ``honest_status``
     ``ali``: a step reported ``BRAKING`` or ``STOPPED`` (``StepStatus`` documents "within every
     limit") is within the limits at that step. Recorded for the other methods.
 ``faults_reported``
-    A bad sample's step reports ``INVALID_SAMPLE`` and no other step does; a bad sample while
-    following starts the stop at once; a step whose command lies beyond the end of the received
-    path (plain arrays) reports ``PATH_END`` and no other does; a stop that ends beyond the path
-    end has offline status ``PATH_END``.
+    A bad sample's step has ``StepFlags.INVALID_SAMPLE`` and no other step has it; only a late
+    packet's step (or a repeat of the last row of a stream that does not end) has
+    ``LATE_SAMPLE``; a step with either reports ``INVALID_SAMPLE`` unless it is ``INFEASIBLE``;
+    a bad sample while following starts the stop at once; a step whose command lies beyond the
+    end of the path (the last row, :meth:`~pathstop.Stopper.end_path`) has ``PAST_PATH_END`` and
+    no other step has it; a stop that ends beyond the path end has offline status ``PATH_END``
+    (or ``INFEASIBLE``).
 ``bad_input_rejected``
     An invalid ``revise_path`` call raises :class:`pathstop.InvalidInputError`.
 ``no_exception``
@@ -51,7 +58,7 @@ import numpy as np
 
 import pathstop
 from benchmarks.fuzz.cases import Case, CaseParams, Correction, build_case
-from pathstop import StepStatus, StopperState, StopStatus
+from pathstop import StepFlags, StepStatus, StopperState, StopStatus
 
 __all__ = ["INVARIANTS", "CaseOutcome", "run_case", "run_built", "cycle_budget"]
 
@@ -63,6 +70,7 @@ INVARIANTS = (
     "causal",
     "follows",
     "clean_stop",
+    "motion_range",
     "honest_status",
     "faults_reported",
     "bad_input_rejected",
@@ -93,6 +101,8 @@ class CaseOutcome:
     worst_ratio: float = 0.0
     infeasible_steps: int = 0
     rebound: bool = False
+    left_path: bool = False
+    """A braking step left the method's own curve (``StepFlags.LEFT_PATH``)."""
     dishonest_steps: int = 0
     stop_steps: int = 0
     digest: bytes = b""
@@ -231,6 +241,9 @@ def _online(
     params = case.params
     as_list = params.sample_type == "list"
     bad = {x.index: x.kind for x in params.invalid} if with_faults else {}
+    late = set(params.late) if with_faults else set()
+    n_rows = case.q_desired.shape[0]
+    ends = ends_stream(case)
     due: dict[int, list[Correction]] = {}
     if with_faults:
         for correction in params.corrections:
@@ -242,7 +255,11 @@ def _online(
         for correction in due.get(k, ()):
             if stopper.state is StopperState.BRAKING:
                 _apply_correction(case, stopper, outcome, stream, correction, k)
+        if k == n_rows and ends:
+            stopper.end_path()
         sample = stream.value(k)
+        if k in late and k >= 1 and k - 1 not in bad:
+            sample = trace.samples[k - 1]  # the sample before, sent again: a late packet
         fed: Any = sample if as_list else np.array(sample)
         if k in bad:
             fed = _bad_sample(bad[k], sample, k, as_list)
@@ -261,7 +278,7 @@ def _online(
             trace.braking_from = k
         if trace.stopped_at is not None:
             # held: the same bits; status STOPPED, or PATH_END once the stop has reported
-            # it (a stop that ended beyond the path), INVALID_SAMPLE for a bad sample
+            # it (a stop that ended beyond the path), INVALID_SAMPLE for a bad or late sample
             held_statuses = (StepStatus.STOPPED, StepStatus.INVALID_SAMPLE, path_end_status)
             if not (
                 out.tobytes() == trace.q[trace.stopped_at].tobytes()
@@ -282,6 +299,33 @@ def _online(
             reported = any(i.status is StepStatus.PATH_END for i in trace.infos)
             path_end_status = StepStatus.PATH_END if reported else StepStatus.STOPPED
     return trace
+
+
+def ends_stream(case: Case) -> bool:
+    """True if the online stream calls :meth:`~pathstop.Stopper.end_path` after the last row."""
+    return case.plain or case.params.ends_stream
+
+
+def _check_motion_range(case: Case, outcome: CaseOutcome, q: np.ndarray, where: str) -> None:
+    """No command outside the position limits nor faster than the velocity limit."""
+    limits = case.limits
+    if limits.position_limits is not None:
+        low, high = limits.position_limits[:, 0], limits.position_limits[:, 1]
+        outside = np.flatnonzero(np.any((q < low) | (q > high), axis=1))
+        if outside.size:
+            k = int(outside[0])
+            outcome.fail("motion_range", f"{where} command {k} outside the position limits")
+            return
+    if limits.vbar is not None:
+        v, _, _ = pathstop.backward_differences(q)
+        ratio = np.abs(v) / limits.vbar
+        fast = np.flatnonzero(np.any(ratio > 1.0 + 1e-6, axis=1))
+        if fast.size:
+            k = int(fast[0])
+            outcome.fail(
+                "motion_range",
+                f"{where} step {k} at {float(ratio[k].max()):.9g} x the velocity limit",
+            )
 
 
 def _apply_correction(
@@ -364,9 +408,10 @@ def _check_trace(case: Case, outcome: CaseOutcome, trace: _Trace, budget: int) -
             break
 
 
-def _record_limits(case: Case, outcome: CaseOutcome, q: np.ndarray, statuses: list[Any]) -> None:
+def _record_limits(
+    case: Case, outcome: CaseOutcome, q: np.ndarray, statuses: list[Any], start: int
+) -> None:
     """Limit use from the start of the stop; dishonest statuses; rebound."""
-    start = case.trigger
     report = pathstop.check_limits(q, case.limits, start=start)
     outcome.limits_ok = report.ok
     outcome.worst_ratio = report.worst_ratio
@@ -419,13 +464,13 @@ def _run_plain(
     if not np.all(np.isfinite(result.q)):
         outcome.fail("finite", "offline commands are not finite")
     stop = result.stop_index
-    if pathstop.standstill_index(result.q, start=case.trigger) != stop:
+    if pathstop.standstill_index(result.q, start=result.trigger) != stop:
         outcome.fail("standstill", f"offline stop index {stop} is not the first standstill")
 
     # (4) online equals offline, bit for bit
     online_q = np.array(trace.q[: stop + 1])
     online_s = np.array([info.s for info in trace.infos[: stop + 1]])
-    online_status = [info.status for info in trace.infos[case.trigger : stop + 1]]
+    online_status = [info.status for info in trace.infos[result.trigger : stop + 1]]
     if (
         online_q.shape != result.q.shape
         or online_q.tobytes() != result.q.tobytes()
@@ -438,14 +483,17 @@ def _run_plain(
         )
 
     # (5) causality: change the samples after k, then compare up to k
-    last = min(stop, q_d.shape[0] - 2)
-    choices = last - case.trigger + 2  # k in [trigger - 1, last]
-    k_c = case.trigger - 1 + min(int(params.causality_draw * choices), choices - 1)
+    first = result.trigger  # the stop may start before the trigger asked for
+    last = max(min(stop, q_d.shape[0] - 2), first - 1)
+    choices = last - first + 2  # k in [first - 1, last]
+    k_c = first - 1 + min(int(params.causality_draw * choices), choices - 1)
     changed = np.array(q_d[: k_c + 2])
     n_axes = q_d.shape[1]
     changed[k_c + 1] += params.causality_shift * (1.0 + np.arange(n_axes) / n_axes)
+    # a stop that started by itself before the trigger starts there again
+    trigger = min(case.trigger, changed.shape[0] - 1)
     again = simulate(
-        changed, case.trigger, case.limits, method=params.method, extra_steps=params.causality_tail
+        changed, trigger, case.limits, method=params.method, extra_steps=params.causality_tail
     )
     n_same = k_c + 1
     if (
@@ -458,13 +506,18 @@ def _run_plain(
             f"({_first_difference(again.q[:n_same], result.q[:n_same], None, None)})",
         )
 
-    statuses = [StepStatus.FOLLOWING] * case.trigger + [step.status for step in result.steps]
-    _record_limits(case, outcome, np.asarray(result.q), statuses)
+    statuses = [StepStatus.FOLLOWING] * result.trigger + [step.status for step in result.steps]
+    _record_limits(case, outcome, np.asarray(result.q), statuses, result.trigger)
     _check_path_end(case, outcome, result)
+    _check_motion_range(case, outcome, np.asarray(result.q), "offline")
+    _check_motion_range(case, outcome, np.array(trace.q), "online")
+    outcome.left_path = result.left_path
     if case.clean and params.method == STRICT_METHOD:
         problems = []
         if result.status is not StopStatus.STOPPED:
             problems.append(f"status {result.status.value}")
+        if result.left_path:
+            problems.append("left the path")
         if not outcome.limits_ok:
             problems.append(f"worst limit ratio {outcome.worst_ratio:.6g}")
         if outcome.rebound:
@@ -494,38 +547,33 @@ def _first_difference(a: np.ndarray, b: np.ndarray, stop_a: int | None, stop_b: 
 
 
 def _check_path_end(case: Case, outcome: CaseOutcome, result: pathstop.StopResult) -> None:
-    """PATH_END is reported exactly for the steps whose command lies beyond the path's end.
+    """``PAST_PATH_END`` is flagged exactly for the steps whose command lies beyond the path's end.
 
-    The end is found from the samples alone: the first sample after the trigger step equal to
-    the one before it (the simulated stream holds the last row).
+    The path ends at the last row (:func:`pathstop.simulate_stop` calls
+    :meth:`~pathstop.Stopper.end_path` after it); past it the path continues along its last
+    segment. ``PATH_END`` is the status of those steps unless one of them is ``INFEASIBLE``.
     """
     q_d = case.q_desired
-    n = q_d.shape[0]
-    end = None
-    for m in range(case.trigger + 1, n + 1):
-        if m >= n or q_d[m].tobytes() == q_d[m - 1].tobytes():
-            end = m
-            break
-    statuses = [step.status for step in result.steps]
-    if end is None:
-        return
+    end = q_d.shape[0]
     end_q = [float(x) for x in q_d[end - 1]]
     before = [float(x) for x in q_d[max(end - 2, 0)]]
     direction = [a - b for a, b in zip(end_q, before)]
     beyond_final = False
-    for offset, status in enumerate(statuses):
-        k = case.trigger + offset
+    for offset, step in enumerate(result.steps):
+        k = result.trigger + offset
         command = [float(x) for x in result.q[k]]
         beyond = k >= end and sum((a - b) * d for a, b, d in zip(command, end_q, direction)) > 0.0
         beyond_final = beyond
-        if (status is StepStatus.PATH_END) != beyond:
+        flagged = bool(step.flags & StepFlags.PAST_PATH_END)
+        expected = StepStatus.INFEASIBLE if not step.feasible else StepStatus.PATH_END
+        if flagged != beyond or (beyond and step.status is not expected):
             outcome.fail(
                 "faults_reported",
-                f"step {k}: status {status.value}, command "
+                f"step {k}: status {step.status.value}, flags {step.flags}, command "
                 f"{'beyond' if beyond else 'not beyond'} the path end at sample {end - 1}",
             )
             return
-    if beyond_final and result.status is not StopStatus.PATH_END:
+    if beyond_final and result.status not in (StopStatus.PATH_END, StopStatus.INFEASIBLE):
         outcome.fail("faults_reported", f"stop ends beyond the path, status {result.status.value}")
 
 
@@ -542,16 +590,51 @@ def _run_faults(case: Case, outcome: CaseOutcome, stopper_class: type[pathstop.S
     _check_trace(case, outcome, trace, budget)
     infos = trace.infos
     statuses = [info.status for info in infos]
-    bad = {x.index for x in params.invalid}
-    for k, status in enumerate(statuses):
-        if (status is StepStatus.INVALID_SAMPLE) != (k in bad):
+    n_rows = case.q_desired.shape[0]
+    ends = ends_stream(case)
+    # after the end of the stream every sample is ignored, bad ones too
+    bad = {x.index for x in params.invalid if not (ends and x.index >= n_rows)}
+    late = set(params.late)
+    ignored_at: set[int] = set()
+    for k, info in enumerate(infos):
+        invalid = bool(info.flags & StepFlags.INVALID_SAMPLE)
+        is_late = bool(info.flags & StepFlags.LATE_SAMPLE)
+        # a repeat is late after a moving desired: a late packet, the repeated last row of a
+        # stream that does not end, or a sample back after the wild one held steps get
+        # (or one whose path the extrapolation of an ignored sample continued)
+        wild = trace.stopped_at is not None and k > trace.stopped_at + 2
+        extrapolated = any(m in ignored_at for m in range(k - 3, k))
+        late_allowed = (
+            (k in late and k - 1 not in bad) or (not ends and k >= n_rows) or wild or extrapolated
+        )
+        ignored = invalid or is_late
+        if ignored:
+            ignored_at.add(k)
+        expected = (
+            StepStatus.INFEASIBLE
+            if not info.feasible
+            else StepStatus.INVALID_SAMPLE
+            if ignored
+            else None
+        )
+        if (
+            invalid != (k in bad)
+            or (is_late and not late_allowed)
+            or (expected is not None and info.status is not expected)
+            or (not ignored and info.status is StepStatus.INVALID_SAMPLE)
+        ):
             outcome.fail(
                 "faults_reported",
-                f"cycle {k}: status {status.value}, sample {'invalid' if k in bad else 'valid'}",
+                f"cycle {k}: status {info.status.value}, flags {info.flags}, sample "
+                f"{'invalid' if k in bad else 'late' if k in late else 'valid'}",
             )
             break
     first_bad = min((k for k in bad if k < len(infos)), default=None)
-    if first_bad is not None and first_bad < case.trigger and trace.braking_from != first_bad:
+    if (
+        first_bad is not None
+        and first_bad < case.trigger
+        and (trace.braking_from is None or trace.braking_from > first_bad)
+    ):
         outcome.fail(
             "faults_reported",
             f"invalid sample {first_bad} while following did not start the stop "
@@ -565,14 +648,16 @@ def _run_faults(case: Case, outcome: CaseOutcome, stopper_class: type[pathstop.S
     outcome.infeasible_steps = sum(1 for info in steps if not info.feasible)
     if trace.stopped_at is None:
         outcome.status = StopStatus.NOT_STOPPED.value
-    elif any(info.status is StepStatus.PATH_END for info in steps):
-        outcome.status = StopStatus.PATH_END.value
     elif outcome.infeasible_steps:
         outcome.status = StopStatus.INFEASIBLE.value
+    elif any(info.status is StepStatus.PATH_END for info in steps):
+        outcome.status = StopStatus.PATH_END.value
     elif any(info.status is StepStatus.OFF_PATH for info in steps):
         outcome.status = StopStatus.OFF_PATH.value
     else:
         outcome.status = StopStatus.STOPPED.value
+    outcome.left_path = any(info.flags & StepFlags.LEFT_PATH for info in steps)
+    _check_motion_range(case, outcome, np.array(trace.q), "online")
     if q.shape[0] > start:
         report = pathstop.check_limits(q, case.limits, start=start)
         outcome.limits_ok = report.ok

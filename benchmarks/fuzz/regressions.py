@@ -14,7 +14,7 @@ from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 
-from benchmarks.fuzz.cases import BUILD_VERSION, DRAW_VERSION, CaseParams, draw_case
+from benchmarks.fuzz.cases import BUILD_VERSION, DRAW_VERSION, CaseParams, draw_sweep_case
 from benchmarks.fuzz.invariants import INVARIANTS, CaseOutcome, run_case
 
 __all__ = [
@@ -135,7 +135,7 @@ def write_regressions(
         counts.update(keys)
         if (directory / regression_name(outcome.seed, profile, outcome.method)).exists():
             continue
-        params = draw_case(outcome.seed, profile)
+        params = draw_sweep_case(outcome.seed, profile)
         reason = f"untriaged: found by {found_by}: {', '.join(sorted(outcome.failures))}"
         written.append(write_regression(directory, params, outcome, reason))
     return written

@@ -93,6 +93,10 @@ class _RecordingStopper(pathstop.Stopper):
         self.calls.append(("trigger",))
         super().trigger()
 
+    def end_path(self) -> None:
+        self.calls.append(("end_path",))
+        super().end_path()
+
     def revise_path(self, start_index: int, samples: Any) -> None:
         super().revise_path(start_index, samples)
         self.calls.append(("revise", int(start_index), np.array(samples).tolist()))
@@ -132,11 +136,17 @@ def online_reproducer(case: Case, extra_steps: int = 3) -> str:
     want = np.array(trace.q[first : last + 1])
     # positions are indexed by absolute sample numbers, so dropping rows changes the rounding
     # of s; keep the fewest rows that still give the same bits
+    # (with velocity or position limits the history decides when a stop starts: keep it all)
     drops = sorted({max(0, first - HISTORY * 2**e) for e in range(12)}, reverse=True)
+    if case.limits.has_motion_range:
+        drops = [0]
     for dropped in drops:
         source = _online_source(case, stopper.calls, first, last, dropped, failed)
         namespace: dict[str, Any] = {}
-        exec(compile(source, "<reproducer>", "exec"), namespace)  # noqa: S102 - our own output
+        try:
+            exec(compile(source, "<reproducer>", "exec"), namespace)  # noqa: S102 - our own
+        except pathstop.InvalidInputError:
+            continue  # a call the shorter history does not allow
         if np.array(namespace["commands"]).tobytes() == want.tobytes():
             return source
     return source + "# WARNING: the replay differs from the fuzz run\n"
@@ -157,11 +167,7 @@ def _online_source(
         "import numpy as np",
         "import pathstop",
         "",
-        "limits = pathstop.Limits(",
-        f"    {[float(x) for x in case.limits.max_acceleration]!r},",
-        f"    {[float(x) for x in case.limits.max_jerk]!r},",
-        f"    cycle_time={case.limits.cycle_time!r},",
-        ")",
+        *_limits_source(case.limits),
         f"stopper = pathstop.Stopper(limits, method={params.method!r})",
         f"history = np.array({_literal([list(map(float, h)) for h in history])})",
         "stopper.follow(history)",
@@ -170,6 +176,8 @@ def _online_source(
     for call in calls[updates[first - 1] + 1 if first > 0 else 0 : updates[last] + 1]:
         if call[0] == "trigger":
             lines.append("stopper.trigger()")
+        elif call[0] == "end_path":
+            lines.append("stopper.end_path()")
         elif call[0] == "revise":
             lines.append(f"stopper.revise_path({call[1] - dropped}, {_literal(call[2])})")
         else:
@@ -186,6 +194,21 @@ def _online_source(
         f"from cycle {first} to {last} (bit for bit); failed: {failed}",
     ]
     return "\n".join(lines) + "\n"
+
+
+def _limits_source(limits: pathstop.Limits) -> list[str]:
+    """Lines that build ``limits`` (velocity and position limits included)."""
+    lines = [
+        "limits = pathstop.Limits(",
+        f"    {[float(x) for x in limits.max_acceleration]!r},",
+        f"    {[float(x) for x in limits.max_jerk]!r},",
+        f"    cycle_time={limits.cycle_time!r},",
+    ]
+    if limits.max_velocity is not None:
+        lines.append(f"    max_velocity={[float(x) for x in limits.max_velocity]!r},")
+    if limits.position_limits is not None:
+        lines.append(f"    position_limits={limits.position_limits.tolist()!r},")
+    return [*lines, ")"]
 
 
 def _first_bad_step(case: Case, trace: Any, first: int) -> int:
@@ -215,11 +238,7 @@ def reproducer(case: Case) -> str:
         "import pathstop",
         "",
         f"q_desired = np.array({_rows(small.q_desired)})",
-        "limits = pathstop.Limits(",
-        f"    {[float(x) for x in limits.max_acceleration]!r},",
-        f"    {[float(x) for x in limits.max_jerk]!r},",
-        f"    cycle_time={limits.cycle_time!r},",
-        ")",
+        *_limits_source(limits),
         "# within the limits itself (from sample 3):",
         "assert pathstop.check_limits(q_desired, limits, start=3).ok",
         f"result = pathstop.simulate_stop(q_desired, {small.trigger}, limits, "

@@ -1,6 +1,6 @@
 """A seeded sweep of fuzz cases: run them (in processes), summarise, write regression files.
 
-Case ``i`` of a sweep with base seed ``b`` is ``draw_case(b + i, profile)``: any case can be
+Case ``i`` of a sweep with base seed ``b`` is ``draw_sweep_case(b + i, profile)``: any case can be
 rerun alone. The summary (counts, worst ratios and a SHA-256 digest over the commands, path
 parameters and statuses of every case, in seed order) does not depend on the number of workers
 or on timing, so the same seed and count give the same summary bits on every run.
@@ -16,7 +16,7 @@ from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
-from benchmarks.fuzz.cases import BUILD_VERSION, DRAW_VERSION, draw_case
+from benchmarks.fuzz.cases import BUILD_VERSION, DRAW_VERSION, draw_sweep_case
 from benchmarks.fuzz.invariants import CaseOutcome, run_case
 
 __all__ = ["GroupSummary", "Summary", "run_sweep", "iter_outcomes"]
@@ -157,7 +157,7 @@ class Summary:
 
 def _run_seed(job: tuple[int, str]) -> CaseOutcome:
     seed, profile = job
-    return run_case(draw_case(seed, profile))
+    return run_case(draw_sweep_case(seed, profile))
 
 
 def iter_outcomes(
