@@ -306,6 +306,8 @@ class Stopper:
         self._path_end: tuple[int, list[float], list[float], int] | None = None
         self._stop_start: int | None = None
         self._ignored = 0  # consecutive samples ignored
+        self._predicted_newest = False  # the newest sample of the path is an extrapolation
+        self._received: list[float] = []  # the last sample received and taken
         self._range_stop = False
         self._near = 0  # nearest segment of a method without path parameter
         self._method.reset()
@@ -439,8 +441,16 @@ class Stopper:
                     f"the first sample must be finite with shape ({self._n},), got {q_d_k!r}"
                 )
             bits = _F_INVALID_SAMPLE
-        elif samples and sample == samples[-1] and self._moving():
+        elif samples and sample == self._previous() and self._moving():
             bits = _F_LATE_SAMPLE
+        elif self._predicted_newest and sample != self._received and self._delayed(sample):
+            # the sample of the cycle before, arriving one cycle late: it replaces its
+            # prediction, and this cycle's sample is predicted in turn
+            self._method.before_revision(path)
+            path.replace(path.newest, [sample])
+            sample = path.predicted()
+        else:
+            self._predicted_newest = False
         if bits:
             self._ignored += 1
             if self._ignored > MAX_BRIDGED_SAMPLES:
@@ -449,11 +459,14 @@ class Stopper:
                 sample = self._extrapolated(path.newest + 1)
             else:
                 sample = path.predicted()
+                self._predicted_newest = True
             if self._state is _FOLLOWING:
                 self._trigger_pending = True
         else:
             self._ignored = 0
         assert sample is not None
+        if not bits and self._path_end is None:
+            self._received = sample
         path.append(sample)
         k = path.newest
         if k == 0:
@@ -600,6 +613,29 @@ class Stopper:
         rest_speed = np.array(self._rest_speed)
         rest_jerk = np.array(self._rest_jerk)
         return bool(np.any((np.abs(v1) > rest_speed) | (np.abs(v1 + a1) > rest_jerk)))
+
+    def _previous(self) -> list[float]:
+        """The sample a repeat would repeat: the last one taken (not its extrapolation)."""
+        return self._received if self._predicted_newest else self._path.samples[-1]
+
+    def _delayed(self, sample: list[float]) -> bool:
+        """True if ``sample`` is the one the newest (predicted) sample of the path stands for.
+
+        After an ignored sample, a stream may go on one cycle late: the sample received is then
+        nearer the prediction of the cycle before than the prediction of this one. It can
+        replace that prediction while braking, ahead of the path parameter.
+        """
+        if self._state is not _BRAKING:
+            return False
+        path = self._path
+        s = self._s
+        if s == s and math.floor(s) >= path.newest:
+            return False
+        last = path.samples[-1]
+        ahead = path.predicted()
+        to_last = sum((a - b) ** 2 for a, b in zip(sample, last))
+        to_ahead = sum((a - b) ** 2 for a, b in zip(sample, ahead))
+        return to_last < to_ahead
 
     def _moving(self) -> bool:
         """True if stopping at the newest sample would exceed a limit: the desired was moving.
