@@ -231,8 +231,7 @@ def test_a_step_past_the_path_end_keeps_its_feasible_flag():
     assert ended_q == plain_q
     assert all(step.flags & StepFlags.PAST_PATH_END for step in ended_steps[1:])
     assert [step.status for step in ended_steps[1:]] == [
-        StepStatus.PATH_END if step.feasible else StepStatus.INFEASIBLE
-        for step in ended_steps[1:]
+        StepStatus.PATH_END if step.feasible else StepStatus.INFEASIBLE for step in ended_steps[1:]
     ]
     assert [step.feasible for step in ended_steps] == [step.feasible for step in plain_steps]
     infeasible = [step.k for step in plain_steps if not step.feasible]

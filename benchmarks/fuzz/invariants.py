@@ -601,9 +601,12 @@ def _run_faults(case: Case, outcome: CaseOutcome, stopper_class: type[pathstop.S
         is_late = bool(info.flags & StepFlags.LATE_SAMPLE)
         # a repeat is late after a moving desired: a late packet, the repeated last row of a
         # stream that does not end, or a sample back after the wild one held steps get
-        # (or one whose path the extrapolation of an ignored sample continued)
+        # (or one whose path an ignored sample's extrapolation or a jump continued)
         wild = trace.stopped_at is not None and k > trace.stopped_at + 2
-        extrapolated = any(m in ignored_at for m in range(k - 3, k))
+        extrapolated = any(
+            m in ignored_at or infos[m].flags & StepFlags.DESIRED_OVER_LIMITS
+            for m in range(max(k - 3, 0), k)
+        )
         late_allowed = (
             (k in late and k - 1 not in bad) or (not ends and k >= n_rows) or wild or extrapolated
         )

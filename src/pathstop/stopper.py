@@ -664,11 +664,11 @@ class Stopper:
         worst = 0.0
         for x0, x1, x2, x3, abar, jbar in zip(d0, d1, d2, d3, self._abar, self._jbar):
             w = x1 - x2
-            a = (x0 - x1) - w
+            a = (x0 - x1) - w  # a(k) = v(k) - v(k-1)
             r = abs(a) / abar
             if r > worst:
                 worst = r
-            r = abs(a - (w - (x2 - x3))) / jbar
+            r = abs(a - (w - (x2 - x3))) / jbar  # j(k) = a(k) - a(k-1)
             if r > worst:
                 worst = r
         vbar = self._vbar_limit
@@ -735,14 +735,12 @@ class Stopper:
         if s == s:
             m = math.floor(s)
             if m >= end:
-                d = math.sqrt(sum((a - b) ** 2 for a, b in zip(q, samples[last])))
+                d = math.dist(q, samples[last])
             else:
                 f = s - m
-                d = math.sqrt(
-                    sum(
-                        (x - a - f * (b - a)) ** 2
-                        for x, a, b in zip(q, samples[m - offset], samples[m + 1 - offset])
-                    )
+                d = math.dist(
+                    q,
+                    [a + f * (b - a) for a, b in zip(samples[m - offset], samples[m + 1 - offset])],
                 )
             if d <= tolerance:
                 return d, False
