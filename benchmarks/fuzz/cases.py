@@ -173,6 +173,9 @@ class CaseParams:
     position_share: float = 0.0
     """With position limits: the desired's range per axis, widened on either side by this
     share of it (at least ``16 abar`` of the axis) (0: no position limits)."""
+    late_stays: bool = False
+    """After the first late packet the stream stays one cycle late (each later cycle sends the
+    sample of the cycle before); ``False``: the late sample is lost."""
     ends_stream: bool = False
     """Online (cases with faults): the stream ends with :meth:`pathstop.Stopper.end_path` after
     its last row; ``False``: it repeats the last row instead, as the streams of draw version 2
@@ -408,12 +411,14 @@ def _draw_stream_contract(params: CaseParams, rng: np.random.Generator) -> CaseP
             late.append(index)
     velocity_share = float(rng.uniform(0.5, 0.99)) if rng.uniform() < 0.25 else 0.0
     position_share = float(10.0 ** rng.uniform(-3.0, 0.0)) if rng.uniform() < 0.25 else 0.0
+    ends_stream = bool(rng.uniform() < 0.7)
     return dataclasses.replace(
         params,
         late=tuple(sorted(set(late))),
         velocity_share=velocity_share,
         position_share=position_share,
-        ends_stream=bool(rng.uniform() < 0.7),
+        ends_stream=ends_stream,
+        late_stays=bool(late) and bool(rng.uniform() < 0.5),
     )
 
 

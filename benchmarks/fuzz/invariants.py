@@ -257,7 +257,7 @@ def _online(
                 _apply_correction(case, stopper, outcome, stream, correction, k)
         if k == n_rows and ends:
             stopper.end_path()
-        sample = stream.value(k)
+        sample = stream.value(_sent_index(case, k) if with_faults else k)
         if k in late and k >= 1 and k - 1 not in bad:
             sample = trace.samples[k - 1]  # the sample before, sent again: a late packet
         fed: Any = sample if as_list else np.array(sample)
@@ -299,6 +299,12 @@ def _online(
             reported = any(i.status is StepStatus.PATH_END for i in trace.infos)
             path_end_status = StepStatus.PATH_END if reported else StepStatus.STOPPED
     return trace
+
+
+def _sent_index(case: Case, k: int) -> int:
+    """The sample sent at cycle ``k``: one cycle late after the first late packet if it stays."""
+    late = case.params.late
+    return k - 1 if case.params.late_stays and late and k > min(late) else k
 
 
 def ends_stream(case: Case) -> bool:
@@ -360,7 +366,7 @@ def _apply_correction(
             )
     stream.active.append((start, correction))
     if has_s and start <= k - 1:
-        rows = [stream.value(m) for m in range(start, k)]
+        rows = [stream.value(_sent_index(case, m)) for m in range(start, k)]
         stopper.revise_path(start, rows)
 
 

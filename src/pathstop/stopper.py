@@ -448,9 +448,12 @@ class Stopper:
             # prediction, and this cycle's sample is predicted in turn
             self._method.before_revision(path)
             path.replace(path.newest, [sample])
+            self._received = sample
             sample = path.predicted()
         else:
             self._predicted_newest = False
+            if self._path_end is None and sample is not None:
+                self._received = sample
         if bits:
             self._ignored += 1
             if self._ignored > MAX_BRIDGED_SAMPLES:
@@ -465,8 +468,6 @@ class Stopper:
         else:
             self._ignored = 0
         assert sample is not None
-        if not bits and self._path_end is None:
-            self._received = sample
         path.append(sample)
         k = path.newest
         if k == 0:
