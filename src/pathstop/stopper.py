@@ -426,8 +426,8 @@ class Stopper:
         far. After :data:`MAX_BRIDGED_SAMPLES` ignored samples in a row the stream counts as
         ended (:meth:`end_path`). After :meth:`end_path` every sample is ignored.
         :attr:`last_step` reports the step's status, every condition that holds (``flags``),
-        the estimated distance of the
-        command from the path and the desired's own use of the limits.
+        the estimated distance of the command from the path and the desired's own use of the
+        limits (``docs/stream-contract.md``).
         """
         sample = self._read_sample(q_d_k)
         path = self._path
