@@ -95,7 +95,7 @@ def _run_variant(variant: Variant, n_cases: int, seed: int, space: int) -> dict[
                 case.q_desired, case.trigger, case.limits, method="ali", options=options
             )
             violating += not result.check().limits.ok
-            off_path += result.status is pathstop.StopStatus.OFF_PATH
+            off_path += result.left_path  # the method left its curve (per-axis fallback)
             bound = lower_bound_steps(case.q_desired, case.trigger, case.limits)
             if case.family == "line":
                 paper = pathstop.simulate_stop(
@@ -143,7 +143,7 @@ def run(n_cases: int, seed: int, space: int, workers: int) -> str:
         f"`pathstop.corpus.generate({n_cases}, seed={seed})` and the stops of the first {space} "
         "programs of the tune half of the physical space, on a machine shared with other work "
         "(times are indicative; C: the compiled core). Stop-time ratios are stop steps over "
-        "`lower_bound_steps`; off the path in the corpus is the status `off_path`, in the space "
+        "`lower_bound_steps`; off the path in the corpus is the stops that left the curve (`StopResult.left_path`), in the space "
         "the stop's distance from the curve beyond its chord gap. Violating stops count both.\n\n"
         "| variant | violating stops | corpus off the path | corpus ratio median "
         "| corpus p95 on curves | lines slower than `ali-paper` | ms per corpus stop "
