@@ -77,7 +77,6 @@ def test_a_late_packet_during_a_stop_on_a_circle_keeps_it_on_the_path(delay, mod
     assert pathstop.check_limits(commands, LIMITS, start=trigger).ok
     deviation = pathstop.path_deviation(commands[trigger:], q).max()
     assert deviation <= 1.01 * gap + 1e-9, (deviation, gap)
-    # (without the contract, the repeat ended the path: 11.6 mm on a circle of this kind)
     assert infos[late].status is StepStatus.INVALID_SAMPLE
     assert infos[late].flags & StepFlags.LATE_SAMPLE
     assert not any(info.flags & StepFlags.PAST_PATH_END for info in infos)
