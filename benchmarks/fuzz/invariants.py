@@ -121,6 +121,8 @@ class _Trace:
     samples: list[Any] = field(default_factory=list)
     braking_from: int | None = None
     stopped_at: int | None = None
+    ended: list[bool] = field(default_factory=list)
+    """Per cycle: the path had ended before the sample arrived (its samples are ignored)."""
 
 
 Simulate = Callable[..., pathstop.StopResult]
@@ -268,6 +270,7 @@ def _online(
         if k == case.trigger:
             stopper.trigger()
         before = stopper.state
+        trace.ended.append(stopper.path_ended)
         out = stopper.update(fed)
         info = stopper.last_step
         assert info is not None
@@ -598,8 +601,11 @@ def _run_faults(case: Case, outcome: CaseOutcome, stopper_class: type[pathstop.S
     statuses = [info.status for info in infos]
     n_rows = case.q_desired.shape[0]
     ends = ends_stream(case)
-    # after the end of the stream every sample is ignored, bad ones too
-    bad = {x.index for x in params.invalid if not (ends and x.index >= n_rows)}
+    # after the end of the path (the stream's, or a stalled one's) every sample is ignored,
+    # bad ones too
+    bad = {
+        x.index for x in params.invalid if not (x.index < len(trace.ended) and trace.ended[x.index])
+    }
     late = set(params.late)
     ignored_at: set[int] = set()
     for k, info in enumerate(infos):

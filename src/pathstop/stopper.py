@@ -646,6 +646,8 @@ class Stopper:
         of these exceeds its limit is a late packet.
         """
         samples = self._path.samples
+        if self._predicted_newest and len(samples) >= 2:
+            samples = samples[:-1]  # up to the sample taken, without its extrapolation
         d1 = samples[-1]
         d2 = samples[-2] if len(samples) >= 2 else d1
         d3 = samples[-3] if len(samples) >= 3 else d2
@@ -723,8 +725,9 @@ class Stopper:
         Without (DPI): the nearest of the segments around the nearest one of the step before.
         Past the end of a path that ended, its last sample is its last point. Off the path:
         farther than :attr:`path_tolerance` plus a quarter of the largest second difference of
-        the samples at the nearest segment (a curve through the samples runs up to about an
-        eighth of it from their polyline: the samples do not say where the path runs between).
+        the samples from two before the nearest segment to two after it (a curve through the
+        samples, shaped by them, runs up to about an eighth of it from their polyline: the
+        samples do not say where the path runs between).
         """
         path = self._path
         samples = path.samples
@@ -754,7 +757,7 @@ class Stopper:
         if d <= tolerance:
             return d, False
         bend = 0.0
-        for i in range(max(nearest, 1), min(nearest + 2, last)):
+        for i in range(max(nearest - 2, 1), min(nearest + 3, last)):
             a, b, c = samples[i - 1], samples[i], samples[i + 1]
             bend = max(bend, math.sqrt(sum((x - 2.0 * y + z) ** 2 for x, y, z in zip(a, b, c))))
         return d, d > tolerance + 0.25 * bend
