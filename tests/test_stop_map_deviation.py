@@ -44,7 +44,7 @@ def corner_result(commanded):
     )
     trigger = 5  # the robot is at q_d(4) = (0.4, 0)
     q = np.vstack([desired[:trigger], commanded])
-    limits = pathstop.Limits([1.0, 1.0], [1.0, 1.0], 1.0)
+    limits = pathstop.Limits.from_per_step([1.0, 1.0], [1.0, 1.0])
     return pathstop.StopResult(
         q=q,
         s=np.arange(q.shape[0], dtype=float),
