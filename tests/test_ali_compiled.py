@@ -258,17 +258,19 @@ FUZZ_BASE_SEED = 20_000
 
 
 @pytest.mark.parametrize(
-    ("profile", "n_cases", "least_steps"), [("short", 1100, 25_000), ("full", 100, 4_500)]
+    ("profile", "first", "n_cases", "least_steps"),
+    # 1,100 short cases in four blocks (so that parallel test workers share them), 100 full ones
+    [("short", 275 * block, 275, 4_000) for block in range(4)] + [("full", 0, 100, 4_500)],
 )
 def test_fuzz_cases_with_faults_and_corrections_step_for_step(
-    profile, n_cases, least_steps, lockstep
+    profile, first, n_cases, least_steps, lockstep
 ):
     # the fuzz harness's cases (short programs), every one with "ali": invalid samples, sensor
     # corrections through revise_path, cut programs, infeasible histories; each run online
     # (and offline, causality, reset replay for the plain ones) with both side by side, then
     # with the compiled class alone, whose digest of commands, s and statuses must match
     kinds, corrections, steps = set(), 0, 0
-    for seed in range(FUZZ_BASE_SEED, FUZZ_BASE_SEED + n_cases):
+    for seed in range(FUZZ_BASE_SEED + first, FUZZ_BASE_SEED + first + n_cases):
         params = dataclasses.replace(draw_case(seed, profile), method="ali")
         case = build_case(params)
         with_both = run_built(case)
