@@ -71,3 +71,38 @@ def test_the_kr16_reads_its_bundled_limits_by_its_joint_names(tmp_path):
     limits = pathstop.Limits.for_robot(robot, path)
     np.testing.assert_array_equal(limits.max_acceleration, robot.max_acceleration)
     np.testing.assert_array_equal(limits.max_jerk, robot.max_jerk)
+
+
+def test_the_robots_velocity_limits_and_range_come_along(tmp_path):
+    path = write(tmp_path, max_acceleration=[1.0, 2.0, 3.0], max_jerk=[4.0, 5.0, 6.0])
+    robot = SimpleNamespace(
+        joint_names=("shoulder", "elbow", "wrist"),
+        max_velocity=np.array([2.0, 2.5, 3.0]),
+        lower=np.array([-1.0, -2.0, -3.0]),
+        upper=np.array([1.0, 2.0, 3.0]),
+    )
+    limits = pathstop.Limits.for_robot(robot, path)
+    np.testing.assert_array_equal(limits.max_velocity, [2.0, 2.5, 3.0])
+    np.testing.assert_array_equal(limits.position_limits, [[-1.0, 1.0], [-2.0, 2.0], [-3.0, 3.0]])
+    plain = pathstop.Limits.for_robot(robot, path, motion_limits=False)
+    assert plain.max_velocity is None and plain.position_limits is None
+    np.testing.assert_array_equal(plain.max_jerk, limits.max_jerk)
+    # a robot that states no finite range (or none at all) adds nothing
+    unbounded = SimpleNamespace(**{**vars(robot), "upper": np.array([1.0, np.inf, 3.0])})
+    limits = pathstop.Limits.for_robot(unbounded, path)
+    assert limits.position_limits is None
+    np.testing.assert_array_equal(limits.max_velocity, [2.0, 2.5, 3.0])
+    assert pathstop.Limits.for_robot(ARM, path).max_velocity is None
+
+
+def test_a_urdf_robots_limits_are_those_of_its_file(tmp_path):
+    pytest.importorskip("pinocchio")
+    from pathstop.robots import from_urdf
+    from robot_data import urdf_path
+
+    robot = from_urdf(urdf_path("ur5"), "tool0")
+    path = write(tmp_path, max_acceleration=[5.0] * 6, max_jerk=[50.0] * 6)
+    limits = pathstop.Limits.for_robot(robot, path)
+    np.testing.assert_array_equal(limits.max_velocity, robot.max_velocity)
+    np.testing.assert_array_equal(limits.position_limits[:, 0], robot.lower)
+    np.testing.assert_array_equal(limits.position_limits[:, 1], robot.upper)

@@ -172,7 +172,13 @@ class Limits:
         return cls(abar_array / cycle_time**2, jbar_array / cycle_time**3, cycle_time)
 
     @classmethod
-    def for_robot(cls, robot: Any, path: str | Path, cycle_time: float | None = None) -> Limits:
+    def for_robot(
+        cls,
+        robot: Any,
+        path: str | Path,
+        cycle_time: float | None = None,
+        motion_limits: bool = True,
+    ) -> Limits:
         """Acceleration and jerk limits of a robot from a limits file (a URDF states none).
 
         Parameters
@@ -186,6 +192,11 @@ class Limits:
             values, or list one value per joint in the robot's order.
         cycle_time
             Cycle time [s] if the file states none.
+        motion_limits
+            Also take the robot's velocity limits (``max_velocity`` [rad/s]) and position range
+            (``lower``, ``upper`` [rad]) where it states them (a URDF does) and the file does
+            not: every command then keeps them (:class:`Limits`). ``False``: acceleration and
+            jerk only.
         """
         from pathstop.input_files import read_limits
 
@@ -194,7 +205,24 @@ class Limits:
             raise InvalidInputError(
                 f"robot must name its joints (joint_names), got {type(robot).__name__}"
             )
-        return read_limits(path, cycle_time, tuple(str(name) for name in names))
+        limits = read_limits(path, cycle_time, tuple(str(name) for name in names))
+        if not motion_limits:
+            return limits
+        velocity = limits.max_velocity
+        if velocity is None:
+            velocity = _finite_per_axis(getattr(robot, "max_velocity", None), limits.n_axes)
+        positions = limits.position_limits
+        lower = _finite_per_axis(getattr(robot, "lower", None), limits.n_axes)
+        upper = _finite_per_axis(getattr(robot, "upper", None), limits.n_axes)
+        if positions is None and lower is not None and upper is not None:
+            positions = np.stack([lower, upper], axis=1)
+        return Limits(
+            limits.max_acceleration,
+            limits.max_jerk,
+            limits.cycle_time,
+            max_velocity=velocity,
+            position_limits=positions,
+        )
 
     def scaled(self, factor: float) -> Limits:
         """Return these limits with acceleration and jerk multiplied by ``factor``.
@@ -208,3 +236,13 @@ class Limits:
             max_velocity=self.max_velocity,
             position_limits=self.position_limits,
         )
+
+
+def _finite_per_axis(values: Any, n_axes: int) -> FloatArray | None:
+    """``values`` as ``n_axes`` floats if it has that many and all are finite, else ``None``."""
+    if values is None:
+        return None
+    array = np.asarray(values, dtype=np.float64).reshape(-1)
+    if array.size != n_axes or not np.all(np.isfinite(array)):
+        return None
+    return array
