@@ -7,6 +7,8 @@ arc-length interpolation (ALI), with the final stop without rebound.
 
 from __future__ import annotations
 
+from importlib.metadata import PackageNotFoundError, version
+
 from pathstop import bags, robots
 from pathstop.annex_b import AnnexBSummary, annex_b_summary
 from pathstop.bounds import lower_bound_steps
@@ -36,7 +38,11 @@ from pathstop.status import (
 from pathstop.stop_map import StopMap, StopMeasures, measure_stop, stop_map
 from pathstop.stopper import Stopper
 
-__version__ = "0.1.0"
+try:
+    __version__: str = version("pathstop")
+    """The installed version of pathstop (from ``pyproject.toml``, its one source)."""
+except PackageNotFoundError:  # pragma: no cover - run from a source tree that is not installed
+    __version__ = "0+unknown"
 
 __all__ = [
     "ActiveConstraint",
