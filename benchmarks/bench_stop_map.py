@@ -1,4 +1,4 @@
-"""Benchmark: a stop map of 10,000 triggers of a 6-axis program (issue 7: at most 10 s here).
+"""Benchmark: a stop map of 10,000 triggers of a 6-axis program (target: at most 10 s here).
 
 Run from the repository root::
 

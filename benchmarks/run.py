@@ -35,9 +35,9 @@ TARGET_RATIO_LINES = 1.05
 TARGET_P99_US = 20.0
 TARGET_RUCKIG_FACTOR = 10.0
 TARGET_WALL_S = {"full": 600.0, "quick": 60.0}
-TARGET_CURVED_MEDIAN = 1.10  # issue 4: stop-time ratio on the curved corpus
+TARGET_CURVED_MEDIAN = 1.10  # stop-time ratio on the curved corpus
 TARGET_CURVED_P95 = 1.25
-TARGET_P99_ISSUE4_US = 50.0
+TARGET_P99_BRAKING_US = 50.0
 
 _EVALUATOR: Evaluator | None = None
 _CASES: list[BenchCase] = []
@@ -115,7 +115,7 @@ def targets(
     wall: float,
     mode: str,
 ) -> list[dict[str, Any]]:
-    """Issue 5's targets with what was measured, pass or fail."""
+    """The benchmark's targets with what was measured, pass or fail."""
     rows: list[dict[str, Any]] = []
     ali = [s["ali"] for s in summaries.values() if "ali" in s]
     violating = sum(s["violating_stops"] for s in ali)
@@ -177,10 +177,10 @@ def targets(
     return rows
 
 
-def issue4_targets(
+def ali_targets(
     records: list[dict[str, Any]], timing_summary: dict[str, dict[str, Any]]
 ) -> list[dict[str, Any]]:
-    """Issue 4's acceptance on the corpus: stop time on curves and lines, compute per step."""
+    """The targets of ``ali`` on the corpus: stop time on curves and lines, compute per step."""
     rows: list[dict[str, Any]] = []
     corpus = [r for r in records if r["set"] == "corpus"]
     curved = [
@@ -229,42 +229,22 @@ def issue4_targets(
         t = timing_summary["ali"]
         rows.append(
             {
-                "target": f"`ali`: per-step p99 <= {TARGET_P99_ISSUE4_US:g} µs while braking, 6 "
+                "target": f"`ali`: per-step p99 <= {TARGET_P99_BRAKING_US:g} µs while braking, 6 "
                 "axes (worst case reported)",
                 "measured": f"{t['p99_us']:.2f} µs, worst {t['max_us']:.0f} µs",
-                "pass": t["p99_us"] <= TARGET_P99_ISSUE4_US,
+                "pass": t["p99_us"] <= TARGET_P99_BRAKING_US,
             }
         )
     return rows
 
 
-FUZZ_SWEEP = Path(__file__).resolve().parent / "results" / "fuzz-1e6.json"
-"""Summary of the recorded long fuzz sweep (``python -m benchmarks.fuzz --json ...``)."""
-FUZZ_RECHECK = Path(__file__).resolve().parent / "results" / "fuzz-100k-session4.json"
-"""Summary of a later re-run of the first cases of that sweep, compared with it."""
+FUZZ_SWEEP = Path(__file__).resolve().parent / "results" / "fuzz-100k.json"
+"""Summary of the recorded fuzz sweep of the current code (``python -m benchmarks.fuzz --json``)."""
 
 
-def _recheck_lines(sweep: dict[str, Any], recheck_path: Path) -> list[str]:
-    """How a later, shorter sweep of the same seeds compares with the recorded one."""
-    if not recheck_path.is_file():
-        return []
-    recheck = json.loads(recheck_path.read_text())
-    first, last = recheck["base_seed"], recheck["base_seed"] + recheck["cases"]
-    before = {(f["seed"], f["method"]) for f in sweep["failing"] if first <= f["seed"] < last}
-    after = {(f["seed"], f["method"]) for f in recheck["failing"]}
-    return [
-        f"Re-run after the session-4 changes to `ali` (`{recheck_path.name}`): the first "
-        f"{recheck['cases']:,} of these cases (seeds {first} to {last - 1}), "
-        f"{recheck['failed_cases']:,} failed (the recorded sweep: {len(before):,} of them); "
-        f"{len(before - after):,} of the recorded failures pass now and {len(after - before):,} "
-        f"cases fail that passed (digest `{recheck['digest']}`).",
-        "",
-    ]
-
-
-def fuzz_section(summary_path: Path = FUZZ_SWEEP, recheck_path: Path = FUZZ_RECHECK) -> list[str]:
-    """Markdown lines on the recorded fuzz sweep (issue 6); it is not re-run by the benchmark."""
-    lines = ["", "## Fuzz sweep (issue 6)", ""]
+def fuzz_section(summary_path: Path = FUZZ_SWEEP) -> list[str]:
+    """Markdown lines on the recorded fuzz sweep; it is not re-run by the benchmark."""
+    lines = ["", "## Fuzz sweep", ""]
     if not summary_path.is_file():
         return lines + [f"No recorded sweep ({summary_path.name} is missing)."]
     sweep = json.loads(summary_path.read_text())
@@ -272,13 +252,11 @@ def fuzz_section(summary_path: Path = FUZZ_SWEEP, recheck_path: Path = FUZZ_RECH
         f"Recorded by `python -m benchmarks.fuzz --cases {sweep['cases']} --seed "
         f"{sweep['base_seed']}` (profile `{sweep['profile']}`, draw version "
         f"{sweep['draw_version']}, build version {sweep['build_version']}); not re-run by "
-        f"`make bench`. Digest `{sweep['digest']}`. See `benchmarks/results/fuzz.md` and "
-        "`docs/fuzz.md`.",
+        f"`make bench`. Digest `{sweep['digest']}`. See `docs/fuzz.md`.",
         "",
         f"**{sweep['cases']:,} cases, {sweep['failed_cases']:,} failed.**",
         "",
     ]
-    lines += _recheck_lines(sweep, recheck_path)
     rows = []
     for name, group in sorted(sweep["groups"].items()):
         failures = ", ".join(f"{k}: {v}" for k, v in sorted(group["failures"].items()))
@@ -355,7 +333,7 @@ def write_markdown(path: Path, data: dict[str, Any], methods: Sequence[str]) -> 
         "the same backward differences as every other method.",
     ]
     lines += [f"- {note}" for note in data["notes"]]
-    lines += ["", "## Targets (issue 5)", ""]
+    lines += ["", "## Targets", ""]
     lines += report.table(
         ["target", "measured", "result"],
         [
@@ -363,12 +341,12 @@ def write_markdown(path: Path, data: dict[str, Any], methods: Sequence[str]) -> 
             for t in data["targets"]
         ],
     )
-    lines += ["", "## Acceptance of issue 4 (robust ALI), on the corpus", ""]
+    lines += ["", "## Targets of `ali` on the corpus", ""]
     lines += report.table(
         ["target", "measured", "result"],
         [
             [t["target"], t["measured"], "pass" if t["pass"] else "**FAIL**"]
-            for t in data.get("targets_issue4", [])
+            for t in data.get("targets_ali", [])
         ],
     )
     for case_set, title in (("corpus", "Corpus"), ("scenario", "KR 16-2 scenarios")):
@@ -383,7 +361,7 @@ def write_markdown(path: Path, data: dict[str, Any], methods: Sequence[str]) -> 
         measured = [m for m in ("ali-paper", "dpi", "ali") if m in data["summary"]["corpus"]]
         lines += [
             "",
-            "## Issue 4, first measure: the paper's methods on the corpus",
+            "## The paper's methods on the corpus",
             "",
             "Infeasible steps are braking steps in which the method found no command within "
             "the limits (`StopResult.infeasible_steps`).",
@@ -564,14 +542,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         "by_family": by_family,
         "timing": {"stops": len(timing_cases), "per_method": timing_summary},
         "targets": targets(summary, line_summary, timing_summary, wall, mode),
-        "targets_issue4": issue4_targets(records, timing_summary),
+        "targets_ali": ali_targets(records, timing_summary),
         "plots": plot_files,
         "scenario_records": by_set.get("scenario", []),
     }
     (out / "results.json").write_text(json.dumps(data, indent=1, default=_json) + "\n")
     write_markdown(out / "RESULTS.md", data, methods)
     print(f"wrote {out / 'RESULTS.md'} in {wall:.0f} s")
-    for target in data["targets"] + data["targets_issue4"]:
+    for target in data["targets"] + data["targets_ali"]:
         print(
             ("pass " if target["pass"] else "FAIL ") + target["target"] + ": " + target["measured"]
         )

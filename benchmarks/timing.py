@@ -3,11 +3,11 @@
 pathstop: the time of ``Stopper.update`` for each braking step. The path up to
 ``_FOLLOW_CYCLES`` before the trigger is fed with ``Stopper.follow``, the last cycles before it
 with ``update`` (untimed), and each cycle's sample is read as the control loop receives it, one
-row at a time: nothing but the stopper runs between two timed calls. (Until session 13 the
-harness built a list of 20,000 row views right before the trigger; that flushed the caches
-before the first braking step and alone raised `ali`'s p99 from about 25 to 55 µs here.)
+row at a time: nothing but the stopper runs between two timed calls. (A harness that builds
+a list of 20,000 row views right before the trigger flushes the caches before the first
+braking step; that alone raised `ali`'s p99 from about 25 to 55 µs here.)
 Classic scaling: ``ClassicScaling.update`` likewise. ``benchmarks.run`` calls :func:`measure` with
-its own records frozen out of the garbage collector's passes (``gc.freeze``): in session 13 the
+its own records frozen out of the garbage collector's passes (``gc.freeze``): without it the
 collector scanning the 5,000 stop records of the benchmark raised `ali`'s p99 from about 20 to
 25 µs. Ruckig: the time of the
 raw ``otg.update(inp, out)`` call per cycle of a 6-DoF stop, twice: as Ruckig's online loop runs

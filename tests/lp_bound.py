@@ -2,7 +2,7 @@
 
 For one axis with history q(t-3), q(t-2), q(t-1), find the smallest K such that positions
 q(t), ..., q(t+K) exist with |a| <= abar and |j| <= jbar at every step t..t+K+1 (backward
-differences) and q(t+K) = q(t+K-1) = q(t+K-2) (standstill at t+K, DESIGN.md).
+differences) and q(t+K) = q(t+K-1) = q(t+K-2) (standstill at t+K, docs/definitions.md).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The robust ALI on the blended corner of FINDINGS.md, where the paper's ALI fails."""
+"""The robust ALI on a blended corner (vertical to horizontal line), where the paper's ALI fails."""
 
 import numpy as np
 import pytest
@@ -26,7 +26,7 @@ def test_paper_ali_fails_inside_the_blend(corner):
         pathstop.simulate_stop(q, t, limits, method="ali-paper").check().limits.worst_ratio
         for t in TRIGGERS
     )
-    assert worst > 10.0  # FINDINGS.md point 2: jumps of many times the limits
+    assert worst > 10.0  # infeasible steps jump to q_d(k): many times the limits
 
 
 def test_robust_ali_stays_within_limits_on_the_path_and_stops(corner):
@@ -60,7 +60,7 @@ def test_commands_lie_on_the_curve_through_the_samples(corner):
 
 def test_stop_time_on_straight_lines_against_the_per_axis_bound():
     # a fixed, seeded sample of straight lines in 1-6 axes: within the limits, never faster than
-    # the bound, and within twice it (the stop time itself is a benchmark figure: issue 5 asks
+    # the bound, and within twice it (the stop time itself is a benchmark figure: its target is
     # median <= 1.05; ali measures about 1.07 on lines, benchmarks/RESULTS.md)
     from lp_bound import lp_stop_steps
 
@@ -90,7 +90,7 @@ def test_stop_time_on_straight_lines_against_the_per_axis_bound():
 def test_a_plan_whose_stop_ends_a_rounding_over_its_jerk_is_kept():
     # The stop of (7)-(10) ends, in exact arithmetic, with a step of exactly its jerk; in floats
     # about half the states exceed it by ~1e-13 (here 5e-13). A plan must not be dropped for
-    # that (until session 7 it was): its exact check on the positions decides.
+    # that alone: its exact check on the positions decides.
     acc_s, jerk_s, sigma, alpha = 0.05, 0.01, 0.25, -0.02
     s0 = 10.0
     s1, s2 = s0 - sigma, s0 - sigma - (sigma - alpha)
@@ -122,9 +122,9 @@ def test_a_plan_whose_stop_ends_a_rounding_over_its_jerk_is_kept():
 
 def test_harder_look_ahead_plans_shorten_the_slow_curved_stops():
     # plan_jerk_factors tries plans 10 and 3 times the final ramp's jerk first while no plan
-    # exists (session 7); measured on these 800 curved stops with the session-7 defaults: p90
-    # 1.267 -> 1.250, p95 1.383 -> 1.375 of the per-axis bound; with the arrival credit
-    # (session 11) p90 1.157 -> 1.154, p95 1.250 either way; all still on the path
+    # exists; measured on these 800 curved stops without the arrival credit: p90 1.267 -> 1.250,
+    # p95 1.383 -> 1.375 of the per-axis bound; with it (the default) p90 1.157 -> 1.154, p95
+    # 1.250 either way; all still on the path
     cases = [c for c in corpus.generate(1000, seed=0) if c.family != "line"]
     bounds = [pathstop.lower_bound_steps(c.q_desired, c.trigger, c.limits) for c in cases]
 

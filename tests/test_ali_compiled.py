@@ -240,7 +240,7 @@ def test_300_corpus_stops_step_for_step(lockstep):
         assert alone.q.tobytes() == with_both.q.tobytes(), case.name
         assert alone.s.tobytes() == with_both.s.tobytes(), case.name
         assert alone.steps == with_both.steps and alone.status is with_both.status, case.name
-    assert lockstep.steps > 11_000  # 11,951 steps (lines stop sooner since session 6)
+    assert lockstep.steps > 11_000  # 11,951 steps (lines stop sooner with the joint-space ramp)
 
 
 @pytest.mark.parametrize(
@@ -431,7 +431,7 @@ def test_tunables_of_ali_apply_to_the_compiled_class(changes, lockstep):
         # the feasible range of the joint-space ramp linearised again, or not
         {"joint_range_newton_steps": 0},
         {"joint_range_newton_steps": 1, "joint_newton_steps": 0},
-        # the joint-space ramp's share on a line, the one of session 14 or another
+        # the joint-space ramp's share on a line, 0.99 or another
         {"joint_straight_share": 0.99},
         {"joint_straight_share": 0.999, "rest_margin": 0.0},
     ],

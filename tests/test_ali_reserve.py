@@ -119,7 +119,7 @@ def test_the_predicted_segments_are_not_kept():
 
 
 NO_CREDIT = {"arrival_credit": 0.0, "reach_floor": 2.0, "cubic_depth": 0}
-"""The reserve of the defaults before session 11, for which the session-9 checks were measured."""
+"""The reserve without the arrival credit, with which the two-step checks were measured."""
 
 
 def test_the_bound_from_the_acceleration_limit_speeds_up_stops_on_lines():
@@ -128,7 +128,7 @@ def test_the_bound_from_the_acceleration_limit_speeds_up_stops_on_lines():
     def steps(beyond_reserve):
         # the ramp in s, which plans with the reserve (the joint-space ramp that lines get by
         # default plans without one: tests/test_ali_straight.py)
-        # (without the arrival credit of the defaults since session 11, which leaves the reserve
+        # (without the arrival credit of the defaults, which leaves the reserve
         # less to do: with it the bound saves 0.2 % of these steps, 3,538 -> 3,530)
         with (
             tuned(beyond_reserve=beyond_reserve),
@@ -148,8 +148,8 @@ def test_the_bound_from_the_acceleration_limit_speeds_up_stops_on_lines():
     assert all(a <= b + 1 for a, b in zip(with_bound, jerk_only))
 
 
-# Blended PTP moves of the KR 16-2 stop-map benchmark: the stop-map stops that went off the path
-# before session 9 (viable_depth 1, no rescue_halvings, no viable_margin), and 1381, which the
+# Blended PTP moves of the KR 16-2 stop-map benchmark: the stop-map stops that go off the path
+# with a one-step check (viable_depth 1, no rescue_halvings, no viable_margin), and 1381, which the
 # halvings sent off the path when they were tried before the evenly spaced points. Each has an
 # on-path stop within the limits (found with hindsight by the solver of
 # benchmarks/onpath_optimum.py, with s(m) <= m), but the axes run near their limits through a
@@ -161,11 +161,16 @@ NARROW_CORRIDOR = (226, 408, 409, 1381, 1382, 1526, 4065, 7624)
 @pytest.mark.parametrize(
     ("viable_depth", "rescue_halvings", "viable_margin", "off_path"),
     [
-        (1, 0, 0.0, {226, 408, 409, 1382, 1526, 4065, 7624}),  # before session 9
+        (
+            1,
+            0,
+            0.0,
+            {226, 408, 409, 1382, 1526, 4065, 7624},
+        ),  # one step checked, no halvings, no margin
         (2, 8, 0.0, {1382, 4065}),  # the margin: predicted samples are not the ones that arrive
         (1, 8, 0.03, {1526, 7624}),  # two steps checked: the dead end shows a step earlier
         (2, 0, 0.03, {408, 409, 4065}),  # the halvings find the corridor between the points
-        (2, 8, 0.03, set()),  # the session-9 defaults
+        (2, 8, 0.03, set()),  # two steps, the halvings and the margin
     ],
 )
 def test_a_narrow_corridor_needs_two_steps_checked_with_a_margin_and_a_finer_rescue(
@@ -190,8 +195,8 @@ def test_a_narrow_corridor_needs_two_steps_checked_with_a_margin_and_a_finer_res
 
 
 CREDIT = {"arrival_credit": 0.5, "reach_floor": 1.0, "viable_depth": 4, "cubic_depth": 0}
-"""The faster setting of session 10 (the defaults since session 11, with one step on the cubic
-extrapolation): it brakes harder early, into narrower corridors."""
+"""The arrival credit with one step on the cubic extrapolation (the defaults check more steps
+there): it brakes harder early, into narrower corridors."""
 
 CREDIT_CORRIDOR = (1522, 4229, 7620, 7621, 7622, 7624)
 """KR 16-2 stop-map triggers that leave the path with some of that setting's checks."""
@@ -232,7 +237,7 @@ def test_the_cubic_extrapolation_continues_a_constant_jerk():
 
 @pytest.mark.parametrize(("cubic_depth", "status"), [(1, "off_path"), (2, "stopped")])
 def test_a_fuzz_stop_needs_two_steps_checked_on_the_cubic_extrapolation(cubic_depth, status):
-    # clean full fuzz program 20291368 (3 axes, 100,000-case sweep of session 11): one step on
+    # clean full fuzz program 20291368 (3 axes, the 100,000-case sweep): one step on
     # the cubic extrapolation passes a step that two show to be a dead end
     with tuned(cubic_depth=cubic_depth):
         outcome = run_case(draw_case(20291368, "full"))
@@ -241,7 +246,7 @@ def test_a_fuzz_stop_needs_two_steps_checked_on_the_cubic_extrapolation(cubic_de
 
 
 def test_a_corpus_stop_needs_four_steps_checked_on_the_cubic_extrapolation():
-    # corpus seed 15 (measured at the end of session 14): with two steps on the cubic
+    # corpus seed 15: with two steps on the cubic
     # extrapolation, neither the check nor its rescue finds a viable step at the second and
     # third braking steps, and the fourth has no s within the limits
     name = "corner/771287210/blend-middle@418"

@@ -84,9 +84,9 @@ def test_linearising_the_joint_ramp_again_keeps_stops_at_the_end_of_a_line_on_th
     # continuation alone brakes the slowest axis into a dead end, which it leaves per axis (off
     # the path, with a rebound)
     # (the desired comes to rest there, so by default these keep the ramp in s: rest_margin 0
-    # lets the joint-space ramp run them, as before rest_margin existed; since session 12 the
-    # exact line stop runs these 2-step stops from their first step, so the ramp is measured
-    # with the line stop's end rule of before, line_samples_after 1)
+    # lets the joint-space ramp run them; the exact line stop runs these 2-step stops from
+    # their first step, so the ramp is measured with the line stop waiting for one more
+    # sample, line_samples_after 1)
     for seed in (702, 1150, 1355):
         params = draw_case(seed, "short")
         with tuned(rest_margin=0.0, line_samples_after=1):
@@ -123,8 +123,8 @@ def test_on_lines_the_joint_space_ramp_is_at_the_bound_and_never_over_a_limit():
     # 1.015 / 1.040: the stops a step slower than ali-paper's are speeding-up ones)
     assert np.percentile(ratio, 95) <= 1.05 and max(ratio) <= 1.1
     assert np.mean(ratio) < np.mean(default_ratio) - 0.03
-    # a step slower than ali-paper in 5 of 60 (20 of 60 while a look-ahead plan whose last step
-    # needed the whole jerk was rejected, before session 7)
+    # a step slower than ali-paper in 5 of 60 (20 of 60 if a look-ahead plan whose last step
+    # needs the whole jerk is rejected)
     slower = sum(a.stop_steps > p.stop_steps for a, p in zip(joint, paper))
     assert slower <= 8, slower
 
@@ -172,8 +172,8 @@ def test_the_exact_line_stop_runs_to_the_end_once_it_runs():
 )
 def test_the_line_stop_runs_as_soon_as_the_sample_after_its_end_is_received(name):
     # the curve up to a received sample is final: the line stop need not wait for one more
-    # sample (line_samples_after 1, until session 12), and these stops are then as fast as
-    # ali-paper's instead of a step slower (measured with the joint-space ramp of then,
+    # sample (line_samples_after 1), and these stops are then as fast as
+    # ali-paper's instead of a step slower (measured with the joint-space ramp at
     # joint_final_share 0.9 and its range linearised once: with 0.99 the first two are as fast
     # either way, with the range linearised again the third)
     case = _line_case(name)
@@ -203,7 +203,7 @@ def test_where_the_desired_comes_to_rest_the_line_stop_runs_once_it_fits():
         ("line/3797367295/slowing-down@156", 14, 11),
     ):
         case = _line_case(name)
-        # (measured before session 13's joint-space ramp there, rest_stop_share 0)
+        # (measured without the joint-space ramp there, rest_stop_share 0)
         steps = {
             at_rest: _ali_steps(case, line_stop_at_rest=at_rest, rest_stop_share=0.0)
             for at_rest in (False, True)
@@ -288,7 +288,7 @@ def test_each_axis_own_stop_builds_up_its_braking_until_its_ramp_down():
         ("line/2143797940/slowing-down@914", "joint_range_newton_steps", 0),  # corpus seed 4
         ("line/2173828887/speeding-up@9", "joint_range_newton_steps", 0),  # corpus seed 5
         ("line/1057384552/speeding-up@15", "joint_range_newton_steps", 0),  # corpus seed 7
-        # session 15: the joint-space ramp from the first step, its stop ends beyond the newest
+        # the joint-space ramp from the first step, its stop ends beyond the newest
         # sample when the ramp-down starts, and ali-paper's stop fits by 1e-4 of its velocity:
         # with 0.99 of the jerk the ramp eased off too soon
         ("line/3631064111/slowing-down@121", "joint_straight_share", 0.99),  # corpus seed 0
@@ -296,7 +296,7 @@ def test_each_axis_own_stop_builds_up_its_braking_until_its_ramp_down():
         ("line/2465223254/slowing-down@266", "joint_straight_share", 0.99),  # corpus seed 7
     ],
 )
-def test_with_the_joint_space_ramp_of_sessions_14_and_15_these_lines_stop_time_optimally(
+def test_with_the_joint_space_ramp_at_full_jerk_these_lines_stop_time_optimally(
     name, tunable, before
 ):
     # without the change, each took a step more than ali-paper's stop, the lower bound
@@ -413,7 +413,7 @@ def test_where_the_desired_turns_back_soon_the_joint_space_ramp_keeps_out():
     # clean fuzz programs (full) straight at the trigger whose desired turns back within the
     # stop: with the joint-space ramp from the first step (rest_margin 0) they leave the path;
     # each axis' own stop never ends before the desired could turn back, so the ramp in s keeps
-    # them on it (measured with the ramp's share of session 14; with joint_straight_share,
+    # them on it (measured with the ramp's share joint_final_share; with joint_straight_share,
     # which the ramp takes where the desired does not come to rest, 20331943 stays on it)
     for seed in (20331943, 20345793, 20348048):
         params = draw_case(seed, "full")
@@ -456,7 +456,7 @@ def test_a_line_stop_that_starts_runs_every_later_step_and_ends_before_its_end_s
     limits = kr16_limits()
     program = ptp_program(10001, limits)
     stops = [(c.name, c.q_desired, c.trigger, c.limits) for c in corpus.straight_lines(60, seed=4)]
-    # and stop-map stops where the line stop ran for one step before session 8's end rule
+    # and stop-map stops where the line stop runs for one step without its end rule
     stops += [(f"ptp@{t}", program[: t + 400], t, limits) for t in (760, 921, 4328)]
     ran = 0
     for name, q, trigger, case_limits in stops:
@@ -500,10 +500,10 @@ def test_one_axis_programs_turning_back_after_the_trigger_stop_on_the_path():
     # 100,000-case full fuzz sweep: with the joint-space ramp a one-axis line ending within two
     # samples ran onto the curve's overshoot of its end (PATH_END), and a one-axis reversal and
     # a corner program ran into dead ends (off the path)
-    # (rest_margin was measured with the checks and the line stop of session 10; the four-step
-    # check of the defaults since session 11 keeps 20291378 on the path without it too, and so
-    # does, with session 10's checks, the line stop of session 12)
-    session10 = {
+    # (rest_margin was measured with two-step checks and the line stop that waits for one more
+    # sample; the four-step check of the defaults keeps 20291378 on the path without it too,
+    # and so does, with two-step checks, the line stop of the defaults)
+    two_step_checks = {
         "arrival_credit": 0.0,
         "reach_floor": 2.0,
         "viable_depth": 2,
@@ -516,7 +516,7 @@ def test_one_axis_programs_turning_back_after_the_trigger_stop_on_the_path():
         params = draw_case(seed, "full")
         outcome = run_case(params)
         assert outcome.status == "stopped" and not outcome.failures, (seed, outcome.failures)
-        with tuned(**session10):
+        with tuned(**two_step_checks):
             assert not run_case(params).failures, seed
             with tuned(rest_margin=0.0):
                 without = run_case(params)
@@ -524,7 +524,7 @@ def test_one_axis_programs_turning_back_after_the_trigger_stop_on_the_path():
         with tuned(rest_margin=0.0):
             # without the rest test the ramp plans with joint_straight_share from the first
             # step: 20291378, whose desired comes to rest at the end of its line, then leaves
-            # the path (with joint_final_share, the ramp's share of session 14, it stays on it)
+            # the path (with joint_final_share as the ramp's share it stays on it)
             assert bool(run_case(params).failures) == needs_margin, seed
             with tuned(joint_straight_share=TUNING.joint_final_share):
                 assert not run_case(params).failures, seed
@@ -539,8 +539,8 @@ CREDIT = {
     "line_share": 0.9999,
     "line_stop_at_rest": False,
 }
-"""The faster setting of session 10: it counts on samples arriving, and plans a shorter reach
-(with the line stop of then: since session 12 that stop keeps 20329888 on the path here)."""
+"""A faster setting: it counts on samples arriving, and plans a shorter reach (with the line
+stop that waits for one more sample; the default line stop keeps 20329888 on the path here)."""
 
 STRAIGHT_TURN_BACKS = (20291378, 20327864, 20329888, 20332570)
 """Clean fuzz programs (``full``) straight at the trigger whose desired turns back or comes to
@@ -554,7 +554,7 @@ rest within a step or two of it; with that setting everywhere, they left the pat
         ({"straight_reach_floor": 1.0}, {20291378, 20327864, 20329888}),
         ({"straight_arrival_credit": 0.5}, {20291378, 20327864, 20329888}),
         ({"straight_reach_floor": 1.0, "straight_arrival_credit": 0.5}, set(STRAIGHT_TURN_BACKS)),
-        # since session 13 the joint-space ramp takes 20329888 (and 20332570) where each axis'
+        # the joint-space ramp takes 20329888 (and 20332570) where each axis'
         # own stop ends before the desired can turn back: on the path with either setting
         ({"straight_reach_floor": 1.0, "rest_stop_share": 1.0}, {20291378, 20327864}),
         (

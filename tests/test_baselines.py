@@ -59,7 +59,7 @@ def test_classic_cuts_the_corner_like_dpi():
     q = blended_corner()
     trigger = 150
     classic = simulate_baseline(q, trigger, corner_limits(), "classic").check()
-    assert classic.max_path_deviation > 1e-4  # off the path on the blend (FINDINGS.md, 1.)
+    assert classic.max_path_deviation > 1e-4  # classic scaling cuts the blend's corner
 
 
 def test_classic_is_causal_and_offline_equals_online():

@@ -41,8 +41,8 @@ def test_benchmark_runs_end_to_end(tmp_path):
     assert sum(s["stops"] for s in data["summary"]["corpus"].values()) == 12 * len(methods)
     assert "ali" in data["timing"]["per_method"]
     text = (tmp_path / "RESULTS.md").read_text()
-    assert "## Targets (issue 5)" in text and "Issue 4, first measure" in text
-    assert "## Acceptance of issue 4" in text and data["targets_issue4"]
+    assert "## Targets" in text and "## The paper's methods on the corpus" in text
+    assert "## Targets of `ali` on the corpus" in text and data["targets_ali"]
     assert (tmp_path / "stop_time_ratio.png").stat().st_size > 0
     assert (tmp_path / "path_deviation.png").stat().st_size > 0
 

@@ -1,6 +1,6 @@
 """The fuzz sweep in CI: 2,000 short cases, determinism, the generator, and planted bugs.
 
-The full sweep is a benchmark (``make fuzz N=...``, results in benchmarks/results/fuzz.md); here
+The full sweep is a benchmark (``make fuzz N=...``, described in docs/fuzz.md); here
 it runs on short programs so that 2,000 cases take a few seconds. A case that fails must be
 recorded in tests/regressions/ with a ``known_failure`` reason (and reported); any other failure
 fails this test.

@@ -142,7 +142,7 @@ def curve_cases(draw):
     factor = draw(st.floats(1.1, 5.0))
     abar = np.maximum(use_a * factor, 2e-6)
     jbar = np.maximum(use_j * factor, abar / draw(st.floats(2.0, 20.0)))
-    # the numeric floor of DESIGN.md (also the fuzz harness's): a per-step jerk limit below
+    # the numeric floor of the limit check (also the fuzz harness's): a per-step jerk limit below
     # 1e-7 |q| is within a few ulps of the rounding of a third difference of positions, where
     # the stopper's margin of 1e-7 of a limit no longer separates rounding from motion
     jbar = np.maximum(jbar, 1e-7 * max(1.0, float(np.abs(q).max())))
@@ -212,7 +212,7 @@ def test_one_axis_acceleration_limited_stop_takes_v_over_abar_steps(method, m):
 def test_robust_ali_on_the_closed_form_stop_is_within_limits_and_not_faster(n):
     # a one-axis path is a line: the joint-space ramp and, once the rest of the stop is received,
     # the exact line stop take the closed form's steps (7, 9, 14, 28 against 3, 5, 9, 19 before
-    # the joint-space ramp of session 6); it must stop within the limits and never beat it
+    # without the joint-space ramp); it must stop within the limits and never beat it
     jbar = 1e-3
     limits = pathstop.Limits.from_per_step([1.0], [jbar])
     q = (np.arange(300) * n * n * jbar * (1 - 1e-6)).reshape(-1, 1)

@@ -1,4 +1,4 @@
-"""Sensor corrections while braking: Stopper.revise_path (FINDINGS.md point 6)."""
+"""Sensor corrections while braking: Stopper.revise_path replaces samples ahead of the robot."""
 
 import numpy as np
 import pytest

@@ -3,8 +3,8 @@
 Every expected value below is written out (differences of small dyadic numbers, exact in
 floats), never computed with the project's own functions: a checker that is wrong in the same
 way as a helper of the test would otherwise pass unseen. The definitions are those of
-DESIGN.md: backward differences in steps, samples before the first equal to the first, and a
-limit violated when ``|a(k)| > abar (1 + 1e-6)`` or ``|j(k)| > jbar (1 + 1e-6)``.
+docs/definitions.md: backward differences in steps, samples before the first equal to the
+first, and a limit violated when ``|a(k)| > abar (1 + 1e-6)`` or ``|j(k)| > jbar (1 + 1e-6)``.
 """
 
 import numpy as np

@@ -37,7 +37,7 @@ def blended_corner(speed=0.004, blend_steps=125, n_samples=400):
 
 
 def corner_limits():
-    """5 m/s^2 and 50 m/s^3 at 250 Hz, the test of FINDINGS.md."""
+    """5 m/s^2 and 50 m/s^3 at 250 Hz, the limits of the blended-corner test."""
     return pathstop.Limits([5.0, 5.0], [50.0, 50.0], cycle_time=0.004)
 
 

@@ -1,4 +1,4 @@
-"""Seeded random sweep of stops that checks the invariants of DESIGN.md after every stop.
+"""Seeded random sweep of stops that checks the project's invariants after every stop.
 
 ``python -m benchmarks.fuzz --cases N`` (or ``make fuzz N=...``); see docs/fuzz.md.
 """

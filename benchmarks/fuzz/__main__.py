@@ -21,7 +21,7 @@ DEFAULT_SEED = 20_250_601
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="python -m benchmarks.fuzz",
-        description="Seeded random sweep of stops; checks the invariants of DESIGN.md after "
+        description="Seeded random sweep of stops; checks the invariants of docs/fuzz.md after "
         "every stop and writes failing cases to tests/regressions/.",
     )
     parser.add_argument("--cases", type=int, default=2000, help="number of cases (default 2000)")

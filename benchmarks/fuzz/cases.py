@@ -53,7 +53,7 @@ digest and the seeds named in regression files refer to one draw version)."""
 JERK_FLOOR = 1e-7
 """Smallest per-step jerk limit relative to ``max(1, |q|)`` [1/step^3]: below it the rounding
 of positions (about 1e-15 rad for a few radians, times 8 in a third difference) approaches the
-stopper's margin of 1e-7 of a limit and the 1e-6 tolerance of the check (DESIGN.md)."""
+stopper's margin of 1e-7 of a limit and the 1e-6 tolerance of the check."""
 
 METHOD_WEIGHTS = (("ali", 0.5), ("ali-paper", 0.25), ("dpi", 0.25))
 INVALID_KINDS = ("nan", "inf", "-inf", "short", "long", "2d", "none")

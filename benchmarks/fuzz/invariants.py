@@ -1,4 +1,4 @@
-"""Run one fuzz case online and offline and check the invariants of DESIGN.md after the stop.
+"""Run one fuzz case online and offline and check the invariants of docs/fuzz.md after the stop.
 
 Invariants (the names are the keys of :attr:`CaseOutcome.failures`):
 

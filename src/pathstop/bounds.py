@@ -1,8 +1,8 @@
 """Lower bound on the stop time: every axis alone, stopping time-optimally in discrete time.
 
 No stop can reach standstill sooner than its slowest axis could on its own, from the same state
-and under the same per-step limits (DESIGN.md, "Lower bound on stop time"). The bound is exact in
-the discrete setting of the project: accelerations and jerks are backward differences
+and under the same per-step limits (the lower bound of the docs' "Definitions" page). The bound
+is exact in the discrete setting of the project: accelerations and jerks are backward differences
 (``a(k) = v(k) - v(k-1)``, ``j(k) = a(k) - a(k-1)``), as :func:`pathstop.check_limits` defines
 them, and standstill at index ``S`` means ``q(S) == q(S-1) == q(S-2)`` with the position held
 afterwards.

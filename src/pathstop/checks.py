@@ -1,7 +1,8 @@
 """Checks a user runs on any trajectory: limits, path deviation, standstill and rebound.
 
-These implement the shared definitions of the project (DESIGN.md): derivatives are backward
-differences in steps, samples before the first equal the first, and a limit is violated when
+These implement the definitions of the project (the docs' "Definitions" page): derivatives are
+backward differences in steps, samples before the first equal the first, and a limit is violated
+when
 ``|a(k)| > abar (1 + 1e-6)`` or ``|j(k)| > jbar (1 + 1e-6)``.
 """
 
@@ -28,7 +29,7 @@ __all__ = [
 ]
 
 RELATIVE_TOLERANCE = 1e-6
-"""Relative tolerance of the limit check (DESIGN.md)."""
+"""Relative tolerance of the limit check: a step exceeds a limit by more than this share of it."""
 
 
 def backward_differences(q: Any) -> tuple[FloatArray, FloatArray, FloatArray]:

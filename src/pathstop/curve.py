@@ -10,7 +10,7 @@ and ``q_d(m + 1)`` whose first and second derivatives at both ends are the backw
 ``m + 1``: once that sample has arrived the segment never changes (unless a sensor revises it),
 the curve is causal and the newest segment needs no guess about the future. Adjacent segments
 share ``T`` and ``C``, so the curve is C2: direction and curvature turn continuously, and a
-braking step shorter than a sample no longer takes a sample's whole turn (FINDINGS.md, point 3).
+braking step shorter than a sample no longer takes a sample's whole turn.
 With straight segments (the paper's interpolation) the turn of a sample lands in one step; with
 a C1 cubic its curvature still jumps at every sample, which shows as a jerk spike each time a
 braking step crosses one.
