@@ -6,17 +6,17 @@ N ?= 2000
 PROGRAMS ?= 500
 OUT ?= demo-out
 
-.PHONY: test lint typecheck pytest demo bench bench-quick fuzz space clean mutate
+.PHONY: test lint typecheck pytest docs demo bench bench-quick fuzz space clean mutate
 
 $(STAMP): pyproject.toml setup.py src/pathstop/_ali_c.c
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[dev,bench,progress,robots,rosbags,examples,distributed]'
+	$(PY) -m pip install --quiet -e '.[dev,bench,progress,robots,rosbags,examples,distributed,docs]'
 	touch $(STAMP)
 
 lint: $(STAMP)
-	$(VENV)/bin/ruff check src tests benchmarks examples
-	$(VENV)/bin/ruff format --check src tests benchmarks examples
+	$(VENV)/bin/ruff check src tests benchmarks examples docs
+	$(VENV)/bin/ruff format --check src tests benchmarks examples docs
 
 typecheck: $(STAMP)
 	$(VENV)/bin/mypy
@@ -24,7 +24,12 @@ typecheck: $(STAMP)
 pytest: $(STAMP)
 	$(PY) -m pytest -q -n 2  # two processes: the machine CI runs on has two cores
 
-test: lint typecheck pytest
+# The docs site (mkdocs.yml) into site/, warnings as errors; the API reference is generated
+# from the package by docs/gen_reference.py. (Not --quiet: it hides the warnings --strict counts.)
+docs: $(STAMP)
+	NO_MKDOCS_2_WARNING=1 DISABLE_MKDOCS_2_WARNING=true $(VENV)/bin/mkdocs build --strict
+
+test: lint typecheck pytest docs
 
 demo: $(STAMP)
 	$(PY) -m pathstop demo --out $(OUT)
@@ -42,7 +47,7 @@ space: $(STAMP)
 	$(PY) -m benchmarks.space --programs $(PROGRAMS) --json benchmarks/results/space.json
 
 clean:
-	rm -rf $(VENV) build dist *.egg-info .pytest_cache .mypy_cache .ruff_cache
+	rm -rf $(VENV) build dist site *.egg-info .pytest_cache .mypy_cache .ruff_cache
 
 # Mutation testing of the verdict modules ([tool.mutmut] in pyproject.toml); not part of `make
 # test` or CI. Writes the score and the surviving mutants between the markers of
