@@ -31,6 +31,9 @@ from pathstop.methods.ali.tuning import TUNING
 
 OUT = Path(__file__).parent / "results" / "ablation.md"
 OPTION_NAMES = frozenset(f.name for f in fields(AliOptions))
+TABLE_START = "<!-- --8<-- [start:table] -->"
+TABLE_END = "<!-- --8<-- [end:table] -->"
+"""Markers around the table, so that the docs include it (``--8<-- "...ablation.md:table"``)."""
 
 
 @dataclass(frozen=True)
@@ -146,12 +149,13 @@ def run(n_cases: int, seed: int, space: int, workers: int) -> str:
         "`lower_bound_steps`; off the path in the corpus counts the stops that left the curve "
         "(`StopResult.left_path`), in the space the stops farther from the curve than its chord "
         "gap. Violating stops count both.\n\n"
+        f"{TABLE_START}\n\n"
         "| variant | violating stops | corpus off the path | corpus ratio median "
         "| corpus p95 on curves | lines slower than `ali-paper` | ms per corpus stop "
         "| space off the path | space rebounds | space ratio median | space p95 |\n"
         "|---|---|---|---|---|---|---|---|---|---|---|\n"
     )
-    return header + "\n".join(rows) + "\n"
+    return header + "\n".join(rows) + f"\n\n{TABLE_END}\n"
 
 
 def main() -> None:
