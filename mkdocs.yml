@@ -69,6 +69,8 @@ nav:
       - The project's ALI, stage by stage: robust-ali.md
   - Stopping data for safety engineers: stop-maps.md
   - Robots and programs: robots-and-programs.md
+  - URDF robots and ROS 2 bags: robots-and-bags.md
+  - The stream contract: stream-contract.md
   - The paper's experiments: experiments.md
   - Benchmark:
       - Corpus, baselines and benchmark: benchmark.md

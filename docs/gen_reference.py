@@ -45,6 +45,9 @@ def defining_module(module: str, name: str) -> str:
         if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("pathstop"):
             for alias in node.names:
                 if (alias.asname or alias.name) == name:
+                    submodule = f"{node.module}.{alias.name}"
+                    if _module_file(submodule).is_file():  # ``from pathstop import bags``
+                        return submodule
                     return defining_module(node.module, alias.name)
     return module
 
@@ -87,6 +90,8 @@ def index_page(exports: list[tuple[str, str]]) -> str:
     ]
     for name, module in exports:
         target = f"{module}.{name}" if module != "pathstop" else f"pathstop.{name}"
+        if module == f"pathstop.{name}":  # a submodule exported by name: its own page
+            target = module
         if name == "__version__":
             lines.append("| `__version__` | [`pathstop`](pathstop.md) |")
             continue
