@@ -19,8 +19,9 @@ what runs is always what the Python code says.
 
 from __future__ import annotations
 
+import functools
 import os
-from dataclasses import asdict
+from dataclasses import fields
 from typing import Any
 
 import pathstop.curve as _curve
@@ -77,7 +78,21 @@ _REFERENCE = _reference_functions()
 
 def _core_arguments(options: AliOptions, tuning: Tuning) -> dict[str, Any] | None:
     """The keyword arguments of the C core, or ``None`` if it cannot run this reference."""
-    values: dict[str, Any] = {**asdict(options), **asdict(tuning)}
+    if _reference_functions() != _REFERENCE:
+        return None
+    try:
+        arguments = _arguments_of(options, tuning)
+    except TypeError:  # a field that cannot be hashed (a list): made without the cache
+        arguments = _arguments_of.__wrapped__(options, tuning)
+    return None if arguments is None else dict(arguments)
+
+
+@functools.lru_cache(maxsize=64)
+def _arguments_of(options: AliOptions, tuning: Tuning) -> tuple[tuple[str, Any], ...] | None:
+    """:func:`_core_arguments` of these (frozen, hashable) objects, made once for each pair."""
+    values: dict[str, Any] = {
+        f.name: getattr(obj, f.name) for obj in (options, tuning) for f in fields(obj)
+    }
     depth = values.pop("cubic_depth")
     values["viable_cubic_depth"] = options.viable_depth if depth is None else depth
     counts = [value for value in values.values() if type(value) is int]
@@ -85,14 +100,12 @@ def _core_arguments(options: AliOptions, tuning: Tuning) -> dict[str, Any] | Non
         return None
     if values["viable_cubic_depth"] > MAX_VIABLE_DEPTH:
         return None
-    if _reference_functions() != _REFERENCE:
-        return None
     for name, value in values.items():
-        if isinstance(value, tuple):
+        if isinstance(value, (tuple, list)):
             values[name] = tuple(float(x) for x in value)
         elif type(value) is not int and type(value) is not bool:
             values[name] = float(value)
-    return values
+    return tuple(values.items())
 
 
 if COMPILED_AVAILABLE:
