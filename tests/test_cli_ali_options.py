@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 
 import pytest
 
 import pathstop
+from cli_files import write_map_inputs
 from pathstop.cli import main
 from pathstop.cli_map import parse_ali_options
 from toy_robots import blended_ptp, limits_3axis
@@ -38,19 +38,7 @@ def test_a_bad_option_is_named(text, message):
 
 def test_the_map_runs_with_the_options_as_the_api_does(tmp_path, capsys):
     q, limits = blended_ptp(), limits_3axis()
-    program = tmp_path / "program.csv"
-    program.write_text("A1,A2,A3\n" + "\n".join(",".join(map(repr, map(float, r))) for r in q))
-    limits_file = tmp_path / "limits.json"
-    limits_file.write_text(
-        json.dumps(
-            {
-                "units": {"acceleration": "rad/s^2", "jerk": "rad/s^3", "time": "s"},
-                "max_acceleration": limits.max_acceleration.tolist(),
-                "max_jerk": limits.max_jerk.tolist(),
-                "cycle_time": limits.cycle_time,
-            }
-        )
-    )
+    program, limits_file = write_map_inputs(tmp_path, q, limits)
     args = ["map", str(program), "--limits", str(limits_file), "--every", "25", "--no-progress"]
     args += ["--workers", "1"]
     assert main([*args, "--out", str(tmp_path / "default.csv")]) == 0

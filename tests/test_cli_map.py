@@ -1,11 +1,11 @@
 import csv
-import json
 import sys
 
 import numpy as np
 import pytest
 
 import pathstop
+from cli_files import write_map_inputs
 from pathstop.cli import main
 from pathstop.cli_map import NOT_SAFETY_RATED, parse_overrides
 from toy_robots import PlanarArm, blended_ptp, limits_3axis, quintic
@@ -13,23 +13,8 @@ from toy_robots import PlanarArm, blended_ptp, limits_3axis, quintic
 
 @pytest.fixture()
 def files(tmp_path):
-    program = blended_ptp()
-    time = np.arange(program.shape[0]) * 0.004
-    program_path = tmp_path / "program.csv"
-    rows = "\n".join(",".join(repr(float(x)) for x in [t, *q]) for t, q in zip(time, program))
-    program_path.write_text("time [s],A1,A2,A3\n" + rows + "\n")
-    limits = limits_3axis()
-    limits_path = tmp_path / "limits.json"
-    limits_path.write_text(
-        json.dumps(
-            {
-                "units": {"acceleration": "rad/s^2", "jerk": "rad/s^3", "time": "s"},
-                "max_acceleration": limits.max_acceleration.tolist(),
-                "max_jerk": limits.max_jerk.tolist(),
-                "cycle_time": 0.004,
-            }
-        )
-    )
+    program, limits = blended_ptp(), limits_3axis()
+    program_path, limits_path = write_map_inputs(tmp_path, program, limits, time_column=True)
     return program, limits, program_path, limits_path
 
 

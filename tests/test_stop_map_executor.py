@@ -3,13 +3,13 @@
 
 from __future__ import annotations
 
-import json
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 
 import pytest
 
 import pathstop
 import pathstop.cli_map
+from cli_files import write_map_inputs
 from pathstop.cli import main
 from toy_robots import blended_ptp, limits_3axis
 
@@ -71,21 +71,7 @@ def test_a_dask_cluster_gives_the_rows_of_one_process(program, alone):
 
 @pytest.fixture()
 def files(program, tmp_path):
-    q, limits = program
-    program_path = tmp_path / "program.csv"
-    rows = "\n".join(",".join(repr(float(x)) for x in row) for row in q)
-    program_path.write_text("A1,A2,A3\n" + rows + "\n")
-    limits_path = tmp_path / "limits.json"
-    limits_path.write_text(
-        json.dumps(
-            {
-                "units": {"acceleration": "rad/s^2", "jerk": "rad/s^3", "time": "s"},
-                "max_acceleration": limits.max_acceleration.tolist(),
-                "max_jerk": limits.max_jerk.tolist(),
-                "cycle_time": limits.cycle_time,
-            }
-        )
-    )
+    program_path, limits_path = write_map_inputs(tmp_path, *program)
     return ["map", str(program_path), "--limits", str(limits_path), "--no-progress"]
 
 
