@@ -13,6 +13,7 @@ variant registers an ``"ali"`` made with them.
 from __future__ import annotations
 
 import argparse
+import functools
 import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field, fields, replace
@@ -81,6 +82,22 @@ VARIANTS = (
 )
 
 
+@functools.lru_cache(maxsize=4)
+def _corpus_reference(n_cases: int, seed: int) -> tuple[list[Any], list[int], dict[int, int]]:
+    """The corpus cases, their ``lower_bound_steps`` and ``ali-paper``'s steps on the lines.
+
+    The same for every variant: made once in each worker process.
+    """
+    cases = corpus.generate(n_cases, seed=seed)
+    bounds = [lower_bound_steps(c.q_desired, c.trigger, c.limits) for c in cases]
+    paper = {
+        i: pathstop.simulate_stop(c.q_desired, c.trigger, c.limits, method="ali-paper").stop_steps
+        for i, c in enumerate(cases)
+        if c.family == "line"
+    }
+    return cases, bounds, paper
+
+
 def _run_variant(variant: Variant, n_cases: int, seed: int, space: int) -> dict[str, Any]:
     """Run one variant in this (worker) process; returns its row's numbers."""
     base = pathstop.methods.METHODS["ali"]
@@ -90,21 +107,17 @@ def _run_variant(variant: Variant, n_cases: int, seed: int, space: int) -> dict[
     try:
         probe = pathstop.methods.make_method("ali", options)
         implementation = "C" if getattr(probe, "compiled", False) else "Python"
-        cases = corpus.generate(n_cases, seed=seed)
+        cases, bounds, paper = _corpus_reference(n_cases, seed)
         start = time.perf_counter()
         violating, off_path, lines, curved, slower_lines = 0, 0, [], [], 0
-        for case in cases:
+        for i, (case, bound) in enumerate(zip(cases, bounds)):
             result = pathstop.simulate_stop(
                 case.q_desired, case.trigger, case.limits, method="ali", options=options
             )
             violating += not result.check().limits.ok
             off_path += result.left_path  # the method left its curve (per-axis fallback)
-            bound = lower_bound_steps(case.q_desired, case.trigger, case.limits)
-            if case.family == "line":
-                paper = pathstop.simulate_stop(
-                    case.q_desired, case.trigger, case.limits, method="ali-paper"
-                )
-                slower_lines += result.stop_steps > paper.stop_steps
+            if i in paper:
+                slower_lines += result.stop_steps > paper[i]
             if bound > 0:
                 (lines if case.family == "line" else curved).append(result.stop_steps / bound)
         ms = 1e3 * (time.perf_counter() - start) / len(cases)
