@@ -32,6 +32,10 @@ BAD_VALUES = [
     ("straight_tolerance", "1e-9"),
     ("join_share", 0.0),
     ("join_share", 2.0),
+    ("program_share", 0.0),
+    ("program_share", 1.0),
+    ("program_share", math.nan),
+    ("program_share", "0.9"),
 ]
 
 

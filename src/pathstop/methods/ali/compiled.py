@@ -12,9 +12,10 @@ forces the Python class. :data:`ALI_COMPILED` tells which one ``"ali"`` is.
 An :class:`AliCompiled` runs with the same :class:`~pathstop.methods.ali.options.AliOptions`
 and :class:`~pathstop.methods.ali.tuning.Tuning` as the reference and passes them to the core
 when it is made. If a function the reference calls has been replaced (a method of ``Ali``,
-``pathstop.curve.segment``), or the tuning has a value the core does not take (a negative
-count), it runs the Python reference instead (:attr:`AliCompiled.compiled` is ``False``), so that
-what runs is always what the Python code says.
+``pathstop.curve.segment``), or the options or tuning have a value the core does not take (a
+negative count, a :attr:`~pathstop.methods.ali.options.AliOptions.program_share`), it runs the
+Python reference instead (:attr:`AliCompiled.compiled` is ``False``), so that what runs is
+always what the Python code says.
 """
 
 from __future__ import annotations
@@ -93,6 +94,8 @@ def _arguments_of(options: AliOptions, tuning: Tuning) -> tuple[tuple[str, Any],
     values: dict[str, Any] = {
         f.name: getattr(obj, f.name) for obj in (options, tuning) for f in fields(obj)
     }
+    if values.pop("program_share") is not None:
+        return None  # stage 3b runs in the Python reference only
     depth = values.pop("cubic_depth")
     values["viable_cubic_depth"] = options.viable_depth if depth is None else depth
     counts = [value for value in values.values() if type(value) is int]

@@ -15,6 +15,9 @@ its job, its principle and its equations):
    (:meth:`Ali._violation`); Newton steps and a search find the nearest ``s`` that passes, else
    the least bad one is taken with ``feasible=False`` (:meth:`Ali._settle`).
 3. **Braking in s**: ``sigma = s(k) - s(k-1)`` follows (13), (14) with the capacities of stage 2.
+   With :attr:`~pathstop.methods.ali.options.AliOptions.program_share` set, no harder than a
+   state from which the braking can be held to standstill or eased off on every path within
+   that share of the limits (stage 3b, :mod:`pathstop.methods.ali.recoverable`).
 4. **The final approach**, (5)-(10) on the scalar ``s`` with the smallest upward jerk capacity of
    the last steps times ``final_share``, bounded by each axis' jerk through its slope over the
    rest of the stop and, beyond the newest sample, by what a desired within its limits can do
@@ -55,6 +58,7 @@ from pathstop.methods.ali.final_approach import (
     own_stop_distance,
 )
 from pathstop.methods.ali.options import AliOptions
+from pathstop.methods.ali.recoverable import PathDifferences, recoverable_braking
 from pathstop.methods.ali.tuning import TUNING, Tuning
 from pathstop.methods.axis_stop import axis_stop_velocities, can_keep_limits
 from pathstop.methods.base import BrakingMethod, StepLimits, StepOutcome
@@ -112,6 +116,7 @@ class Ali(BrakingMethod):
         depth = tuning.cubic_depth
         self._cubic_depth = self._options.viable_depth if depth is None else depth
         self._cache = SegmentCache()
+        self._differences = PathDifferences()
         self._s_hist: list[float] | None = None
         self._capacities: list[float] = []
         self._plan: list[float] | None = None
@@ -132,6 +137,7 @@ class Ali(BrakingMethod):
     def reset(self) -> None:
         """Forget the path parameter history, the look-ahead plan and cached segments."""
         self._cache.clear()
+        self._differences.clear()
         self._s_hist = None
         self._capacities = []
         self._plan = None
@@ -390,6 +396,15 @@ class Ali(BrakingMethod):
         else:
             sigma, active = sigma_acc, ActiveConstraint(shift.acc_axis, _ACC)
         sigma = min(max(sigma, sigma_lin + shift.lo), sigma_lin + shift.hi)
+        program_share = self._options.program_share
+        if program_share is not None and sigma < sigma1 and not (line or ramp):
+            # stage 3b: brake no harder than a state that can be held or eased off
+            braking = recoverable_braking(
+                self._differences, path.samples, path.offset, path.revision, k,
+                s1, sigma1, sigma1 - sigma, limits.acc_target, limits.jerk_target,
+                program_share, self._options.viable_margin,
+            )  # fmt: skip
+            sigma = sigma1 - braking
         if line or ramp:
             # the line stop and the joint-space ramp run at the jerk limit: the range linearised
             # at s_lin would cut them short, so linearise it again where s is

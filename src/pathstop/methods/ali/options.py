@@ -68,6 +68,16 @@ class AliOptions:
         Share of each axis' limits that the join onto a corrected path (a revision of samples
         already received) may use by itself, ``0 < join_share <= 1``; the rest stays for the
         braking along the path.
+    program_share
+        The largest share of each axis' acceleration and jerk limits the desired trajectory
+        uses, ``0 < program_share < 1``, or ``None`` (no such assumption). Set, every step
+        brakes no harder than a state from which the braking can be held to standstill or
+        eased off on the received path and on every continuation beyond the newest sample
+        that keeps within this share (:mod:`pathstop.methods.ali.recoverable`): stops stay on
+        paths whose axes change their acceleration slowly and whose bends arrive late, and
+        take longer, the more so the nearer the share is to 1. A planner that scales its
+        motions to 90 % of the limits gives 0.9. Runs the Python implementation (no compiled
+        core for it yet).
     """
 
     final_share: float = 0.9
@@ -77,10 +87,13 @@ class AliOptions:
     viable_margin: float = 0.03
     straight_tolerance: float = 1e-9
     join_share: float = 0.25
+    program_share: float | None = None
 
     def __post_init__(self) -> None:
         for field in fields(self):
             value = getattr(self, field.name)
+            if value is None and field.name == "program_share":
+                continue
             wanted = int if field.type in (int, "int") else float
             if wanted is int:
                 ok = type(value) is int
@@ -103,6 +116,10 @@ class AliOptions:
                 f"{self.straight_tolerance!r}"
             )
         _check_range("join_share", self.join_share, 0.0, 1.0, low_open=True)
+        if self.program_share is not None:
+            _check_range(
+                "program_share", self.program_share, 0.0, 1.0, low_open=True, high_open=True
+            )
 
 
 def _check_range(

@@ -1,0 +1,114 @@
+"""Stage 3b of ``"ali"``: braking no harder than a state that can be held or eased off."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import pathstop
+from pathstop import AliOptions
+from pathstop.methods import make_method
+from pathstop.methods.ali.recoverable import PathDifferences, recoverable_braking
+
+RECOVERABLE = AliOptions(program_share=0.9)
+
+
+def _line_samples(n: int, speed: float) -> list[list[float]]:
+    return [[speed * m, -0.5 * speed * m] for m in range(n)]
+
+
+def _cap(samples, s1, sigma1, braking, acc, jerk, share=0.9):
+    return recoverable_braking(
+        PathDifferences(), samples, 0, 0, len(samples) - 1, s1, sigma1, braking, acc, jerk, share
+    )
+
+
+def test_on_a_line_within_reach_of_its_limits_the_braking_is_kept():
+    samples = _line_samples(40, 1e-3)
+    # braking 1e-3 samples/step^2 at 1e-3 rad/sample is 1e-6 rad/step^2 on axis 0
+    assert _cap(samples, 38.0, 1.0, 1e-3, [1e-5, 1e-5], [1e-6, 1e-6]) == 1e-3
+
+
+def test_braking_an_axis_beyond_its_share_of_acceleration_is_cut():
+    samples = _line_samples(40, 1e-3)
+    # a jerk limit too soft to let go of the braking before rest: at most b**2 / (2 J / |c'|)
+    # of speed may go into letting go of it
+    acc, jerk = [1e-6, 1e-6], [1e-10, 1e-10]
+    cut = _cap(samples, 38.0, 1.0, 1e-3, acc, jerk)
+    assert 0.0 < cut < 1e-3
+    assert cut**2 / (2.0 * jerk[0] / 1e-3) <= 1.0 - cut
+    assert _cap(samples, 38.0, 1.0, cut, acc, jerk) == cut
+    stiff = _cap(samples, 38.0, 1.0, 1e-3, acc, [1e-6, 1e-6])
+    assert stiff == 1e-3  # a stiff jerk limit lets go of it in one step
+
+
+def test_coasting_is_always_recoverable():
+    samples = [[math.sin(0.3 * m), math.cos(0.3 * m)] for m in range(30)]  # far over its limits
+    assert _cap(samples, 28.0, 1.0, 0.5, [1e-6, 1e-6], [1e-7, 1e-7]) == pytest.approx(0.0, abs=1e-3)
+
+
+def test_a_bend_received_ahead_limits_how_much_braking_builds_up():
+    # straight, then a bend where axis 1 turns with most of its acceleration; axis 1 lets go of
+    # braking slowly, so braking that would meet the bend in full is cut before it is received
+    # from the samples and more once it is
+    q = [[1e-3 * m, 0.0] for m in range(30)]
+    for m in range(30, 60):
+        q.append([q[-1][0] + 1e-3, q[-1][1] + 0.9e-6 * (m - 29)])
+    acc, jerk = [1e-6, 1e-6], [1e-8, 1e-8]
+    before = _cap(q[:30], 8.0, 1.0, 1e-3, acc, jerk)
+    received = _cap(q, 8.0, 1.0, 1e-3, acc, jerk)
+    assert received < 0.5 * before < 1e-3
+
+
+def test_the_option_runs_the_python_reference():
+    method = make_method("ali", RECOVERABLE)
+    assert getattr(method, "compiled", False) is False
+
+
+def test_a_stop_of_a_desired_at_its_full_limits_still_comes_to_rest():
+    # a circle run up to a speed whose centripetal acceleration is all of the limit, more than
+    # the 90 % the option assumes
+    cycle, radius = 0.004, 0.5
+    limits = pathstop.Limits([2.0, 2.0], [40.0, 40.0], cycle_time=cycle)
+    speed = math.sqrt(2.0 * radius)  # v**2 / r = A
+    t = np.arange(900) * cycle
+    angle = speed / radius * np.cumsum(np.clip(t / 0.6, 0.0, 1.0)) * cycle
+    q = radius * np.column_stack([np.cos(angle), np.sin(angle)])
+    result = pathstop.simulate_stop(q, 400, limits, method="ali", options=RECOVERABLE)
+    assert result.status is pathstop.StopStatus.STOPPED
+    assert result.check().ok
+    plain = pathstop.simulate_stop(q, 400, limits, method="ali")
+    assert plain.stop_steps <= result.stop_steps < 4 * plain.stop_steps
+
+
+def test_online_equals_offline_with_the_option():
+    limits = pathstop.Limits([2.0, 3.0], [20.0, 60.0], cycle_time=0.004)
+    t = np.arange(300) * 0.004
+    q = np.column_stack([0.3 * np.sin(2.0 * t), 0.2 * np.cos(3.0 * t)])
+    offline = pathstop.simulate_stop(q, 150, limits, method="ali", options=RECOVERABLE)
+    stopper = pathstop.Stopper(limits, method="ali", options=RECOVERABLE)
+    rows = [stopper.update(q[0])]
+    for k in range(1, 300):
+        if k == 150:
+            stopper.trigger()
+        rows.append(stopper.update(q[k]))
+    assert np.array_equal(np.array(rows)[: len(offline.q)], offline.q)
+
+
+def test_a_chained_point_to_point_stop_that_leaves_the_path_without_it_stays_with_it():
+    # six axes, 1.66 ms, J/A from 1 to 60 1/s: the braking that builds up through the softest
+    # axes cannot be let go when the segments meet, and the plain stop leaves the path there
+    pytest.importorskip("ruckig")
+    from benchmarks.evaluate import polyline_distance
+    from benchmarks.space.cases import draw_program
+
+    program = draw_program(32)
+    q, limits = program.q_desired, program.limits
+    plain = pathstop.simulate_stop(q, 458, limits, method="ali")
+    kept = pathstop.simulate_stop(q, 458, limits, method="ali", options=RECOVERABLE)
+    assert program.measured_usage <= 0.9
+    assert polyline_distance(plain.q[458:], q).max() > 1e-3
+    assert polyline_distance(kept.q[458:], q).max() < 1e-5
+    assert kept.check().ok
