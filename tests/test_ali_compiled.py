@@ -228,6 +228,173 @@ def test_axis_stop_velocities_to_the_bit(rows):
 
 
 # ------------------------------------------------------------------------------------------------
+# the stopper's diagnostics of every step: desired_ratio and path_distance
+
+
+def call_both(python, compiled, *args):
+    """Both results, or the same exception type from both."""
+    try:
+        expected = python(*args)
+    except (IndexError, ValueError, TypeError, ZeroDivisionError) as error:
+        with pytest.raises(type(error)):
+            compiled(*args)
+        return None, None
+    return expected, compiled(*args)
+
+
+def diagnostics_path(rng, n_axes, n_samples):
+    """Samples of a desired path: a smooth walk, some repeats (zero-length segments)."""
+    steps = rng.normal(0.0, 10.0 ** rng.uniform(-6, -1), (n_samples, n_axes))
+    steps[rng.random(n_samples) < 0.15] = 0.0
+    return (np.cumsum(steps, axis=0) + rng.normal(0, 1, n_axes)).tolist()
+
+
+@pytest.mark.parametrize("n_axes", [1, 2, 6, 12])
+def test_desired_ratio_is_that_of_the_stopper_to_the_bit(n_axes):
+    rng = np.random.default_rng(100 + n_axes)
+    for trial in range(1500):
+        samples = diagnostics_path(rng, n_axes, int(rng.integers(1, 9)))  # 1-3: repeats
+        abar = rng.uniform(1e-9, 1e-2, n_axes).tolist()
+        jbar = rng.uniform(1e-12, 1e-3, n_axes).tolist()
+        vbar = None if trial % 2 else rng.uniform(1e-6, 1e-1, n_axes).tolist()
+        expected, got = call_both(
+            pathstop.stopper.desired_ratio, _ali_c.desired_ratio, samples, abar, jbar, vbar
+        )
+        assert type(got) is float and bits(got) == bits(expected), trial
+
+
+def test_desired_ratio_edge_inputs():
+    one = [[0.5]]
+    for samples, abar, jbar, vbar in [
+        ([], [1.0], [1.0], None),  # IndexError in both
+        (one, [1.0], [1.0], None),
+        (one, [1.0], [1.0], [1.0]),
+        ([[0.0], [1e-3]], [1e-6], [1e-9], [1e-4]),
+        ([[0.0, 1.0], [1e-3, 1.0], [3e-3, 1.0]], [1e-6, 2e-6], [1e-9, 3e-9], None),
+        ([[0.0], [1.0]], [0.0], [1.0], None),  # ZeroDivisionError in both
+        ([[0.0], [1.0]], [1.0], [1.0], [0.0]),
+        ([[0.0], [1.0]], [1.0], [1.0], ["x"]),  # TypeError in both
+        ([[0.0, 2.0], [1.0, 3.0]], [1.0], [1.0, 1.0], [1.0, 1.0, 1.0]),  # zip: the shortest
+        ([[math.inf], [0.0], [0.0], [0.0]], [1.0], [1.0], None),
+        ([[math.nan], [0.0]], [1.0], [1.0], [1.0]),
+        ([[1e308], [-1e308], [1e308], [-1e308]], [1e-300], [1e-300], [1e-300]),
+        ([(0.0, 1.0), (1e-3, 1.0)], (1e-6, 1e-6), (1e-9, 1e-9), (1e-4, 1e-4)),  # tuples
+    ]:
+        expected, got = call_both(
+            pathstop.stopper.desired_ratio, _ali_c.desired_ratio, samples, abar, jbar, vbar
+        )
+        assert bits(got) == bits(expected) if expected is not None else got is None
+
+
+def check_path_distance(*args):
+    expected, got = call_both(pathstop.stopper.path_distance, _ali_c.path_distance, *args)
+    if expected is not None:
+        assert type(got) is tuple and type(got[0]) is float and type(got[1]) is int, args
+        assert (bits(got[0]), got[1]) == (bits(expected[0]), expected[1]), args
+
+
+@pytest.mark.parametrize("n_axes", [1, 2, 6, 12])
+def test_path_distance_is_that_of_the_stopper_to_the_bit(n_axes):
+    rng = np.random.default_rng(200 + n_axes)
+    for trial in range(1500):
+        n_samples = int(rng.integers(1, 14))
+        samples = diagnostics_path(rng, n_axes, n_samples)
+        offset = int(rng.integers(0, 3)) * int(rng.integers(0, 1000))
+        # the last sample of the path: the newest, or (an ended path) one before it
+        end = offset + n_samples - 1 - int(rng.integers(0, min(n_samples, 4)))
+        kind = trial % 4
+        if kind == 0:
+            s = math.nan  # DPI: no path parameter
+        elif kind == 1:
+            s = float(offset + rng.integers(0, n_samples + 2))  # at a sample, or past the end
+        else:
+            s = float(rng.uniform(offset, end + 1.5))
+        at = samples[int(rng.integers(0, n_samples))]
+        q = (np.array(at) + rng.normal(0, 10.0 ** rng.uniform(-9, -1), n_axes)).tolist()
+        if trial % 11 == 0:
+            q = list(at)  # on a sample: distance 0
+        tolerance = float(10.0 ** rng.uniform(-12, -1))
+        near = int(rng.integers(offset - 12, end + 12))
+        check_path_distance(q, samples, offset, end, s, tolerance, near)
+
+
+def test_path_distance_edge_inputs():
+    line = [[0.0, 0.0], [1e-3, 0.0], [2e-3, 0.0], [2e-3, 0.0]]
+    for q, samples, offset, end, s, tolerance, near in [
+        ([1e-3, 1e-5], line, 0, 3, 1.25, 1e-4, 0),  # within the tolerance at s
+        ([1e-3, 1e-5], line, 0, 3, 1.25, 1e-9, 0),  # beyond it: the segments around s
+        ([5e-3, 0.0], line, 0, 3, 3.0, 1e-9, 0),  # past the end: the last sample
+        ([5e-3, 0.0], line, 0, 2, 7.5, 1e-9, 0),  # an ended path, s beyond its end
+        ([5e-3, 0.0], line, 10, 13, 12.5, 1e-4, 0),  # an offset
+        ([1e-3, 1e-5], line, 0, 3, math.nan, 1e-4, 0),  # DPI
+        ([1e-3, 1e-5], line, 0, 3, math.nan, 1e-4, -50),  # DPI, nearest before the window
+        ([1e-3, 1e-5], line, 0, 3, math.nan, 1e-4, 99),  # ... and beyond it
+        ([2e-3, 1.0], line, 0, 3, 2.5, 1e-4, 0),  # a zero-length last segment
+        ([0.0], [[0.0]], 0, 0, 0.0, 1e-4, 0),  # one sample, one axis
+        ([0.0], [[0.0]], 0, 0, math.nan, 1e-4, 0),
+        ([1.0, 2.0, 3.0], line, 0, 3, 1.5, 1e-4, 0),  # ValueError in both (math.dist)
+        ([1.0, 2.0], line, 0, 3, 9.0, 1e-4, 0),  # IndexError in both
+        ([1.0, 2.0], [], 0, -1, math.nan, 1e-4, 0),
+        ([math.inf, 0.0], line, 0, 3, 1.5, 1e-4, 0),
+        ([math.nan, 0.0], line, 0, 3, math.nan, 1e-4, 0),
+        ((1e-3, 1e-5), [tuple(x) for x in line], 0, 3, 1.5, 1e-9, 0),  # tuples
+    ]:
+        check_path_distance(q, samples, offset, end, s, tolerance, near)
+
+
+@pytest.mark.parametrize("method", ["ali", "ali-paper", "dpi"])
+def test_stops_with_the_python_diagnostics_report_the_same_bits(method, monkeypatch):
+    # whole stops (corpus, an ended path, invalid and late samples) with the stopper's
+    # compiled diagnostics and with the Python ones: every StepInfo the same, to the bit
+    import pathstop.stopper as stopper_module
+
+    assert stopper_module.COMPILED_STEP is (not ali_compiled.PURE_PYTHON)
+
+    def run(case, seed):
+        rng = np.random.default_rng(seed)
+        stopper = pathstop.Stopper(case.limits, method, path_tolerance=1e-6)
+        q = case.q_desired
+        infos = []
+        for k in range(q.shape[0] + 400):
+            if k == case.trigger:
+                stopper.trigger()
+            if k == case.trigger + 2 and seed % 2:
+                stopper.end_path()
+            row = q[min(k, q.shape[0] - 1)].copy()
+            if k > case.trigger and rng.random() < 0.03:
+                row[0] = math.nan
+            elif k > case.trigger and rng.random() < 0.03:
+                row = q[k - 1].copy()  # a repeat: late while the desired moves
+            stopper.update(row)
+            infos.append(stopper.last_step)
+            if stopper.state is pathstop.StopperState.STOPPED and k > case.trigger + 3:
+                break
+        return infos
+
+    def fields(info):
+        return (
+            info.k,
+            bits(info.s),
+            info.status,
+            info.flags,
+            bits(info.path_distance),
+            bits(info.desired_ratio),
+        )
+
+    cases = corpus.generate(30, seed=9)
+    with_compiled = [run(case, seed) for seed, case in enumerate(cases)]
+    monkeypatch.setattr(stopper_module, "_desired_ratio", stopper_module.desired_ratio)
+    monkeypatch.setattr(stopper_module, "_path_distance", stopper_module.path_distance)
+    with_python = [run(case, seed) for seed, case in enumerate(cases)]
+    for seed, (a, b) in enumerate(zip(with_compiled, with_python)):
+        assert [fields(x) for x in a] == [fields(x) for x in b], seed
+    infos = [info for run_infos in with_python for info in run_infos]
+    assert any(info.path_distance > 1e-6 for info in infos)  # the segments were searched
+    assert any(info.flags & pathstop.StepFlags.PAST_PATH_END for info in infos)
+    assert any(info.flags & pathstop.StepFlags.LATE_SAMPLE for info in infos)
+
+
+# ------------------------------------------------------------------------------------------------
 # whole stops, side by side
 
 

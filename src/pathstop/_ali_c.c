@@ -5,7 +5,8 @@
  * src/pathstop/curve.py (quintic segments, SegmentCache), the reduced acceleration limit of
  * src/pathstop/final_stop.py and the per-axis stop of src/pathstop/methods/axis_stop.py, made to
  * give the SAME BITS as the Python reference: every command q, every s and every StepOutcome
- * field, every step. method.py is the
+ * field, every step. The two diagnostics the stopper computes every cycle, desired_ratio and
+ * path_distance of src/pathstop/stopper.py, are here too, with the same bits. method.py is the
  * readable reference and documents the method (the stages named below are those of
  * its module docstring, the equation numbers those of the paper); this file follows it function
  * by function, in the same floating-point operation order:
@@ -3545,6 +3546,378 @@ mod_axis_stop_velocities(PyObject *module, PyObject *const *args, Py_ssize_t nar
     }
 }
 
+/* -- the stopper's diagnostics of every step (pathstop.stopper) ------------------------------ */
+
+static PyObject *py_dist; /* math.dist */
+
+/* the items of a list or tuple (borrowed), or a new list of any other sequence in *owned */
+static PyObject **
+row_items(PyObject *row, Py_ssize_t *size, PyObject **owned)
+{
+    *owned = NULL;
+    if (!PyList_CheckExact(row) && !PyTuple_CheckExact(row)) {
+        *owned = PySequence_Fast(row, "a sample must be a sequence");
+        if (*owned == NULL) {
+            return NULL;
+        }
+        row = *owned;
+    }
+    *size = PySequence_Fast_GET_SIZE(row);
+    return PySequence_Fast_ITEMS(row);
+}
+
+/* the first n values of items into out */
+static int
+row_values(PyObject **items, Py_ssize_t n, double *out)
+{
+    Py_ssize_t i;
+    for (i = 0; i < n; i++) {
+        PyObject *x = items[i];
+        if (PyFloat_CheckExact(x)) {
+            out[i] = PyFloat_AS_DOUBLE(x);
+        }
+        else {
+            out[i] = PyFloat_AsDouble(x);
+            if (out[i] == -1.0 && PyErr_Occurred()) {
+                return -1;
+            }
+        }
+    }
+    return 0;
+}
+
+/* samples[i] with Python's indexing (a negative i counts from the end), borrowed */
+static PyObject *
+list_item(PyObject *samples, long long i)
+{
+    Py_ssize_t len = PyList_GET_SIZE(samples);
+    if (i < 0) {
+        i += len;
+    }
+    if (i < 0 || i >= len) {
+        PyErr_SetString(PyExc_IndexError, "list index out of range");
+        return NULL;
+    }
+    return PyList_GET_ITEM(samples, (Py_ssize_t)i);
+}
+
+/* desired_ratio(samples, abar, jbar, vbar): pathstop.stopper.desired_ratio, the same bits.
+   Over the axes of zip(d0, d1, d2, d3, abar, jbar) (the shortest of them), then, with vbar, of
+   zip(d0, d1, vbar), as the Python loops run. */
+static PyObject *
+mod_desired_ratio(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
+{
+    PyObject *samples, *rows[4], *owned[6] = {NULL, NULL, NULL, NULL, NULL, NULL}, **items[6];
+    PyObject *result = NULL;
+    Py_ssize_t len, size[6], i, n, nv = 0;
+    int with_vbar, k;
+    if (nargs != 4) {
+        PyErr_SetString(PyExc_TypeError, "desired_ratio(samples, abar, jbar, vbar) takes 4 "
+                                         "arguments");
+        return NULL;
+    }
+    samples = args[0];
+    if (!PyList_Check(samples)) {
+        PyErr_SetString(PyExc_TypeError, "samples must be a list");
+        return NULL;
+    }
+    len = PyList_GET_SIZE(samples);
+    if (len == 0) {
+        PyErr_SetString(PyExc_IndexError, "list index out of range");
+        return NULL;
+    }
+    /* d0 = samples[-1], d1 = samples[-2] (or d0), d2 = samples[-3] (or d1), d3 = ... */
+    rows[0] = PyList_GET_ITEM(samples, len - 1);
+    for (k = 1; k < 4; k++) {
+        rows[k] = len > k ? PyList_GET_ITEM(samples, len - 1 - k) : rows[k - 1];
+    }
+    with_vbar = args[3] != Py_None;
+    for (k = 0; k < 6; k++) {
+        PyObject *seq = k < 4 ? rows[k] : args[k - 3];
+        items[k] = row_items(seq, &size[k], &owned[k]);
+        if (items[k] == NULL) {
+            goto done;
+        }
+    }
+    n = size[0];
+    for (k = 1; k < 6; k++) {
+        n = size[k] < n ? size[k] : n;
+    }
+    {
+        PyObject *vowned = NULL, **vitems = NULL;
+        Py_ssize_t vsize = 0, m = size[0];
+        double d[4][m + 1], abar[n + 1], jbar[n + 1], vbar[m + 1];
+        double worst = 0.0, w, a, r;
+        if (with_vbar) {
+            vitems = row_items(args[3], &vsize, &vowned);
+            if (vitems == NULL) {
+                goto done;
+            }
+            nv = size[0] < size[1] ? size[0] : size[1];
+            nv = vsize < nv ? vsize : nv;
+        }
+        for (k = 0; k < 4; k++) {
+            /* d0 and d1 also for the velocities, of nv <= len(d0) axes */
+            if (row_values(items[k], k < 2 && nv > n ? nv : n, d[k]) < 0) {
+                Py_XDECREF(vowned);
+                goto done;
+            }
+        }
+        if (row_values(items[4], n, abar) < 0 || row_values(items[5], n, jbar) < 0 ||
+            (with_vbar && row_values(vitems, nv, vbar) < 0)) {
+            Py_XDECREF(vowned);
+            goto done;
+        }
+        Py_XDECREF(vowned);
+        for (i = 0; i < n; i++) {
+            w = d[1][i] - d[2][i];
+            a = (d[0][i] - d[1][i]) - w; /* a(k) = v(k) - v(k-1) */
+            r = py_div(fabs(a), abar[i]);
+            if (r > worst) {
+                worst = r;
+            }
+            r = py_div(fabs(a - (w - (d[2][i] - d[3][i]))), jbar[i]); /* j(k) = a(k) - a(k-1) */
+            if (r > worst) {
+                worst = r;
+            }
+        }
+        for (i = 0; i < nv; i++) {
+            r = py_div(fabs(d[0][i] - d[1][i]), vbar[i]);
+            if (r > worst) {
+                worst = r;
+            }
+        }
+        if (!PyErr_Occurred()) {
+            result = PyFloat_FromDouble(worst);
+        }
+    }
+done:
+    for (k = 0; k < 6; k++) {
+        Py_XDECREF(owned[k]);
+    }
+    return result;
+}
+
+/* pathstop.path.point_to_segments(q, samples, first, last), with the row values read here */
+static int
+segments_distance(const double *q, Py_ssize_t nq, PyObject *samples, long long first,
+                  long long last, double *distance, long long *nearest)
+{
+    double best = INFINITY;
+    long long m, stop = last > first + 1 ? last : first + 1;
+    *nearest = first;
+    for (m = first; m < stop; m++) {
+        PyObject *ra = list_item(samples, m), *rb, *oa, *ob, **ia, **ib;
+        Py_ssize_t sa, sb, n, i;
+        double rr = 0.0, re = 0.0, ee = 0.0, t, d2;
+        if (ra == NULL) {
+            return -1;
+        }
+        rb = m < last ? list_item(samples, m + 1) : ra;
+        if (rb == NULL) {
+            return -1;
+        }
+        ia = row_items(ra, &sa, &oa);
+        if (ia == NULL) {
+            return -1;
+        }
+        ib = row_items(rb, &sb, &ob);
+        if (ib == NULL) {
+            Py_XDECREF(oa);
+            return -1;
+        }
+        n = nq < sa ? nq : sa;
+        n = sb < n ? sb : n;
+        {
+            double a[n + 1], b[n + 1];
+            int error = row_values(ia, n, a) < 0 || row_values(ib, n, b) < 0;
+            Py_XDECREF(oa);
+            Py_XDECREF(ob);
+            if (error) {
+                return -1;
+            }
+            for (i = 0; i < n; i++) {
+                double r = q[i] - a[i], e = b[i] - a[i];
+                rr += r * r;
+                re += r * e;
+                ee += e * e;
+            }
+        }
+        t = ee > 0.0 ? re / ee : 0.0;
+        t = t < 0.0 ? 0.0 : t > 1.0 ? 1.0 : t;
+        d2 = rr - t * (2.0 * re - t * ee);
+        if (d2 < best) {
+            best = d2;
+            *nearest = m;
+        }
+    }
+    *distance = best > 0.0 ? sqrt(best) : 0.0;
+    return 0;
+}
+
+static inline long long
+ll_min(long long a, long long b)
+{
+    return b < a ? b : a;
+}
+
+static inline long long
+ll_max(long long a, long long b)
+{
+    return b > a ? b : a;
+}
+
+/* math.dist(q, x) */
+static int
+call_dist(PyObject *q, PyObject *x, double *out)
+{
+    PyObject *argv[2] = {q, x};
+    PyObject *d = PyObject_Vectorcall(py_dist, argv, 2, NULL);
+    if (d == NULL) {
+        return -1;
+    }
+    *out = PyFloat_AsDouble(d);
+    Py_DECREF(d);
+    return (*out == -1.0 && PyErr_Occurred()) ? -1 : 0;
+}
+
+/* the tuple (d, nearest) */
+static PyObject *
+distance_result(double d, long long nearest)
+{
+    PyObject *out = PyTuple_New(2), *x;
+    if (out == NULL) {
+        return NULL;
+    }
+    if ((x = PyFloat_FromDouble(d)) == NULL) {
+        Py_DECREF(out);
+        return NULL;
+    }
+    PyTuple_SET_ITEM(out, 0, x);
+    if ((x = PyLong_FromLongLong(nearest)) == NULL) {
+        Py_DECREF(out);
+        return NULL;
+    }
+    PyTuple_SET_ITEM(out, 1, x);
+    return out;
+}
+
+/* path_distance(q, samples, offset, end, s, tolerance, near): pathstop.stopper.path_distance,
+   the same bits (math.dist itself for the distance to a point) */
+static PyObject *
+mod_path_distance(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
+{
+    PyObject *q, *samples, *qowned, **qitems;
+    long long offset, end, near, last, m, first, nearest = -1;
+    double s, tolerance, d;
+    Py_ssize_t nq;
+    if (nargs != 7) {
+        PyErr_SetString(PyExc_TypeError, "path_distance(q, samples, offset, end, s, tolerance, "
+                                         "near) takes 7 arguments");
+        return NULL;
+    }
+    q = args[0];
+    samples = args[1];
+    if (!PyList_Check(samples)) {
+        PyErr_SetString(PyExc_TypeError, "samples must be a list");
+        return NULL;
+    }
+    offset = PyLong_AsLongLong(args[2]);
+    if (offset == -1 && PyErr_Occurred()) {
+        return NULL;
+    }
+    end = PyLong_AsLongLong(args[3]);
+    if (end == -1 && PyErr_Occurred()) {
+        return NULL;
+    }
+    s = PyFloat_AsDouble(args[4]);
+    if (s == -1.0 && PyErr_Occurred()) {
+        return NULL;
+    }
+    tolerance = PyFloat_AsDouble(args[5]);
+    if (tolerance == -1.0 && PyErr_Occurred()) {
+        return NULL;
+    }
+    near = PyLong_AsLongLong(args[6]);
+    if (near == -1 && PyErr_Occurred()) {
+        return NULL;
+    }
+    last = end - offset;
+    if (s == s) {
+        if (py_floor(s, &m) < 0) {
+            return NULL;
+        }
+        if (m >= end) {
+            PyObject *x = list_item(samples, last);
+            if (x == NULL || call_dist(q, x, &d) < 0) {
+                return NULL;
+            }
+        }
+        else {
+            /* the polyline's point at s: a + f * (b - a) over zip(a, b) */
+            PyObject *ra = list_item(samples, m - offset), *rb, *oa, *ob, **ia, **ib, *point;
+            Py_ssize_t sa, sb, n, i;
+            double f = s - (double)m;
+            int error;
+            if (ra == NULL || (rb = list_item(samples, m + 1 - offset)) == NULL) {
+                return NULL;
+            }
+            if ((ia = row_items(ra, &sa, &oa)) == NULL) {
+                return NULL;
+            }
+            if ((ib = row_items(rb, &sb, &ob)) == NULL) {
+                Py_XDECREF(oa);
+                return NULL;
+            }
+            n = sb < sa ? sb : sa;
+            {
+                double a[n + 1], b[n + 1];
+                error = row_values(ia, n, a) < 0 || row_values(ib, n, b) < 0;
+                Py_XDECREF(oa);
+                Py_XDECREF(ob);
+                point = error ? NULL : PyTuple_New(n);
+                if (point == NULL) {
+                    return NULL;
+                }
+                for (i = 0; i < n; i++) {
+                    PyObject *x = PyFloat_FromDouble(a[i] + f * (b[i] - a[i]));
+                    if (x == NULL) {
+                        Py_DECREF(point);
+                        return NULL;
+                    }
+                    PyTuple_SET_ITEM(point, i, x);
+                }
+            }
+            error = call_dist(q, point, &d) < 0;
+            Py_DECREF(point);
+            if (error) {
+                return NULL;
+            }
+        }
+        if (d <= tolerance) {
+            return distance_result(d, nearest);
+        }
+        first = ll_min(ll_max(m - 2 - offset, 0), last);
+        last = ll_min(ll_max(m + 3 - offset, first), last);
+    }
+    else {
+        first = ll_min(ll_max(near - 1 - offset, 0), last);
+        last = ll_min(first + 9, last);
+    }
+    if ((qitems = row_items(q, &nq, &qowned)) == NULL) {
+        return NULL;
+    }
+    {
+        double qv[nq + 1];
+        int error = row_values(qitems, nq, qv) < 0;
+        Py_XDECREF(qowned);
+        if (error || segments_distance(qv, nq, samples, first, last, &d, &nearest) < 0) {
+            return NULL;
+        }
+    }
+    return distance_result(d, nearest + offset);
+}
+
 static PyMethodDef module_methods[] = {
     {"segment", (PyCFunction)(void (*)(void))mod_segment, METH_FASTCALL,
      "segment(path, m): pathstop.curve.segment as the compiled core computes it."},
@@ -3555,6 +3928,11 @@ static PyMethodDef module_methods[] = {
      METH_FASTCALL,
      "axis_stop_velocities(v1, a1, acc, jerk): pathstop.methods.axis_stop's, as the compiled "
      "core computes it."},
+    {"desired_ratio", (PyCFunction)(void (*)(void))mod_desired_ratio, METH_FASTCALL,
+     "desired_ratio(samples, abar, jbar, vbar): pathstop.stopper.desired_ratio, compiled."},
+    {"path_distance", (PyCFunction)(void (*)(void))mod_path_distance, METH_FASTCALL,
+     "path_distance(q, samples, offset, end, s, tolerance, near): "
+     "pathstop.stopper.path_distance, compiled."},
     {NULL, NULL, 0, NULL},
 };
 
@@ -3614,8 +3992,10 @@ PyInit__ali_c(void)
     py_reduced_limit = import_attr("pathstop.final_stop", "reduced_acceleration_limit");
     py_reduced_limits = import_attr("pathstop.final_stop", "reduced_acceleration_limits");
     py_ramp_down_loss = import_attr("pathstop.methods.axis_stop", "_ramp_down_loss");
+    py_dist = import_attr("math", "dist");
     if (kind_acc == NULL || kind_jerk == NULL || py_steps_for_ratio == NULL ||
-        py_reduced_limit == NULL || py_reduced_limits == NULL || py_ramp_down_loss == NULL) {
+        py_reduced_limit == NULL || py_reduced_limits == NULL || py_ramp_down_loss == NULL ||
+        py_dist == NULL) {
         return NULL;
     }
     /* StepOutcome is a NamedTuple: a tuple subclass without instance dict; it is allocated as

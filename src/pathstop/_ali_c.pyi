@@ -90,3 +90,19 @@ def axis_stop_velocities(
     v1: Sequence[float], a1: Sequence[float], acc: Sequence[float], jerk: Sequence[float]
 ) -> list[float]:
     """:func:`pathstop.methods.axis_stop.axis_stop_velocities` as computed here."""
+
+def desired_ratio(
+    samples: list[list[float]], abar: list[float], jbar: list[float], vbar: list[float] | None
+) -> float:
+    """:func:`pathstop.stopper.desired_ratio` as computed here."""
+
+def path_distance(
+    q: list[float],
+    samples: list[list[float]],
+    offset: int,
+    end: int,
+    s: float,
+    tolerance: float,
+    near: int,
+) -> tuple[float, int]:
+    """:func:`pathstop.stopper.path_distance` as computed here."""

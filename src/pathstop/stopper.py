@@ -12,6 +12,7 @@ from pathstop.errors import InvalidInputError
 from pathstop.final_stop import reduced_acceleration_limits
 from pathstop.limits import Limits
 from pathstop.methods import METHODS, AliOptions, check_options, make_method
+from pathstop.methods.ali.compiled import COMPILED_AVAILABLE, PURE_PYTHON
 from pathstop.methods.axis_stop import axis_stop_velocities, stop_keeps_range
 from pathstop.methods.base import StepLimits, velocity_and_acceleration, violates
 from pathstop.path import KEEP_BEHIND, DesiredPath, point_to_segments
@@ -84,6 +85,84 @@ def _plain_reach(per_step_limit: float, margin: float) -> float:
     return reach
 
 
+def desired_ratio(
+    samples: list[list[float]], abar: list[float], jbar: list[float], vbar: list[float] | None
+) -> float:
+    """Largest ``|a|/abar``, ``|j|/jbar`` (``|v|/vbar``) of the newest of ``samples``.
+
+    Backward differences of the last four samples (fewer repeat the oldest of them). Every
+    cycle computes it: the compiled core has the same, bit for bit (``COMPILED_STEP``).
+    """
+    d0 = samples[-1]
+    d1 = samples[-2] if len(samples) >= 2 else d0
+    d2 = samples[-3] if len(samples) >= 3 else d1
+    d3 = samples[-4] if len(samples) >= 4 else d2
+    worst = 0.0
+    for x0, x1, x2, x3, a_limit, j_limit in zip(d0, d1, d2, d3, abar, jbar):
+        w = x1 - x2
+        a = (x0 - x1) - w  # a(k) = v(k) - v(k-1)
+        r = abs(a) / a_limit
+        if r > worst:
+            worst = r
+        r = abs(a - (w - (x2 - x3))) / j_limit  # j(k) = a(k) - a(k-1)
+        if r > worst:
+            worst = r
+    if vbar is not None:
+        for x0, x1, limit in zip(d0, d1, vbar):
+            r = abs(x0 - x1) / limit
+            if r > worst:
+                worst = r
+    return worst
+
+
+def path_distance(
+    q: list[float],
+    samples: list[list[float]],
+    offset: int,
+    end: int,
+    s: float,
+    tolerance: float,
+    near: int,
+) -> tuple[float, int]:
+    """Distance [rad] of ``q`` from the polyline through ``samples``, and its nearest segment.
+
+    ``samples[i]`` is sample ``offset + i``, ``end`` the last sample of the path. With a path
+    parameter ``s``: the distance to the polyline's point at ``s`` if that is within
+    ``tolerance`` (the segment is then ``-1``: none was searched), else the distance to the
+    nearest of the segments from ``floor(s) - 2`` to ``floor(s) + 3``. With ``s`` NaN: the
+    nearest of the nine segments from ``near - 1``. The segment is an absolute sample index.
+    Every braking cycle computes it: the compiled core has the same, bit for bit.
+    """
+    last = end - offset
+    if s == s:
+        m = math.floor(s)
+        if m >= end:
+            d = math.dist(q, samples[last])
+        else:
+            f = s - m
+            d = math.dist(
+                q, [a + f * (b - a) for a, b in zip(samples[m - offset], samples[m + 1 - offset])]
+            )
+        if d <= tolerance:
+            return d, -1
+        first = min(max(m - 2 - offset, 0), last)
+        d, nearest = point_to_segments(q, samples, first, min(max(m + 3 - offset, first), last))
+    else:
+        first = min(max(near - 1 - offset, 0), last)
+        d, nearest = point_to_segments(q, samples, first, min(first + 9, last))
+    return d, nearest + offset
+
+
+COMPILED_STEP = COMPILED_AVAILABLE and not PURE_PYTHON
+"""The stopper computes :func:`desired_ratio` and :func:`path_distance` in the compiled core
+(``pathstop._ali_c``, the same bits), else with the functions here (``PATHSTOP_PURE_PYTHON``)."""
+
+if COMPILED_STEP:
+    from pathstop._ali_c import desired_ratio as _desired_ratio
+    from pathstop._ali_c import path_distance as _path_distance
+else:
+    _desired_ratio, _path_distance = desired_ratio, path_distance
+
 _REAL_TYPES = (int, float, np.integer, np.floating)  # what a sample's entries may be
 _new_tuple = tuple.__new__
 _FLOAT64 = np.dtype(np.float64)
@@ -105,6 +184,10 @@ _F_LATE_SAMPLE = StepFlags.LATE_SAMPLE.value
 _F_RANGE_STOP = StepFlags.RANGE_STOP.value
 _F_LEFT_PATH = StepFlags.LEFT_PATH.value
 _NO_FLAGS = StepFlags.NONE
+_F_STATUS = (
+    _F_INFEASIBLE | _F_INVALID_SAMPLE | _F_LATE_SAMPLE | _F_PAST_PATH_END | _F_OFF_PATH
+)  # the flags that set the status of a braking or held step
+_FLAGS = tuple(flags_of(bits) for bits in range(256))  # flags_of without its call
 _BRAKING = StopperState.BRAKING
 _FOLLOWING = StopperState.FOLLOWING
 _STOPPED = StopperState.STOPPED
@@ -441,7 +524,12 @@ class Stopper:
                     f"the first sample must be finite with shape ({self._n},), got {q_d_k!r}"
                 )
             bits = _F_INVALID_SAMPLE
-        elif samples and sample == self._previous() and self._moving():
+        elif (
+            samples
+            and sample == (self._received if self._predicted_newest else samples[-1])
+            and self._moving()
+        ):
+            # a repeat of the last sample taken (not of its extrapolation)
             bits = _F_LATE_SAMPLE
         elif self._predicted_newest and sample != self._received and self._delayed(sample):
             # the sample of the cycle before, arriving one cycle late: it replaces its
@@ -452,8 +540,7 @@ class Stopper:
             sample = path.predicted()
         else:
             self._predicted_newest = False
-            if self._path_end is None and sample is not None:
-                self._received = sample
+            self._received = sample
         if bits:
             self._ignored += 1
             if self._ignored > MAX_BRIDGED_SAMPLES:
@@ -474,7 +561,11 @@ class Stopper:
             self._check_resolution(sample)
             self._check_range(sample)
             self._q1 = self._q2 = self._q3 = sample
-        ratio = 0.0 if self._path_end is not None else self._desired_ratio()
+        ratio = (
+            0.0
+            if self._path_end is not None
+            else _desired_ratio(samples, self._abar, self._jbar, self._vbar_limit)
+        )
         if ratio > OVER_LIMIT:
             bits |= _F_DESIRED_OVER_LIMITS
         if self._state is _FOLLOWING and not self._trigger_pending:
@@ -518,7 +609,16 @@ class Stopper:
             q, s, active, iterations, feasible, status, on_path = self._brake(k)
             if not on_path:
                 bits |= _F_LEFT_PATH
-            distance, off_path = self._path_distance(q)
+            # the estimated distance from the path (past the end of an ended path, from its
+            # last sample); off the path only beyond the tolerance and the samples' bend
+            tolerance = self.path_tolerance
+            last_index = k if self._path_end is None else self._path_end[0]
+            distance, nearest = _path_distance(
+                q, path.samples, path.offset, last_index, s, tolerance, self._near
+            )
+            if s != s:
+                self._near = nearest  # without a path parameter: where to look next step
+            off_path = distance > tolerance and self._off_path(distance, nearest, last_index)
         if self._range_stop:
             bits |= _F_RANGE_STOP
         if not feasible:
@@ -530,18 +630,19 @@ class Stopper:
             end_q, direction = end[1], end[2]
             if sum((a - b) * d for a, b, d in zip(q, end_q, direction)) > 0.0:
                 bits |= _F_PAST_PATH_END
-        if not feasible:
-            status = _S_INFEASIBLE
-        elif bits & (_F_INVALID_SAMPLE | _F_LATE_SAMPLE):
-            status = _S_INVALID_SAMPLE
-        elif bits & _F_PAST_PATH_END:
-            status = _S_PATH_END
-        elif bits & _F_OFF_PATH and status is not _S_STOPPED:
-            status = _S_OFF_PATH
+        if bits & _F_STATUS:  # the first of them that holds names the step
+            if bits & _F_INFEASIBLE:
+                status = _S_INFEASIBLE
+            elif bits & (_F_INVALID_SAMPLE | _F_LATE_SAMPLE):
+                status = _S_INVALID_SAMPLE
+            elif bits & _F_PAST_PATH_END:
+                status = _S_PATH_END
+            elif status is not _S_STOPPED:  # off the path
+                status = _S_OFF_PATH
         # StepInfo(...) without its Python-level __new__ (the hot path of a braking cycle)
         info = _new_tuple(
             StepInfo,
-            (k, s, status, active, iterations, feasible, distance, ratio, flags_of(bits)),
+            (k, s, status, active, iterations, feasible, distance, ratio, _FLAGS[bits]),
         )
         self._q3, self._q2, self._q1 = self._q2, self._q1, q
         self._last = info
@@ -590,7 +691,7 @@ class Stopper:
         self._path.extend_tail(tail, rows.shape[0])
         k = self._path.newest
         self._s = float(k)
-        ratio = self._desired_ratio()
+        ratio = _desired_ratio(self._path.samples, self._abar, self._jbar, self._vbar_limit)
         bits = _F_DESIRED_OVER_LIMITS if ratio > OVER_LIMIT else 0
         self._last = StepInfo(k, float(k), _S_FOLLOWING, None, 0, True, 0.0, ratio, flags_of(bits))
 
@@ -614,10 +715,6 @@ class Stopper:
         rest_speed = np.array(self._rest_speed)
         rest_jerk = np.array(self._rest_jerk)
         return bool(np.any((np.abs(v1) > rest_speed) | (np.abs(v1 + a1) > rest_jerk)))
-
-    def _previous(self) -> list[float]:
-        """The sample a repeat would repeat: the last one taken (not its extrapolation)."""
-        return self._received if self._predicted_newest else self._path.samples[-1]
 
     def _delayed(self, sample: list[float]) -> bool:
         """True if ``sample`` is the one the newest (predicted) sample of the path stands for.
@@ -657,31 +754,6 @@ class Stopper:
                 return True
         return False
 
-    def _desired_ratio(self) -> float:
-        """Largest ``|a|/abar``, ``|j|/jbar`` (``|v|/vbar``) of the newest sample of the path."""
-        samples = self._path.samples
-        d0 = samples[-1]
-        d1 = samples[-2] if len(samples) >= 2 else d0
-        d2 = samples[-3] if len(samples) >= 3 else d1
-        d3 = samples[-4] if len(samples) >= 4 else d2
-        worst = 0.0
-        for x0, x1, x2, x3, abar, jbar in zip(d0, d1, d2, d3, self._abar, self._jbar):
-            w = x1 - x2
-            a = (x0 - x1) - w  # a(k) = v(k) - v(k-1)
-            r = abs(a) / abar
-            if r > worst:
-                worst = r
-            r = abs(a - (w - (x2 - x3))) / jbar  # j(k) = a(k) - a(k-1)
-            if r > worst:
-                worst = r
-        vbar = self._vbar_limit
-        if vbar is not None:
-            for x0, x1, limit in zip(d0, d1, vbar):
-                r = abs(x0 - x1) / limit
-                if r > worst:
-                    worst = r
-        return worst
-
     def _check_range(self, sample: list[float]) -> None:
         """Reject a first sample outside the position limits."""
         for axis, (x, low, high) in enumerate(zip(sample, self._low, self._high)):
@@ -717,50 +789,22 @@ class Stopper:
                 return False
         return True
 
-    def _path_distance(self, q: list[float]) -> tuple[float, bool]:
-        """Estimated distance [rad] of the command ``q`` from the received path, and if it is off.
+    def _off_path(self, d: float, nearest: int, end: int) -> bool:
+        """True if the distance ``d`` (beyond :attr:`path_tolerance`) is off the path.
 
-        With a path parameter: the distance to the polyline's point at ``s`` if that is within
-        :attr:`path_tolerance`, else the distance to the nearest of the segments around ``s``.
-        Without (DPI): the nearest of the segments around the nearest one of the step before.
-        Past the end of a path that ended, its last sample is its last point. Off the path:
-        farther than :attr:`path_tolerance` plus a quarter of the largest second difference of
-        the samples from two before the nearest segment to two after it (a curve through the
-        samples, shaped by them, runs up to about an eighth of it from their polyline: the
-        samples do not say where the path runs between).
+        Farther than :attr:`path_tolerance` plus a quarter of the largest second difference
+        of the samples from two before the ``nearest`` segment to two after it, up to ``end``
+        (a curve through the samples, shaped by them, runs up to about an eighth of it from
+        their polyline: the samples do not say where the path runs between).
         """
         path = self._path
         samples = path.samples
-        offset = path.offset
-        end = path.newest if self._path_end is None else self._path_end[0]
-        last = end - offset
-        s = self._s
-        tolerance = self.path_tolerance
-        if s == s:
-            m = math.floor(s)
-            if m >= end:
-                d = math.dist(q, samples[last])
-            else:
-                f = s - m
-                d = math.dist(
-                    q,
-                    [a + f * (b - a) for a, b in zip(samples[m - offset], samples[m + 1 - offset])],
-                )
-            if d <= tolerance:
-                return d, False
-            first = min(max(m - 2 - offset, 0), last)
-            d, nearest = point_to_segments(q, samples, first, min(max(m + 3 - offset, first), last))
-        else:
-            first = min(max(self._near - 1 - offset, 0), last)
-            d, nearest = point_to_segments(q, samples, first, min(first + 9, last))
-            self._near = nearest + offset
-        if d <= tolerance:
-            return d, False
+        nearest -= path.offset
         bend = 0.0
-        for i in range(max(nearest - 2, 1), min(nearest + 3, last)):
+        for i in range(max(nearest - 2, 1), min(nearest + 3, end - path.offset)):
             a, b, c = samples[i - 1], samples[i], samples[i + 1]
             bend = max(bend, math.sqrt(sum((x - 2.0 * y + z) ** 2 for x, y, z in zip(a, b, c))))
-        return d, d > tolerance + 0.25 * bend
+        return d > self.path_tolerance + 0.25 * bend
 
     def _extrapolated(self, m: int) -> list[float]:
         """Sample ``m`` past the path's end.

@@ -7,7 +7,8 @@ same commands, path parameters and :class:`~pathstop.methods.base.StepOutcome` f
 step -- at a fraction of the cost per step. ``"ali"`` in :data:`pathstop.methods.METHODS` is
 :class:`AliCompiled` when the extension imports, else :class:`~pathstop.methods.ali.Ali`;
 setting the environment variable ``PATHSTOP_PURE_PYTHON=1`` before :mod:`pathstop` is imported
-forces the Python class. :data:`ALI_COMPILED` tells which one ``"ali"`` is.
+forces the Python class (and the stopper's Python diagnostics, ``pathstop.stopper.COMPILED_STEP``).
+:data:`ALI_COMPILED` tells which one ``"ali"`` is.
 
 An :class:`AliCompiled` runs with the same :class:`~pathstop.methods.ali.options.AliOptions`
 and :class:`~pathstop.methods.ali.tuning.Tuning` as the reference and passes them to the core
