@@ -342,10 +342,53 @@ def test_path_distance_edge_inputs():
         check_path_distance(q, samples, offset, end, s, tolerance, near)
 
 
+def test_plain_sample_is_what_the_stopper_reads_or_none():
+    rng = np.random.default_rng(300)
+    for n_axes in (1, 6, 12):
+        reader = pathstop.Stopper(
+            pathstop.Limits.from_per_step([1e-3] * n_axes, [1e-4] * n_axes)
+        )._read_sample
+        wide = rng.normal(0, 1, (3, 2 * n_axes))
+        plain = [
+            rng.normal(0, 1, n_axes),
+            np.array([-0.0] + [5e-324] * (n_axes - 1)),
+            np.array([1.7976931348623157e308] * n_axes),  # finite, the sum overflows
+            wide[1, ::2],  # strided
+            wide[:, 0][:1].repeat(n_axes),
+            np.broadcast_to(np.float64(0.25), (n_axes,)),  # read-only, stride 0
+        ]
+        for q in plain:
+            got = _ali_c.plain_sample(q, n_axes)
+            assert type(got) is list and all(type(x) is float for x in got)
+            assert [bits(x) for x in got] == [bits(x) for x in reader(q)]
+            assert [bits(x) for x in got] == [bits(x) for x in q.tolist()]
+        others = [
+            np.full(n_axes, np.nan),
+            np.concatenate([np.zeros(n_axes - 1), [np.inf]]),
+            np.zeros(n_axes + 1),
+            np.zeros((1, n_axes)),
+            np.zeros(n_axes, np.float32),
+            np.zeros(n_axes, ">f8"),
+            np.zeros(n_axes, np.int64),
+            np.zeros(n_axes).view(np.recarray),  # a subclass
+            np.zeros(n_axes).tolist(),
+            tuple(np.zeros(n_axes)),
+            "x" * n_axes,
+            None,
+        ]
+        for q in others:
+            assert _ali_c.plain_sample(q, n_axes) is None, q
+    # the stopper reads the rest itself: the same commands and steps either way
+    assert pathstop.stopper._plain_sample is (
+        _ali_c.plain_sample if pathstop.stopper.COMPILED_STEP else pathstop.stopper._no_plain_sample
+    )
+
+
 @pytest.mark.parametrize("method", ["ali", "ali-paper", "dpi"])
 def test_stops_with_the_python_diagnostics_report_the_same_bits(method, monkeypatch):
     # whole stops (corpus, an ended path, invalid and late samples) with the stopper's
-    # compiled diagnostics and with the Python ones: every StepInfo the same, to the bit
+    # compiled diagnostics and sample reading and with the Python ones: every command and
+    # StepInfo the same, to the bit
     import pathstop.stopper as stopper_module
 
     assert stopper_module.COMPILED_STEP is (not ali_compiled.PURE_PYTHON)
@@ -365,14 +408,15 @@ def test_stops_with_the_python_diagnostics_report_the_same_bits(method, monkeypa
                 row[0] = math.nan
             elif k > case.trigger and rng.random() < 0.03:
                 row = q[k - 1].copy()  # a repeat: late while the desired moves
-            stopper.update(row)
-            infos.append(stopper.last_step)
+            infos.append((stopper.update(row).tobytes(), stopper.last_step))
             if stopper.state is pathstop.StopperState.STOPPED and k > case.trigger + 3:
                 break
         return infos
 
-    def fields(info):
+    def fields(step):
+        command, info = step
         return (
+            command,
             info.k,
             bits(info.s),
             info.status,
@@ -385,10 +429,11 @@ def test_stops_with_the_python_diagnostics_report_the_same_bits(method, monkeypa
     with_compiled = [run(case, seed) for seed, case in enumerate(cases)]
     monkeypatch.setattr(stopper_module, "_desired_ratio", stopper_module.desired_ratio)
     monkeypatch.setattr(stopper_module, "_path_distance", stopper_module.path_distance)
+    monkeypatch.setattr(stopper_module, "_plain_sample", stopper_module._no_plain_sample)
     with_python = [run(case, seed) for seed, case in enumerate(cases)]
     for seed, (a, b) in enumerate(zip(with_compiled, with_python)):
         assert [fields(x) for x in a] == [fields(x) for x in b], seed
-    infos = [info for run_infos in with_python for info in run_infos]
+    infos = [info for run_infos in with_python for _, info in run_infos]
     assert any(info.path_distance > 1e-6 for info in infos)  # the segments were searched
     assert any(info.flags & pathstop.StepFlags.PAST_PATH_END for info in infos)
     assert any(info.flags & pathstop.StepFlags.LATE_SAMPLE for info in infos)

@@ -6,7 +6,8 @@
  * src/pathstop/final_stop.py and the per-axis stop of src/pathstop/methods/axis_stop.py, made to
  * give the SAME BITS as the Python reference: every command q, every s and every StepOutcome
  * field, every step. The two diagnostics the stopper computes every cycle, desired_ratio and
- * path_distance of src/pathstop/stopper.py, are here too, with the same bits. method.py is the
+ * path_distance of src/pathstop/stopper.py, are here too, with the same bits, and the reading
+ * of a plain float64 sample (plain_sample). method.py is the
  * readable reference and documents the method (the stages named below are those of
  * its module docstring, the equation numbers those of the paper); this file follows it function
  * by function, in the same floating-point operation order:
@@ -3918,6 +3919,53 @@ mod_path_distance(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
     return distance_result(d, nearest + offset);
 }
 
+static PyObject *ndarray_type; /* numpy.ndarray */
+
+/* plain_sample(q_d_k, n): ``q_d_k.tolist()`` if q_d_k is a numpy.ndarray of native float64 and
+   shape (n,) with finite entries, else None (pathstop.stopper.Stopper._read_sample decides) */
+static PyObject *
+mod_plain_sample(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
+{
+    Py_buffer view;
+    Py_ssize_t n, i;
+    PyObject *out;
+    if (nargs != 2) {
+        PyErr_SetString(PyExc_TypeError, "plain_sample(q_d_k, n) takes 2 arguments");
+        return NULL;
+    }
+    n = PyLong_AsSsize_t(args[1]);
+    if (n == -1 && PyErr_Occurred()) {
+        return NULL;
+    }
+    if ((PyObject *)Py_TYPE(args[0]) != ndarray_type) {
+        Py_RETURN_NONE;
+    }
+    if (PyObject_GetBuffer(args[0], &view, PyBUF_RECORDS_RO) < 0) {
+        PyErr_Clear();
+        Py_RETURN_NONE;
+    }
+    if (view.ndim != 1 || view.shape[0] != n || view.itemsize != (Py_ssize_t)sizeof(double) ||
+        view.format == NULL || strcmp(view.format, "d") != 0) {
+        PyBuffer_Release(&view);
+        Py_RETURN_NONE;
+    }
+    {
+        double x[n + 1];
+        const char *at = (const char *)view.buf;
+        for (i = 0; i < n; i++) {
+            memcpy(&x[i], at + i * view.strides[0], sizeof(double));
+        }
+        PyBuffer_Release(&view);
+        for (i = 0; i < n; i++) {
+            if (!isfinite(x[i])) {
+                Py_RETURN_NONE;
+            }
+        }
+        out = list_from(x, n);
+    }
+    return out;
+}
+
 static PyMethodDef module_methods[] = {
     {"segment", (PyCFunction)(void (*)(void))mod_segment, METH_FASTCALL,
      "segment(path, m): pathstop.curve.segment as the compiled core computes it."},
@@ -3930,6 +3978,9 @@ static PyMethodDef module_methods[] = {
      "core computes it."},
     {"desired_ratio", (PyCFunction)(void (*)(void))mod_desired_ratio, METH_FASTCALL,
      "desired_ratio(samples, abar, jbar, vbar): pathstop.stopper.desired_ratio, compiled."},
+    {"plain_sample", (PyCFunction)(void (*)(void))mod_plain_sample, METH_FASTCALL,
+     "plain_sample(q_d_k, n): q_d_k.tolist() for a finite float64 array of shape (n,), else "
+     "None."},
     {"path_distance", (PyCFunction)(void (*)(void))mod_path_distance, METH_FASTCALL,
      "path_distance(q, samples, offset, end, s, tolerance, near): "
      "pathstop.stopper.path_distance, compiled."},
@@ -3993,9 +4044,10 @@ PyInit__ali_c(void)
     py_reduced_limits = import_attr("pathstop.final_stop", "reduced_acceleration_limits");
     py_ramp_down_loss = import_attr("pathstop.methods.axis_stop", "_ramp_down_loss");
     py_dist = import_attr("math", "dist");
+    ndarray_type = import_attr("numpy", "ndarray");
     if (kind_acc == NULL || kind_jerk == NULL || py_steps_for_ratio == NULL ||
         py_reduced_limit == NULL || py_reduced_limits == NULL || py_ramp_down_loss == NULL ||
-        py_dist == NULL) {
+        py_dist == NULL || ndarray_type == NULL) {
         return NULL;
     }
     /* StepOutcome is a NamedTuple: a tuple subclass without instance dict; it is allocated as

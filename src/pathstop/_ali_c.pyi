@@ -5,6 +5,7 @@ Built from ``_ali_c.c`` by ``setup.py`` where a C compiler exists; see
 """
 
 from collections.abc import Sequence
+from typing import Any
 
 from pathstop.methods.base import StepLimits, StepOutcome
 from pathstop.path import DesiredPath
@@ -106,3 +107,6 @@ def path_distance(
     near: int,
 ) -> tuple[float, int]:
     """:func:`pathstop.stopper.path_distance` as computed here."""
+
+def plain_sample(q_d_k: Any, n: int) -> list[float] | None:
+    """``q_d_k.tolist()`` for a finite native-float64 array of shape ``(n,)``, else ``None``."""

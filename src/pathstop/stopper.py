@@ -155,13 +155,22 @@ def path_distance(
 
 COMPILED_STEP = COMPILED_AVAILABLE and not PURE_PYTHON
 """The stopper computes :func:`desired_ratio` and :func:`path_distance` in the compiled core
-(``pathstop._ali_c``, the same bits), else with the functions here (``PATHSTOP_PURE_PYTHON``)."""
+(``pathstop._ali_c``, the same bits), and reads a plain float64 sample there, else with the
+functions here (``PATHSTOP_PURE_PYTHON``)."""
+
+
+def _no_plain_sample(q_d_k: Any, n: int) -> list[float] | None:
+    """Without the compiled core every sample is read by :meth:`Stopper._read_sample`."""
+    return None
+
 
 if COMPILED_STEP:
     from pathstop._ali_c import desired_ratio as _desired_ratio
     from pathstop._ali_c import path_distance as _path_distance
+    from pathstop._ali_c import plain_sample as _plain_sample
 else:
     _desired_ratio, _path_distance = desired_ratio, path_distance
+    _plain_sample = _no_plain_sample
 
 _REAL_TYPES = (int, float, np.integer, np.floating)  # what a sample's entries may be
 _new_tuple = tuple.__new__
@@ -512,7 +521,10 @@ class Stopper:
         the estimated distance of the command from the path and the desired's own use of the
         limits (``docs/stream-contract.md``).
         """
-        sample = self._read_sample(q_d_k)
+        # a finite float64 array of the right shape, read in C; anything else read here
+        sample = _plain_sample(q_d_k, self._n)
+        if sample is None:
+            sample = self._read_sample(q_d_k)
         path = self._path
         samples = path.samples
         bits = 0
