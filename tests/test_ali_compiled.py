@@ -342,6 +342,25 @@ def test_path_distance_edge_inputs():
         check_path_distance(q, samples, offset, end, s, tolerance, near)
 
 
+def test_an_extension_without_the_diagnostics_leaves_them_in_python():
+    # an extension built from an older source: the stopper imports and runs the Python ones
+    code = (
+        "import importlib, sys, types\n"
+        "import pathstop._ali_c as real, pathstop.stopper as st\n"
+        "old = types.ModuleType('pathstop._ali_c')\n"
+        "old.AliCore = real.AliCore\n"
+        "sys.modules['pathstop._ali_c'] = old\n"
+        "st = importlib.reload(st)\n"
+        "print(st.COMPILED_STEP, st._desired_ratio is st.desired_ratio,\n"
+        "      st._path_distance is st.path_distance, st._plain_sample is st._no_plain_sample)\n"
+    )
+    env = {**os.environ, "PATHSTOP_PURE_PYTHON": "0"}
+    out = subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
+    )
+    assert out.stdout.split() == ["False", "True", "True", "True"]
+
+
 def test_plain_sample_is_what_the_stopper_reads_or_none():
     rng = np.random.default_rng(300)
     for n_axes in (1, 6, 12):

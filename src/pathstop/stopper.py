@@ -153,24 +153,26 @@ def path_distance(
     return d, nearest + offset
 
 
-COMPILED_STEP = COMPILED_AVAILABLE and not PURE_PYTHON
-"""The stopper computes :func:`desired_ratio` and :func:`path_distance` in the compiled core
-(``pathstop._ali_c``, the same bits), and reads a plain float64 sample there, else with the
-functions here (``PATHSTOP_PURE_PYTHON``)."""
-
-
 def _no_plain_sample(q_d_k: Any, n: int) -> list[float] | None:
     """Without the compiled core every sample is read by :meth:`Stopper._read_sample`."""
     return None
 
 
-if COMPILED_STEP:
-    from pathstop._ali_c import desired_ratio as _desired_ratio
-    from pathstop._ali_c import path_distance as _path_distance
-    from pathstop._ali_c import plain_sample as _plain_sample
-else:
-    _desired_ratio, _path_distance = desired_ratio, path_distance
-    _plain_sample = _no_plain_sample
+_desired_ratio, _path_distance, _plain_sample = desired_ratio, path_distance, _no_plain_sample
+COMPILED_STEP = False
+"""The stopper computes :func:`desired_ratio` and :func:`path_distance` in the compiled core
+(``pathstop._ali_c``, the same bits), and reads a plain float64 sample there; else (without
+the extension, with ``PATHSTOP_PURE_PYTHON``) with the functions here."""
+if COMPILED_AVAILABLE and not PURE_PYTHON:
+    try:
+        from pathstop._ali_c import desired_ratio as _c_ratio
+        from pathstop._ali_c import path_distance as _c_distance
+        from pathstop._ali_c import plain_sample as _c_plain_sample
+    except ImportError:  # an extension built from an older source: the functions here
+        pass
+    else:
+        _desired_ratio, _path_distance, _plain_sample = _c_ratio, _c_distance, _c_plain_sample
+        COMPILED_STEP = True
 
 _REAL_TYPES = (int, float, np.integer, np.floating)  # what a sample's entries may be
 _new_tuple = tuple.__new__
