@@ -9,7 +9,7 @@ import pytest
 
 import pathstop
 from pathstop import AliOptions
-from pathstop.methods import make_method
+from pathstop.methods import ALI_COMPILED, make_method
 from pathstop.methods.ali.recoverable import PathDifferences, recoverable_braking
 
 RECOVERABLE = AliOptions(program_share=0.9)
@@ -62,9 +62,9 @@ def test_a_bend_received_ahead_limits_how_much_braking_builds_up():
     assert received < 0.5 * before < 1e-3
 
 
-def test_the_option_runs_the_python_reference():
+def test_the_option_runs_compiled_where_the_extension_exists():
     method = make_method("ali", RECOVERABLE)
-    assert getattr(method, "compiled", False) is False
+    assert getattr(method, "compiled", False) is ALI_COMPILED
 
 
 def test_a_stop_of_a_desired_at_its_full_limits_still_comes_to_rest():

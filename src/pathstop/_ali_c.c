@@ -27,7 +27,9 @@
  *
  * Segment coefficients are cached as SegmentCache caches them: by segment index, cleared when
  * path.revision changes, 32 oldest indices dropped when more than 64 are kept. A segment depends
- * only on received samples, so whether it comes from the cache never changes a result.
+ * only on received samples, so whether it comes from the cache never changes a result. The
+ * signed sample differences of stage 3b (recoverable.py) are cached as PathDifferences caches
+ * them: by sample index, cleared when path.revision changes and at reset.
  *
  * The Python class pathstop.methods.ali.compiled.AliCompiled derives from AliCore and
  * BrakingMethod; it passes the fields of AliOptions and Tuning (pathstop.methods.ali.options and
@@ -581,6 +583,130 @@ cache_get(SegCache *c, const PathView *p, long long m)
 }
 
 /* ---------------------------------------------------------------------------------------------
+ * signed sample differences (stage 3b, recoverable.py PathDifferences)
+ *
+ * Row m is c'(m) = q(m+1) - q(m), c''(m) = q(m+1) - 2 q(m) + q(m-1) and
+ * c'''(m) = q(m+1) - 3 q(m) + 3 q(m-1) - q(m-2), 3 n doubles. Kept in a window of consecutive
+ * indices from base, cleared when path.revision changes (and at reset) as PathDifferences
+ * keeps them; a row depends only on received samples, so whether it was cached never changes a
+ * result. The window starts anew at the lowest row asked for when it must move or grow (rows
+ * behind s are not asked for again). */
+
+typedef struct {
+    long long revision; /* PathDifferences._revision */
+    Py_ssize_t n;       /* axes the rows are sized for (0: none yet) */
+    long long base;     /* sample index of row 0 */
+    Py_ssize_t cap;     /* rows in the window */
+    double *rows;       /* cap * 3 n */
+    unsigned char *valid;
+} DiffCache;
+
+static void
+diff_init(DiffCache *c)
+{
+    memset(c, 0, sizeof(*c));
+    c->revision = -1;
+}
+
+static void
+diff_clear(DiffCache *c)
+{
+    if (c->valid != NULL) {
+        memset(c->valid, 0, (size_t)c->cap);
+    }
+}
+
+static void
+diff_free(DiffCache *c)
+{
+    PyMem_Free(c->rows);
+    PyMem_Free(c->valid);
+    c->rows = NULL;
+    c->valid = NULL;
+    c->cap = 0;
+    c->n = 0;
+}
+
+/* the row of sample m (3 n doubles) from the samples, as PathDifferences.at makes it */
+static int
+compute_differences(const PathView *p, long long m, double *out)
+{
+    Py_ssize_t i, n = p->n;
+    double q0[n], q1[n], q2[n], q3[n];
+    if (read_sample(p, m - 2, q0) < 0 || read_sample(p, m - 1, q1) < 0 ||
+        read_sample(p, m, q2) < 0 || read_sample(p, m + 1, q3) < 0) {
+        return -1;
+    }
+    for (i = 0; i < n; i++) {
+        out[i] = q3[i] - q2[i];
+        out[n + i] = (q3[i] - (2.0 * q2[i])) + q1[i];
+        out[2 * n + i] = ((q3[i] - (3.0 * q2[i])) + (3.0 * q1[i])) - q0[i];
+    }
+    return 0;
+}
+
+/* the rows lo <= m < hi (PathDifferences.at of each, in order), read by diff_row until the
+   next diff_fill */
+static int
+diff_fill(DiffCache *c, const PathView *p, long long lo, long long hi)
+{
+    long long m;
+    Py_ssize_t width = 3 * p->n;
+    if (hi <= lo) {
+        return 0;
+    }
+    if (p->revision != c->revision) {
+        diff_clear(c);
+        c->revision = p->revision;
+    }
+    if (c->n != p->n) {
+        diff_free(c);
+        c->n = p->n;
+    }
+    if (c->cap == 0 || lo < c->base || hi > c->base + (long long)c->cap) {
+        /* a new window from lo, with the rows already made that fall in it */
+        Py_ssize_t cap = (Py_ssize_t)(hi - lo) * 2 + 64;
+        double *rows = PyMem_Malloc(sizeof(double) * (size_t)cap * (size_t)width);
+        unsigned char *valid = PyMem_Calloc((size_t)cap, 1);
+        if (rows == NULL || valid == NULL) {
+            PyMem_Free(rows);
+            PyMem_Free(valid);
+            PyErr_NoMemory();
+            return -1;
+        }
+        for (m = lo; m < lo + (long long)cap; m++) {
+            long long old = m - c->base;
+            if (c->cap > 0 && old >= 0 && old < (long long)c->cap && c->valid[old]) {
+                memcpy(rows + (m - lo) * width, c->rows + old * width,
+                       sizeof(double) * (size_t)width);
+                valid[m - lo] = 1;
+            }
+        }
+        PyMem_Free(c->rows);
+        PyMem_Free(c->valid);
+        c->rows = rows;
+        c->valid = valid;
+        c->cap = cap;
+        c->base = lo;
+    }
+    for (m = lo; m < hi; m++) {
+        if (!c->valid[m - c->base]) {
+            if (compute_differences(p, m, c->rows + (m - c->base) * width) < 0) {
+                return -1;
+            }
+            c->valid[m - c->base] = 1;
+        }
+    }
+    return 0;
+}
+
+static inline const double *
+diff_row(const DiffCache *c, long long m)
+{
+    return c->rows + (size_t)(m - c->base) * 3 * (size_t)c->n;
+}
+
+/* ---------------------------------------------------------------------------------------------
  * the method's state */
 
 typedef struct {
@@ -626,8 +752,11 @@ typedef struct {
     int rest_newton_steps;    /* joint_newton_steps where the desired comes to rest */
     int rest_onset_ramp;      /* ... the joint-space ramp while each axis' own braking builds */
     int joint_range_newton_steps; /* the range linearised again where the joint ramp put s */
+    int has_program_share; /* AliOptions.program_share is not None: stage 3b runs */
+    double program_share;  /* ... the share of each limit the desired uses */
     /* state (the attributes of Ali) */
     SegCache cache;
+    DiffCache differences; /* Ali._differences */
     int has_hist; /* _s_hist is not None */
     double s_hist[3];
     double *capacities; /* the last capacity_window upward capacities, oldest first */
@@ -2466,6 +2595,331 @@ stays_straight: /* Ali._line_stays_straight */
 }
 
 /* Ali.step after the arguments are read: choose s(k) by steps 2-5 of ali.py's docstring */
+/* -- stage 3b: braking that can be held or eased off (recoverable.py) ---------------------- */
+
+#define BEYOND_GROWTH 1.5 /* _BEYOND_GROWTH: spacing of the points beyond the newest sample */
+#define BEYOND_REACH 1e7  /* _BEYOND_REACH: the farthest of them [samples] */
+#define BISECTIONS 12     /* _BISECTIONS */
+#define EASE_STEPS 100000 /* _EASE_STEPS: most steps the ease-off is followed */
+#define RECOVER_ROUNDING 1e-9 /* _ROUNDING: relative slack on the limits */
+
+/* math.ceil(x) as an integer, as py_floor */
+static int
+py_ceil(double x, long long *out)
+{
+    double c;
+    if (isnan(x)) {
+        set_error(PyExc_ValueError, "cannot convert float NaN to integer");
+        return -1;
+    }
+    if (isinf(x)) {
+        set_error(PyExc_OverflowError, "cannot convert float infinity to integer");
+        return -1;
+    }
+    c = ceil(x);
+    if (c >= BIG_INT) {
+        *out = (long long)BIG_INT;
+    }
+    else if (c <= -BIG_INT) {
+        *out = -(long long)BIG_INT;
+    }
+    else {
+        *out = (long long)c;
+    }
+    return 0;
+}
+
+/* what recoverable_braking's closures share */
+typedef struct {
+    DiffCache *diff;
+    const PathView *p;
+    Py_ssize_t n;
+    long long newest, first;
+    double s1, sigma1;
+    const double *jerk;               /* the jerk limits with the margin taken off */
+    const double *acc_top, *jerk_top; /* ... with the rounding slack on */
+    const double *slope, *bend;       /* |c'|, |c''| at the newest sample */
+    const double *shared_acc, *shared_jerk;
+    int n_far;                        /* the points beyond the newest sample: */
+    const double *far_m, *far_v, *far_a; /* where, and the bounds on |c'|, |c''| there */
+} Recovery;
+
+/* beyond(d): bounds on |c'| (v) and |c''| (a) d samples beyond the newest one; |c'''| is
+   shared_jerk */
+static void
+recovery_beyond(const Recovery *r, double d, double *v, double *a)
+{
+    Py_ssize_t i;
+    for (i = 0; i < r->n; i++) {
+        v[i] = py_min2((r->slope[i] + (r->bend[i] * d)) + (((0.5 * r->shared_jerk[i]) * d) * d),
+                       r->slope[i] + (r->shared_acc[i] * d));
+        a[i] = py_min2(r->shared_acc[i], r->bend[i] + (r->shared_jerk[i] * d));
+    }
+}
+
+/* _rests: the speed sigma covers letting go of b at the jerk limits on slopes steepest
+   (min(..., default=inf) over the axes with a slope) */
+static int
+rests(double sigma, double b, const double *steepest, const double *jerk, Py_ssize_t n)
+{
+    Py_ssize_t i;
+    double rate = INFINITY, need;
+    int any = 0;
+    for (i = 0; i < n; i++) {
+        if (steepest[i] > 0.0) {
+            double x = jerk[i] / steepest[i];
+            rate = any ? py_min2(rate, x) : x;
+            any = 1;
+        }
+    }
+    need = py_div(b * b, 2.0 * rate);
+    if (PyErr_Occurred()) {
+        return -1;
+    }
+    return sigma >= need;
+}
+
+/* holds(b): b held, then let go at rest, keeps every axis within its limits (1), or not (0) */
+static int
+recovery_holds(const Recovery *r, double b)
+{
+    Py_ssize_t i, n = r->n;
+    double sigma = r->sigma1 - b;
+    double s = r->s1 + sigma;
+    double s2 = sigma * sigma;
+    double steepest[n];
+    long long idx, count;
+    int exact;
+    for (i = 0; i < n; i++) {
+        steepest[i] = 0.0;
+    }
+    for (exact = 1; exact >= 0; exact--) {
+        count = exact ? r->newest - r->first : (long long)r->n_far;
+        for (idx = 0; idx < count; idx++) {
+            const double *v, *a, *j;
+            double m, x, rest, rt;
+            if (exact) {
+                v = diff_row(r->diff, r->first + idx);
+                a = v + n;
+                j = v + 2 * n;
+                m = (double)(r->first + idx);
+            }
+            else {
+                v = r->far_v + idx * n;
+                a = r->far_a + idx * n;
+                j = r->shared_jerk;
+                m = r->far_m[idx];
+            }
+            x = m - s;
+            if (x < -1.0) {
+                continue; /* behind the segment the command is on */
+            }
+            rest = s2 - ((2.0 * b) * x); /* sigma^2 when the command gets there */
+            if (rest <= 0.0) {
+                return rests(sigma, b, steepest, r->jerk, n);
+            }
+            rt = py_sqrt(rest);
+            for (i = 0; i < n; i++) {
+                if (fabs(v[i]) > steepest[i]) {
+                    steepest[i] = fabs(v[i]);
+                }
+            }
+            for (i = 0; i < n; i++) {
+                double q2, q3;
+                if (exact) {
+                    q2 = fabs((a[i] * rest) - (v[i] * b));
+                    q3 = fabs(((j[i] * rest) * rt) - (((3.0 * a[i]) * rt) * b));
+                }
+                else {
+                    q2 = (v[i] * b) + (a[i] * rest);
+                    q3 = ((j[i] * rest) * rt) + (((3.0 * a[i]) * rt) * b);
+                }
+                if (q2 > r->acc_top[i] || q3 > r->jerk_top[i]) {
+                    return 0;
+                }
+            }
+        }
+    }
+    return rests(sigma, b, steepest, r->jerk, n);
+}
+
+/* eases_off(b): b taken back as fast as the jerk limits allow keeps every axis within them */
+static int
+recovery_eases_off(const Recovery *r, double b)
+{
+    Py_ssize_t i, n = r->n;
+    double sigma = r->sigma1 - b;
+    double s = r->s1 + sigma;
+    long step;
+    for (step = 0; step < EASE_STEPS; step++) {
+        double bv[n], ba[n], row[3 * n], rate = INFINITY, s2;
+        const double *v, *a, *j;
+        long long m;
+        int exact;
+        if (b <= 0.0) {
+            return 1; /* coasting from here keeps the limits */
+        }
+        if (py_floor(s, &m) < 0) {
+            return -1;
+        }
+        if (m < r->newest) {
+            long long at = r->first > m ? r->first : m; /* max(m, first) */
+            if (at < r->newest) {
+                v = diff_row(r->diff, at);
+            }
+            else { /* a row past the received ones: the IndexError of PathDifferences.at */
+                if (compute_differences(r->p, at, row) < 0) {
+                    return -1;
+                }
+                v = row;
+            }
+            a = v + n;
+            j = v + 2 * n;
+            exact = 1;
+        }
+        else {
+            recovery_beyond(r, (double)(m - r->newest) + 1.0, bv, ba);
+            v = bv;
+            a = ba;
+            j = r->shared_jerk;
+            exact = 0;
+        }
+        s2 = sigma * sigma;
+        for (i = 0; i < n; i++) {
+            double q2, q3, room, j_lim = r->jerk[i];
+            if (exact) {
+                q2 = fabs((a[i] * s2) - (v[i] * b));
+                q3 = ((j[i] * s2) * sigma) - (((3.0 * a[i]) * sigma) * b); /* plus v * rate */
+                room = v[i] >= 0.0 ? j_lim - q3 : j_lim + q3;
+                if (fabs(q3) > j_lim) {
+                    return 0;
+                }
+            }
+            else {
+                q2 = (v[i] * b) + (a[i] * s2);
+                room = j_lim - (((j[i] * s2) * sigma) + (((3.0 * a[i]) * sigma) * b));
+            }
+            if (q2 > r->acc_top[i] || room < 0.0) {
+                return 0;
+            }
+            if (v[i] != 0.0) {
+                rate = py_min2(rate, room / fabs(v[i]));
+            }
+        }
+        b = py_max2(b - rate, 0.0);
+        sigma -= b;
+        if (sigma <= 0.0) {
+            return 0; /* at rest with the braking still on */
+        }
+        s += sigma;
+    }
+    return 0;
+}
+
+static int
+recovery_recoverable(const Recovery *r, double b)
+{
+    int held = recovery_holds(r, b);
+    return held != 0 ? held : recovery_eases_off(r, b);
+}
+
+/* recoverable_braking: the hardest deceleration <= braking whose state is recoverable, with
+   program_share and viable_margin as the margin, into *out */
+static int
+recoverable_braking(AliCore *self, const PathView *p, double s1, double sigma1, double braking,
+                    const Lim *lim, double *out)
+{
+    Py_ssize_t i, n = p->n;
+    long long newest = p->newest, offset = p->offset, first;
+    double keep = 1.0 - self->viable_margin, share = self->program_share;
+    double acc[n], jerk[n], q0[n], q1[n], q2[n], slope[n], bend[n], shared_acc[n];
+    double shared_jerk[n], acc_top[n], jerk_top[n], d, lo, hi;
+    int n_far = 0, f, r;
+    Recovery rec;
+    for (i = 0; i < n; i++) {
+        acc[i] = lim->acc_t[i] * keep;
+        jerk[i] = lim->jerk_t[i] * keep;
+    }
+    if (newest - 3 < offset) {
+        *out = braking; /* too few samples to bound the path beyond them */
+        return 0;
+    }
+    if (py_ceil(s1, &first) < 0) {
+        return -1;
+    }
+    if (offset + 2 > first) {
+        first = offset + 2;
+    }
+    if (diff_fill(&self->differences, p, first, newest) < 0 ||
+        read_sample(p, newest - 2, q0) < 0 || read_sample(p, newest - 1, q1) < 0 ||
+        read_sample(p, newest, q2) < 0) {
+        return -1;
+    }
+    for (i = 0; i < n; i++) {
+        slope[i] = fabs(q2[i] - q1[i]);
+        bend[i] = fabs((q2[i] - (2.0 * q1[i])) + q0[i]);
+        shared_acc[i] = share * acc[i];
+        shared_jerk[i] = share * jerk[i];
+    }
+    for (d = 1.0; d < BEYOND_REACH; d *= BEYOND_GROWTH) {
+        n_far++;
+    }
+    {
+        double far_m[n_far], far_v[n_far * n], far_a[n_far * n];
+        rec.diff = &self->differences;
+        rec.p = p;
+        rec.n = n;
+        rec.newest = newest;
+        rec.first = first;
+        rec.s1 = s1;
+        rec.sigma1 = sigma1;
+        rec.jerk = jerk;
+        rec.acc_top = acc_top;
+        rec.jerk_top = jerk_top;
+        rec.slope = slope;
+        rec.bend = bend;
+        rec.shared_acc = shared_acc;
+        rec.shared_jerk = shared_jerk;
+        rec.n_far = n_far;
+        rec.far_m = far_m;
+        rec.far_v = far_v;
+        rec.far_a = far_a;
+        for (d = 1.0, f = 0; d < BEYOND_REACH; d *= BEYOND_GROWTH, f++) {
+            far_m[f] = (double)newest + d;
+            recovery_beyond(&rec, d, far_v + f * n, far_a + f * n);
+        }
+        for (i = 0; i < n; i++) {
+            acc_top[i] = acc[i] * (1.0 + RECOVER_ROUNDING);
+            jerk_top[i] = jerk[i] * (1.0 + RECOVER_ROUNDING);
+        }
+        r = recovery_recoverable(&rec, braking);
+        if (r < 0) {
+            return -1;
+        }
+        if (r) {
+            *out = braking;
+            return 0;
+        }
+        lo = 0.0; /* coasting is recoverable */
+        hi = braking;
+        for (f = 0; f < BISECTIONS; f++) {
+            double mid = 0.5 * (lo + hi);
+            r = recovery_recoverable(&rec, mid);
+            if (r < 0) {
+                return -1;
+            }
+            if (r) {
+                lo = mid;
+            }
+            else {
+                hi = mid;
+            }
+        }
+        *out = lo;
+        return 0;
+    }
+}
+
 static PyObject *
 step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, const double *a1,
           double s_prev, const Lim *lim)
@@ -2687,6 +3141,15 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
         active_jerk = 0;
     }
     sigma = py_min2(py_max2(sigma, sigma_lin + range_lo(&shift)), sigma_lin + range_hi(&shift));
+    if (self->has_program_share && sigma < sigma1 && !(line || ramp)) {
+        /* stage 3b: brake no harder than a state that can be held or eased off */
+        double braking;
+        if (PyErr_Occurred() ||
+            recoverable_braking(self, p, s1, sigma1, sigma1 - sigma, lim, &braking) < 0) {
+            return NULL;
+        }
+        sigma = sigma1 - braking;
+    }
     if (line || ramp) {
         /* the line stop and the joint-space ramp run at the jerk limit: the range linearised
            at s_lin would cut them short, so linearise it again where s is */
@@ -2953,6 +3416,7 @@ static PyObject *
 AliCore_reset(AliCore *self, PyObject *Py_UNUSED(ignored))
 {
     cache_clear(&self->cache);
+    diff_clear(&self->differences);
     self->has_hist = 0;
     self->n_capacities = 0;
     drop_plan(self);
@@ -3046,7 +3510,7 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         Py_INCREF(dict);
     }
     state = Py_BuildValue(
-        "(i(diiiNiLdNddddididididiidiiddiidddiiiid)NNNLiLNNNiiiLiii)", 1, self->final_share,
+        "(i(diiiNiLdNddddididididiidiiddiidddiiiidN)NNNLiLNNNiiiLiii)", 1, self->final_share,
         self->capacity_window, self->newton_steps, self->search_points,
         tuple_of(self->plan_jerk_factors, self->n_factors), self->plan_max_steps,
         self->replan_every, self->reach_margin, tuple_of(self->fractions, self->n_fractions),
@@ -3059,6 +3523,7 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         self->line_stop_at_rest, self->rest_line_share, self->joint_final_share,
         self->rest_stop_share, self->rest_stop_recheck, self->rest_newton_steps,
         self->rest_onset_ramp, self->joint_range_newton_steps, self->joint_straight_share,
+        self->has_program_share ? PyFloat_FromDouble(self->program_share) : Py_NewRef(Py_None),
         self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
         tuple_of(self->capacities, self->capacities ? self->n_capacities : 0),
         self->plan ? tuple_of(self->plan + self->plan_start, self->plan_len - self->plan_start)
@@ -3204,6 +3669,7 @@ AliCore_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     /* tp_alloc zeroes the object; the defaults of Ali until __init__ sets them */
     cache_init(&self->cache);
     cache_init(&self->old_cache);
+    diff_init(&self->differences);
     self->final_share = 0.9;
     self->capacity_window = 5;
     self->newton_steps = 4;
@@ -3284,7 +3750,8 @@ read_float_tuple(PyObject *seq, double **out, int *count, const char *what)
            wide_search, viable_cubic_depth, straight_reach_floor, straight_arrival_credit,
            line_samples_after, line_stop_at_rest, rest_line_share, joint_final_share,
            rest_stop_share, rest_stop_recheck, rest_newton_steps, rest_onset_ramp,
-           joint_range_newton_steps, joint_straight_share) */
+           joint_range_newton_steps, joint_straight_share, program_share); program_share is a
+   float or None (stage 3b off), as in AliOptions */
 static int
 AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
 {
@@ -3301,7 +3768,7 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                             "line_stop_at_rest", "rest_line_share", "joint_final_share",
                             "rest_stop_share", "rest_stop_recheck", "rest_newton_steps",
                             "rest_onset_ramp", "joint_range_newton_steps",
-                            "joint_straight_share", NULL};
+                            "joint_straight_share", "program_share", NULL};
     double final_share, reach_margin, join_share, reach_floor, arrival_credit, beyond_reserve;
     double straight_tolerance, rest_margin, line_share, line_alignment, viable_margin;
     double straight_reach_floor, straight_arrival_credit, rest_line_share, joint_final_share;
@@ -3311,8 +3778,8 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
     int wide_search, viable_cubic_depth, line_samples_after, line_stop_at_rest, rest_stop_recheck;
     int rest_newton_steps, rest_onset_ramp, joint_range_newton_steps;
     long long replan_every;
-    PyObject *factors, *fractions;
-    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddididididiidpiddipdddpipid", names,
+    PyObject *factors, *fractions, *program_share;
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddididididiidpiddipdddpipidO", names,
                                      &final_share, &capacity_window, &newton_steps,
                                      &search_points, &factors, &plan_max_steps, &replan_every,
                                      &reach_margin, &fractions,
@@ -3327,7 +3794,7 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                                      &rest_line_share, &joint_final_share, &rest_stop_share,
                                      &rest_stop_recheck, &rest_newton_steps,
                                      &rest_onset_ramp, &joint_range_newton_steps,
-                                     &joint_straight_share)) {
+                                     &joint_straight_share, &program_share)) {
         return -1;
     }
     if (capacity_window < 1 || newton_steps < 0 || search_points < 0 || plan_max_steps < 0 ||
@@ -3345,6 +3812,14 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                         "viable_depth and viable_cubic_depth <= 64");
         return -1;
     }
+    if (program_share != Py_None) {
+        double share = PyFloat_AsDouble(program_share);
+        if (share == -1.0 && PyErr_Occurred()) {
+            return -1;
+        }
+        self->program_share = share;
+    }
+    self->has_program_share = program_share != Py_None;
     if (read_float_tuple(factors, &self->plan_jerk_factors, &self->n_factors,
                          "plan_jerk_factors must be a sequence") < 0 ||
         read_float_tuple(fractions, &self->fractions, &self->n_fractions,
@@ -3405,6 +3880,7 @@ AliCore_dealloc(AliCore *self)
     Py_ssize_t i;
     cache_free(&self->cache);
     cache_free(&self->old_cache);
+    diff_free(&self->differences);
     PyMem_Free(self->capacities);
     PyMem_Free(self->plan);
     PyMem_Free(self->plan_new);

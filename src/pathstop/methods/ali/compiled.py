@@ -13,10 +13,11 @@ forces the Python class (and the stopper's Python diagnostics, ``pathstop.stoppe
 An :class:`AliCompiled` runs with the same :class:`~pathstop.methods.ali.options.AliOptions`
 and :class:`~pathstop.methods.ali.tuning.Tuning` as the reference and passes them to the core
 when it is made. If a function the reference calls has been replaced (a method of ``Ali``,
-``pathstop.curve.segment``), or the options or tuning have a value the core does not take (a
-negative count, a :attr:`~pathstop.methods.ali.options.AliOptions.program_share`), it runs the
-Python reference instead (:attr:`AliCompiled.compiled` is ``False``), so that what runs is
-always what the Python code says.
+``pathstop.curve.segment``, those of :mod:`pathstop.methods.ali.recoverable`), or the tuning
+has a value the core does not take (a negative count), it runs the Python reference instead
+(:attr:`AliCompiled.compiled` is ``False``), so that what runs is always what the Python code
+says. Every option runs in the core,
+:attr:`~pathstop.methods.ali.options.AliOptions.program_share` (stage 3b) included.
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ import pathstop.curve as _curve
 import pathstop.final_stop as _final_stop
 import pathstop.methods.ali.final_approach as _approach
 import pathstop.methods.ali.method as _method
+import pathstop.methods.ali.recoverable as _recoverable
 import pathstop.methods.axis_stop as _axis_stop
 from pathstop.methods.ali.method import Ali
 from pathstop.methods.ali.options import MAX_VIABLE_DEPTH, AliOptions
@@ -56,6 +58,8 @@ _REFERENCE_NAMES = (
     (_method, ("SegmentCache", "reduced_acceleration_limit", "axis_stop_velocities")),
     (_method, ("own_stop_distance", "least_distance_to_turn", "eased_limit", "eased_limits")),
     (_method, ("can_keep_limits", "math", "StepOutcome", "ActiveConstraint")),
+    (_method, ("PathDifferences", "recoverable_braking")),
+    (_recoverable, ("PathDifferences", "recoverable_braking", "_rests", "math")),
     (_approach, ("eased", "eased_limit", "eased_limits", "reduced_acceleration_limit")),
     (_approach, ("own_stop_distance", "least_distance_to_turn", "reduced_acceleration_limits")),
     (_final_stop, ("_steps_for_ratio", "reduced_acceleration_limit")),
@@ -68,7 +72,7 @@ def _reference_functions() -> tuple[object, ...]:
     names = tuple(getattr(module, name) for module, group in _REFERENCE_NAMES for name in group)
     methods = tuple(
         value
-        for cls in (Ali, _curve.SegmentCache)
+        for cls in (Ali, _curve.SegmentCache, _recoverable.PathDifferences)
         for _, value in sorted(vars(cls).items())
         if callable(value) or isinstance(value, (staticmethod, classmethod, property))
     )
@@ -95,8 +99,6 @@ def _arguments_of(options: AliOptions, tuning: Tuning) -> tuple[tuple[str, Any],
     values: dict[str, Any] = {
         f.name: getattr(obj, f.name) for obj in (options, tuning) for f in fields(obj)
     }
-    if values.pop("program_share") is not None:
-        return None  # stage 3b runs in the Python reference only
     depth = values.pop("cubic_depth")
     values["viable_cubic_depth"] = options.viable_depth if depth is None else depth
     counts = [value for value in values.values() if type(value) is int]
@@ -107,6 +109,8 @@ def _arguments_of(options: AliOptions, tuning: Tuning) -> tuple[tuple[str, Any],
     for name, value in values.items():
         if isinstance(value, (tuple, list)):
             values[name] = tuple(float(x) for x in value)
+        elif value is None:
+            continue  # program_share unset: the core takes None too (stage 3b off)
         elif type(value) is not int and type(value) is not bool:
             values[name] = float(value)
     return tuple(values.items())
@@ -181,6 +185,7 @@ if COMPILED_AVAILABLE:
         "rest_onset_ramp": False,
         "joint_range_newton_steps": 0,
         "joint_straight_share": 0.9,
+        "program_share": None,
     }
     """Arguments of the C core of an :class:`AliCompiled` that runs the Python reference."""
 

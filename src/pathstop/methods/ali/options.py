@@ -76,8 +76,7 @@ class AliOptions:
         that keeps within this share (:mod:`pathstop.methods.ali.recoverable`): stops stay on
         paths whose axes change their acceleration slowly and whose bends arrive late, and
         take longer, the more so the nearer the share is to 1. A planner that scales its
-        motions to 90 % of the limits gives 0.9. Runs the Python implementation (no compiled
-        core for it yet).
+        motions to 90 % of the limits gives 0.9. The compiled core runs it too (stage 3b).
     """
 
     final_share: float = 0.9
