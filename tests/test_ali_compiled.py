@@ -118,6 +118,11 @@ def registered(cls):
         METHODS["ali"] = old
 
 
+def changed(changes):
+    """``tuned(**changes)``, or nothing at all for no changes."""
+    return tuned(**changes) if changes else contextlib.nullcontext()
+
+
 @pytest.fixture
 def lockstep():
     Lockstep.steps = 0
@@ -496,26 +501,35 @@ FUZZ_BASE_SEED = 20_000
 def test_fuzz_cases_with_faults_and_corrections_step_for_step(
     profile, first, n_cases, least_steps, lockstep
 ):
-    # the fuzz harness's cases (short programs), every one with "ali": invalid samples, sensor
-    # corrections through revise_path, cut programs, infeasible histories; each run online
-    # (and offline, causality, reset replay for the plain ones) with both side by side, then
-    # with the compiled class alone, whose digest of commands, s and statuses must match
-    kinds, corrections, steps = set(), 0, 0
+    kinds, corrections = fuzz_cases_step_for_step(profile, first, n_cases)
+    assert kinds >= {"clean", "cut", "faults"}
+    assert corrections >= n_cases // 7
+    assert lockstep.steps > least_steps
+
+
+def fuzz_cases_step_for_step(profile, first, n_cases, **changes):
+    """The kinds of the fuzz cases run and how many had corrections.
+
+    The fuzz harness's cases (short programs), every one with "ali" (with ``changes`` of its
+    options and tuning): invalid samples, sensor corrections through revise_path, cut programs,
+    infeasible histories; each run online (and offline, causality, reset replay for the plain
+    ones) with both side by side, then with the compiled class alone, whose digest of commands,
+    s and statuses must match.
+    """
+    kinds, corrections = set(), 0
     for seed in range(FUZZ_BASE_SEED + first, FUZZ_BASE_SEED + first + n_cases):
         params = dataclasses.replace(draw_case(seed, profile), method="ali")
         case = build_case(params)
-        with_both = run_built(case)
-        with registered(AliCompiled):
+        with changed(changes):
+            with_both = run_built(case)
+        with registered(AliCompiled), changed(changes):
             alone = run_built(case)
         assert alone.digest == with_both.digest and alone.digest, seed
         assert alone.failures == with_both.failures, seed
         assert "no_exception" not in with_both.failures, (seed, with_both.failures)
         kinds.add(with_both.kind)
         corrections += bool(params.corrections)
-        steps += with_both.stop_steps
-    assert kinds >= {"clean", "cut", "faults"}
-    assert corrections >= n_cases // 7
-    assert lockstep.steps > least_steps
+    return kinds, corrections
 
 
 # ------------------------------------------------------------------------------------------------
@@ -787,10 +801,10 @@ def test_outcomes_are_step_outcomes_with_active_constraints():
 # copies
 
 
-def _continue_after(cls, case, split, how, correct):
+def _continue_after(cls, case, split, how, correct, options=None):
     """Commands and s of a stop whose stopper is replaced by ``how(stopper)`` at ``split``."""
     with registered(cls):
-        stopper = pathstop.Stopper(case.limits)
+        stopper = pathstop.Stopper(case.limits, options=options)
         rows = list(case.q_desired) + [case.q_desired[-1]] * 3000
         stopper.follow(case.q_desired[: case.trigger])
         stopper.trigger()
@@ -866,3 +880,79 @@ def test_soft_jerk_line_stops_step_for_step(lockstep):
     for trigger in (ramp + 10, ramp + 150):
         pathstop.simulate_stop(q, trigger, limits, "ali")
     assert lockstep.steps > 300
+
+
+# ------------------------------------------------------------------------------------------------
+# stage 3b: braking no harder than a state that can be held or eased off (program_share)
+
+
+@pytest.mark.parametrize("share", [0.9, 0.6])
+def test_program_share_corpus_stops_step_for_step(share, lockstep):
+    options = AliOptions(program_share=share)
+    assert AliCompiled(options).compiled
+    cut = 0
+    for case in corpus.generate(60, seed=5):
+        stop = (case.q_desired, case.trigger, case.limits, "ali")
+        with_both = pathstop.simulate_stop(*stop, options=options)
+        with registered(AliCompiled):
+            alone = pathstop.simulate_stop(*stop, options=options)
+            plain = pathstop.simulate_stop(*stop)
+        assert alone.q.tobytes() == with_both.q.tobytes(), case.name
+        assert alone.s.tobytes() == with_both.s.tobytes(), case.name
+        assert alone.steps == with_both.steps and alone.status is with_both.status, case.name
+        cut += alone.q.tobytes() != plain.q.tobytes()
+    assert cut > 15  # stops whose braking the option cut (20 with 0.6, 31 with 0.9)
+    assert lockstep.steps > 2000
+
+
+@pytest.mark.parametrize(
+    ("seed", "share"), [(32, 0.9), (32, 0.6), (96, 0.9), (96, 0.6), (1, 0.9), (3, 0.6)]
+)
+def test_program_share_on_programs_of_the_physical_space_step_for_step(seed, share, lockstep):
+    # chained point-to-point programs at each of their triggers: seed 32 at 458 leaves the path
+    # without the option (tests/test_ali_recoverable.py), seed 96's stops are long, seed 1 has
+    # 11 axes
+    pytest.importorskip("ruckig")
+    from benchmarks.space.cases import draw_program
+
+    program = draw_program(seed)
+    options = AliOptions(program_share=share)
+    for trigger in program.triggers:
+        pathstop.simulate_stop(program.q_desired, trigger, program.limits, "ali", options=options)
+    assert lockstep.steps > 50 * len(program.triggers)
+
+
+def test_program_share_with_corrections_resets_and_faults_step_for_step(lockstep):
+    # the differences of stage 3b are made again for each revision and after a reset
+    with tuned(program_share=0.9):
+        test_many_corrections_while_braking_step_for_step(lockstep)
+        test_a_stopper_reused_across_stops_and_resets(lockstep)
+    kinds, corrections = fuzz_cases_step_for_step("short", 0, 150, program_share=0.9)
+    assert kinds >= {"clean", "cut", "faults"}
+    assert corrections >= 20
+    assert lockstep.steps > 3000
+
+
+@pytest.mark.parametrize(
+    "how",
+    [copy.deepcopy, lambda stopper: pickle.loads(pickle.dumps(stopper))],
+    ids=["deepcopy", "pickle"],
+)
+def test_a_copied_stopper_with_program_share_continues_as_the_python_one_does(how):
+    options = AliOptions(program_share=0.9)
+    for case in corpus.generate(12, seed=9):
+        for split, correct in ((case.trigger + 3, False), (case.trigger + 8, True)):
+            expected = _continue_after(Ali, case, split, lambda stopper: stopper, correct, options)
+            got = _continue_after(AliCompiled, case, split, how, correct, options)
+            assert got == expected, case.name
+
+
+def test_a_replaced_stage_3b_function_runs_the_python_reference():
+    import pathstop.methods.ali.recoverable as recoverable
+
+    options = AliOptions(program_share=0.9)
+    with patch.object(recoverable, "_rests", lambda *args: True):
+        assert not AliCompiled(options).compiled
+    with patch.object(recoverable.PathDifferences, "at", lambda *args: ([], [], [])):
+        assert not AliCompiled(options).compiled
+    assert AliCompiled(options).compiled
