@@ -2763,11 +2763,14 @@ recovery_eases_off(const Recovery *r, double b)
             return -1;
         }
         if (m < r->newest) {
-            long long at = r->first > m ? r->first : m; /* max(m, first) */
-            if (at < r->newest) {
+            long long at = r->first > m ? r->first : m; /* min(max(m, first), newest - 1) */
+            if (at > r->newest - 1) {
+                at = r->newest - 1;
+            }
+            if (at >= r->first) {
                 v = diff_row(r->diff, at);
             }
-            else { /* a row past the received ones: the IndexError of PathDifferences.at */
+            else { /* the row of the last segment, before the first one listed */
                 if (compute_differences(r->p, at, row) < 0) {
                     return -1;
                 }

@@ -197,7 +197,8 @@ def recoverable_braking(
                 return True  # coasting from here keeps the limits
             m = math.floor(s)
             if m < newest:
-                v, a, j = differences.at(samples, offset, revision, max(m, first))
+                # the segment the command is on (the last one, where s1 ran up to it)
+                v, a, j = differences.at(samples, offset, revision, min(max(m, first), newest - 1))
                 exact = True
             else:
                 v, a, j = beyond(m - newest + 1.0)
