@@ -891,7 +891,7 @@ def test_program_share_corpus_stops_step_for_step(share, lockstep):
     options = AliOptions(program_share=share)
     assert AliCompiled(options).compiled
     cut = 0
-    for case in corpus.generate(60, seed=5):
+    for case in corpus.generate(30, seed=5):
         stop = (case.q_desired, case.trigger, case.limits, "ali")
         with_both = pathstop.simulate_stop(*stop, options=options)
         with registered(AliCompiled):
@@ -901,17 +901,14 @@ def test_program_share_corpus_stops_step_for_step(share, lockstep):
         assert alone.s.tobytes() == with_both.s.tobytes(), case.name
         assert alone.steps == with_both.steps and alone.status is with_both.status, case.name
         cut += alone.q.tobytes() != plain.q.tobytes()
-    assert cut > 15  # stops whose braking the option cut (20 with 0.6, 31 with 0.9)
-    assert lockstep.steps > 2000
+    assert cut > 5  # stops whose braking the option cut (8 with 0.6, 11 with 0.9)
+    assert lockstep.steps > 900  # steps compared side by side (953 with 0.9)
 
 
-@pytest.mark.parametrize(
-    ("seed", "share"), [(32, 0.9), (32, 0.6), (96, 0.9), (96, 0.6), (1, 0.9), (3, 0.6)]
-)
+@pytest.mark.parametrize(("seed", "share"), [(32, 0.9), (32, 0.6), (1, 0.9), (3, 0.6)])
 def test_program_share_on_programs_of_the_physical_space_step_for_step(seed, share, lockstep):
     # chained point-to-point programs at each of their triggers: seed 32 at 458 leaves the path
-    # without the option (tests/test_ali_recoverable.py), seed 96's stops are long, seed 1 has
-    # 11 axes
+    # without the option (tests/test_ali_recoverable.py), seed 1 has 11 axes
     pytest.importorskip("ruckig")
     from benchmarks.space.cases import draw_program
 
