@@ -9,7 +9,7 @@ stop that exceeds a limit or leaves the path gets a certificate search
 method, without one it is counted as unavoidable, with the reason.
 
 Run: ``python -m benchmarks.space [--programs N] [--start S] [--half tune|held-out|both]
-[--method ali] [--workers W] [--json PATH] [--out PATH]``.
+[--method ali] [--ali-options NAME=VALUE,...] [--workers W] [--json PATH] [--out PATH]``.
 """
 
 from __future__ import annotations
@@ -31,6 +31,7 @@ import pathstop
 from benchmarks.evaluate import curve_chord_gap, desired_path, off_the_curve, polyline_distance
 from benchmarks.space.cases import HALVES, SpaceProgram, draw_program, half_of
 from benchmarks.space.certificate import certify
+from pathstop.cli_map import parse_ali_options
 
 __all__ = ["StopRecord", "evaluate_program", "main", "summarize"]
 
@@ -244,6 +245,9 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--start", type=int, default=0, help="first seed")
     parser.add_argument("--half", choices=(*HALVES, "both"), default="both")
     parser.add_argument("--method", default="ali")
+    parser.add_argument(
+        "--ali-options", default=None, metavar="NAME=VALUE,...", help="AliOptions of ali"
+    )
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--json", type=Path, default=None)
     parser.add_argument("--out", type=Path, default=OUT)
@@ -252,6 +256,7 @@ def _parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
+    options = parse_ali_options(args.ali_options)
     halves = HALVES if args.half == "both" else (args.half,)
     seeds = [
         seed
@@ -261,7 +266,9 @@ def main(argv: list[str] | None = None) -> int:
     started = time.perf_counter()
     records: list[StopRecord] = []
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
-        futures = [pool.submit(evaluate_program, seed, args.method) for seed in seeds]
+        futures = [
+            pool.submit(evaluate_program, seed, args.method, True, options) for seed in seeds
+        ]
         for future in futures:
             records.extend(future.result())
     wall = time.perf_counter() - started
