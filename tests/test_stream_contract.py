@@ -126,6 +126,29 @@ def test_a_stalled_stream_ends_after_the_samples_the_extrapolation_bridges():
     assert infos[-1].status in (StepStatus.STOPPED, StepStatus.PATH_END)
 
 
+@pytest.mark.parametrize("revised", [False, True])
+def test_a_repeat_after_a_revision_is_judged_on_the_path_as_revised(revised):
+    # a desired creeping at 0.1 of the limits; while braking the newest sample is revised by
+    # 50 steps' worth, then the stream sends that sample again (it runs one cycle late): the
+    # desired jumped to it, so the repeat is late. Without the revision it came to rest within
+    # the limits: a sample. No earlier step reports the revision's jump.
+    limits = Limits.from_per_step([1e-3], [1e-3])
+    q = np.arange(11.0)[:, None] * 1e-4
+    stopper = pathstop.Stopper(limits)
+    stopper.follow(q[:10])
+    stopper.trigger()
+    stopper.update(q[10])
+    assert stopper.state is StopperState.BRAKING and stopper.s < 10
+    assert not stopper.last_step.flags
+    sample = q[10] + 0.05 if revised else q[10]
+    if revised:
+        stopper.revise_path(10, [sample])
+    stopper.update(sample)
+    info = stopper.last_step
+    assert bool(info.flags & StepFlags.LATE_SAMPLE) is revised
+    assert (info.status is StepStatus.INVALID_SAMPLE) is revised
+
+
 # ---------------------------------------------------------------------------------------------
 # the end of the path
 

@@ -31,7 +31,8 @@ Invariants (the names are the keys of :attr:`CaseOutcome.failures`):
     limit") is within the limits at that step. Recorded for the other methods.
 ``faults_reported``
     A bad sample's step has ``StepFlags.INVALID_SAMPLE`` and no other step has it; only a late
-    packet's step (or a repeat of the last row of a stream that does not end) has
+    packet's step (or a repeat of the last row of a stream that does not end, or a repeat of the
+    path's newest sample, revisions included, for which the late-packet rule holds) has
     ``LATE_SAMPLE``; a step with either reports ``INVALID_SAMPLE`` unless it is ``INFEASIBLE``;
     a bad sample while following starts the stop at once; a step whose command lies beyond the
     end of the path (the last row, :meth:`~pathstop.Stopper.end_path`) has ``PAST_PATH_END`` and
@@ -123,6 +124,9 @@ class _Trace:
     stopped_at: int | None = None
     ended: list[bool] = field(default_factory=list)
     """Per cycle: the path had ended before the sample arrived (its samples are ignored)."""
+    late_by_rule: list[bool] = field(default_factory=list)
+    """Per cycle: the sample repeats the newest sample of the path as it stood (received and
+    revised), and stopping there would exceed a limit (docs/stream-contract.md)."""
 
 
 Simulate = Callable[..., pathstop.StopResult]
@@ -271,6 +275,7 @@ def _online(
             stopper.trigger()
         before = stopper.state
         trace.ended.append(stopper.path_ended)
+        trace.late_by_rule.append(_late_by_rule(fed, stopper))
         out = stopper.update(fed)
         info = stopper.last_step
         assert info is not None
@@ -302,6 +307,35 @@ def _online(
             reported = any(i.status is StepStatus.PATH_END for i in trace.infos)
             path_end_status = StepStatus.PATH_END if reported else StepStatus.STOPPED
     return trace
+
+
+def _late_by_rule(fed: Any, stopper: pathstop.Stopper) -> bool:
+    """The late-packet rule on the path as it stands: ``fed`` equals its newest sample bit for
+    bit, and from its last three samples ``|v(k-1)| > min(abar, jbar)`` or ``|v(k-1) + a(k-1)| >
+    jbar`` on some axis (tolerance 1e-6).
+
+    The path includes the samples ``revise_path`` replaced: a jump made by a revision is a jump
+    of the desired, though no step's ``desired_ratio`` (that of the path at its own cycle)
+    reports it.
+    """
+    samples = stopper.path.samples
+    try:
+        sample = [float(x) for x in fed]
+    except (TypeError, ValueError):
+        return False
+    if not samples or sample != samples[-1]:
+        return False
+    d1 = samples[-1]
+    d2 = samples[-2] if len(samples) >= 2 else d1
+    d3 = samples[-3] if len(samples) >= 3 else d2
+    tolerance = 1.0 + 1e-6
+    limits = stopper.limits
+    for x1, x2, x3, abar, jbar in zip(d1, d2, d3, limits.abar, limits.jbar):
+        v = x1 - x2
+        a = v - (x2 - x3)
+        if abs(v) > min(abar, jbar) * tolerance or abs(v + a) > jbar * tolerance:
+            return True
+    return False
 
 
 def _sent_index(case: Case, k: int) -> int:
@@ -613,14 +647,20 @@ def _run_faults(case: Case, outcome: CaseOutcome, stopper_class: type[pathstop.S
         is_late = bool(info.flags & StepFlags.LATE_SAMPLE)
         # a repeat is late after a moving desired: a late packet, the repeated last row of a
         # stream that does not end, or a sample back after the wild one held steps get
-        # (or one whose path an ignored sample's extrapolation or a jump continued)
+        # (or one whose path an ignored sample's extrapolation or a jump continued); and any
+        # repeat of the path's newest sample for which the rule holds on the path as it stood,
+        # revisions included (a revision's jump is reported by no step before)
         wild = trace.stopped_at is not None and k > trace.stopped_at + 2
         extrapolated = any(
             m in ignored_at or infos[m].flags & StepFlags.DESIRED_OVER_LIMITS
             for m in range(max(k - 3, 0), k)
         )
         late_allowed = (
-            (k in late and k - 1 not in bad) or (not ends and k >= n_rows) or wild or extrapolated
+            (k in late and k - 1 not in bad)
+            or (not ends and k >= n_rows)
+            or wild
+            or extrapolated
+            or trace.late_by_rule[k]
         )
         ignored = invalid or is_late
         if ignored:
