@@ -50,7 +50,7 @@ MAX_BRIDGED_SAMPLES = 10
 next one the stream counts as ended (:meth:`Stopper.end_path` at the last sample of the path)."""
 
 OVER_LIMIT = 1.0 + 1e-6
-"""A ratio of a difference to its limit above this exceeds the limit (DESIGN.md)."""
+"""A ratio of a difference to its limit above this exceeds the limit (``docs/definitions.md``)."""
 
 MAX_ROUNDING_MARGIN = 1e-2
 """Largest share of a limit the rounding of the positions may take: a per-step limit that
