@@ -173,11 +173,11 @@ py_pow(double iv, double iw)
 
 #define BIG_INT 4611686018427387904.0 /* 2**62: integers below it are exact in 64 bits */
 
-/* math.floor(x) as an integer; values beyond +-2**62 are clamped (they index nothing) */
+/* x rounded to the integral value r (floor or ceil of x) as an integer, with Python's errors
+   for NaN and infinity; values beyond +-2**62 are clamped (they index nothing) */
 static int
-py_floor(double x, long long *out)
+py_integral(double x, double r, long long *out)
 {
-    double f;
     if (isnan(x)) {
         set_error(PyExc_ValueError, "cannot convert float NaN to integer");
         return -1;
@@ -186,17 +186,23 @@ py_floor(double x, long long *out)
         set_error(PyExc_OverflowError, "cannot convert float infinity to integer");
         return -1;
     }
-    f = floor(x);
-    if (f >= BIG_INT) {
+    if (r >= BIG_INT) {
         *out = (long long)BIG_INT;
     }
-    else if (f <= -BIG_INT) {
+    else if (r <= -BIG_INT) {
         *out = -(long long)BIG_INT;
     }
     else {
-        *out = (long long)f;
+        *out = (long long)r;
     }
     return 0;
+}
+
+/* math.floor(x) as an integer */
+static int
+py_floor(double x, long long *out)
+{
+    return py_integral(x, floor(x), out);
 }
 
 /* ---------------------------------------------------------------------------------------------
@@ -2607,26 +2613,7 @@ stays_straight: /* Ali._line_stays_straight */
 static int
 py_ceil(double x, long long *out)
 {
-    double c;
-    if (isnan(x)) {
-        set_error(PyExc_ValueError, "cannot convert float NaN to integer");
-        return -1;
-    }
-    if (isinf(x)) {
-        set_error(PyExc_OverflowError, "cannot convert float infinity to integer");
-        return -1;
-    }
-    c = ceil(x);
-    if (c >= BIG_INT) {
-        *out = (long long)BIG_INT;
-    }
-    else if (c <= -BIG_INT) {
-        *out = -(long long)BIG_INT;
-    }
-    else {
-        *out = (long long)c;
-    }
-    return 0;
+    return py_integral(x, ceil(x), out);
 }
 
 /* what recoverable_braking's closures share */
