@@ -283,6 +283,21 @@ read_sample(const PathView *p, long long m, double *out)
     return read_vector(PyList_GET_ITEM(p->samples, (Py_ssize_t)i), p->n, out, "a sample");
 }
 
+/* an argument as an integer or a float, with Python's error where it is not one */
+static int
+arg_long(PyObject *x, long long *out)
+{
+    *out = PyLong_AsLongLong(x);
+    return (*out == -1 && PyErr_Occurred()) ? -1 : 0;
+}
+
+static int
+arg_double(PyObject *x, double *out)
+{
+    *out = PyFloat_AsDouble(x);
+    return (*out == -1.0 && PyErr_Occurred()) ? -1 : 0;
+}
+
 static long long
 get_int_attr(PyObject *obj, PyObject *name, int *error)
 {
@@ -3947,8 +3962,7 @@ mod_segment(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
         PyErr_SetString(PyExc_TypeError, "segment(path, m) takes 2 arguments");
         return NULL;
     }
-    m = PyLong_AsLongLong(args[1]);
-    if ((m == -1 && PyErr_Occurred()) || read_path(args[0], &p) < 0) {
+    if (arg_long(args[1], &m) < 0 || read_path(args[0], &p) < 0) {
         return NULL;
     }
     {
@@ -4289,24 +4303,9 @@ mod_path_distance(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
         PyErr_SetString(PyExc_TypeError, "samples must be a list");
         return NULL;
     }
-    offset = PyLong_AsLongLong(args[2]);
-    if (offset == -1 && PyErr_Occurred()) {
-        return NULL;
-    }
-    end = PyLong_AsLongLong(args[3]);
-    if (end == -1 && PyErr_Occurred()) {
-        return NULL;
-    }
-    s = PyFloat_AsDouble(args[4]);
-    if (s == -1.0 && PyErr_Occurred()) {
-        return NULL;
-    }
-    tolerance = PyFloat_AsDouble(args[5]);
-    if (tolerance == -1.0 && PyErr_Occurred()) {
-        return NULL;
-    }
-    near = PyLong_AsLongLong(args[6]);
-    if (near == -1 && PyErr_Occurred()) {
+    if (arg_long(args[2], &offset) < 0 || arg_long(args[3], &end) < 0 ||
+        arg_double(args[4], &s) < 0 || arg_double(args[5], &tolerance) < 0 ||
+        arg_long(args[6], &near) < 0) {
         return NULL;
     }
     last = end - offset;
