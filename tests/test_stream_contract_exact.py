@@ -251,6 +251,48 @@ def test_follow_flags_a_late_repeat_as_update_does(prior, velocities):
     assert [many.update(r).tolist() for r in tail] == [one.update(r).tolist() for r in tail]
 
 
+@pytest.mark.parametrize("repeats", [1, 2, 3])
+def test_repeats_after_follow_are_judged_as_after_update(repeats):
+    # follow's rows hold no repeat, so it takes them in bulk; the stream then stalls on its
+    # last row: the first repeat is late and starts a stop, the next ones repeat the sample
+    # taken (not its extrapolation) and are late too, as after update on every row
+    rows = np.cumsum(np.full(6, 1.5e-3))[:, None]
+    one, many = pathstop.Stopper(PER_STEP), pathstop.Stopper(PER_STEP)
+    for row in rows:
+        one.update(row)
+    many.follow(rows)
+    assert many.last_step == one.last_step
+    for _ in range(repeats):
+        assert many.update(rows[-1]).tolist() == one.update(rows[-1]).tolist()
+        assert many.last_step == one.last_step
+        assert many.last_step.status is StepStatus.INVALID_SAMPLE
+        assert many.last_step.flags & StepFlags.LATE_SAMPLE
+        assert not many.last_step.flags & StepFlags.DESIRED_OVER_LIMITS
+    tail = np.full((30, 1), rows[-1, 0])
+    assert [many.update(r).tolist() for r in tail] == [one.update(r).tolist() for r in tail]
+    assert many.last_step == one.last_step
+
+
+def test_simulate_stop_judges_late_repeats_at_the_trigger_as_the_stopper_does():
+    # the row before the trigger and the trigger's row repeat the row before them: two late
+    # packets, the first of them the first row simulate_stop gives to update after follow
+    q = np.cumsum(np.full(40, 1.5e-3))[:, None]
+    trigger = 20
+    q[trigger - 1 : trigger + 1] = q[trigger - 2]
+    result = pathstop.simulate_stop(q, trigger, PER_STEP)
+    stopper = pathstop.Stopper(PER_STEP)
+    commands, infos = [], []
+    for k in range(result.q.shape[0]):
+        if k == trigger:
+            stopper.trigger()
+        commands.append(stopper.update(q[min(k, q.shape[0] - 1)]).tolist())
+        infos.append(stopper.last_step)
+    assert result.q.tolist() == commands
+    assert [i.status for i in infos[trigger - 1 : trigger + 1]] == [StepStatus.INVALID_SAMPLE] * 2
+    assert list(result.steps) == infos[result.trigger :]
+    assert result.status is pathstop.StopStatus.STOPPED
+
+
 def test_a_late_repeat_right_after_the_history_of_follow_is_found():
     # the repeat is the first row of the second block: the rule looks at the samples before
     one, many = pathstop.Stopper(PER_STEP), pathstop.Stopper(PER_STEP)

@@ -703,6 +703,7 @@ class Stopper:
         history = history[-3:]
         self._q3, self._q2, self._q1 = history[0], history[1], history[2]
         self._path.extend_tail(tail, rows.shape[0])
+        self._received = tail[-1]  # the last sample taken, as update() keeps it
         k = self._path.newest
         self._s = float(k)
         ratio = _desired_ratio(self._path.samples, self._abar, self._jbar, self._vbar_limit)
