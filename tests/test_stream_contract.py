@@ -364,6 +364,8 @@ def test_a_cycle_time_outside_a_tenth_to_a_hundred_milliseconds_is_refused(cycle
     ("options", "pattern"),
     [
         ({"max_velocity": [1.0, -1.0]}, r"max_velocity of axis 1 must be positive, got -1"),
+        ({"max_velocity": [1.0, 0.0]}, r"max_velocity of axis 1 must be positive, got 0"),
+        ({"max_velocity": 0.0}, r"max_velocity of axis 0 must be positive, got 0"),
         ({"max_velocity": [1.0, np.nan]}, r"max_velocity must be finite: axis 1 is nan"),
         ({"position_limits": [[0.0, 1.0]]}, r"position_limits must have shape \(2, 2\)"),
         ({"position_limits": [[0.0, 1.0], [1.0, 1.0]]}, r"axis 1 must have min < max"),
@@ -381,7 +383,9 @@ def test_limits_without_velocity_and_position_limits_are_as_before():
     assert limits.vbar is None and not limits.has_motion_range
     ranged = Limits([1.0], [3.0], 0.004, max_velocity=2.0, position_limits=[-1.0, 1.0])
     assert ranged.vbar.tolist() == [0.008] and ranged.position_limits.tolist() == [[-1.0, 1.0]]
-    assert ranged.scaled(0.5).max_velocity.tolist() == [2.0]
+    scaled = ranged.scaled(0.5)
+    assert scaled.max_velocity.tolist() == [2.0] and scaled.vbar.tolist() == [0.008]
+    assert scaled.position_limits.tolist() == [[-1.0, 1.0]]
 
 
 def test_a_first_sample_outside_the_position_limits_is_refused():
