@@ -15,6 +15,16 @@ URDFS = {
     "panda": "panda_description/urdf/panda.urdf",
 }
 
+UR5_JOINTS = (
+    "shoulder_pan_joint",
+    "shoulder_lift_joint",
+    "elbow_joint",
+    "wrist_1_joint",
+    "wrist_2_joint",
+    "wrist_3_joint",
+)
+"""The UR5's axes in the order of its URDF's chain from ``world`` to ``tool0``."""
+
 
 def urdf_path(robot: str) -> Path:
     """Path of a URDF of example-robot-data; skips the test if the package is missing."""

@@ -11,17 +11,9 @@ import pathstop  # noqa: E402
 from pathstop.bags import read_bag_program  # noqa: E402
 from pathstop.cli import main  # noqa: E402
 from pathstop.robots import from_urdf  # noqa: E402
-from robot_data import urdf_path  # noqa: E402
+from robot_data import UR5_JOINTS, urdf_path  # noqa: E402
 from ros_bags import joint_trajectory, write_bag  # noqa: E402
 
-UR5_JOINTS = (
-    "shoulder_pan_joint",
-    "shoulder_lift_joint",
-    "elbow_joint",
-    "wrist_1_joint",
-    "wrist_2_joint",
-    "wrist_3_joint",
-)
 CYCLE = 0.008
 
 

@@ -5,7 +5,7 @@ import pytest
 
 import pathstop
 from pathstop.robots import BUILTIN_ROBOTS, builtin_robot, from_urdf
-from robot_data import link_pose, random_configurations, urdf_joints, urdf_path
+from robot_data import UR5_JOINTS, link_pose, random_configurations, urdf_joints, urdf_path
 
 pin = pytest.importorskip("pinocchio")
 
@@ -56,14 +56,7 @@ def test_the_axes_are_the_chain_joints_and_the_fingers_are_held():
     assert panda.locked_joints == PANDA_FINGERS
     assert panda.base_link == "panda_link0" and panda.n_axes == 7
     ur5 = robot_of("ur5")
-    assert ur5.joint_names == (
-        "shoulder_pan_joint",
-        "shoulder_lift_joint",
-        "elbow_joint",
-        "wrist_1_joint",
-        "wrist_2_joint",
-        "wrist_3_joint",
-    )
+    assert ur5.joint_names == UR5_JOINTS
     assert ur5.base_link == "world"
 
 
