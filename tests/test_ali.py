@@ -122,9 +122,8 @@ def test_a_plan_whose_stop_ends_a_rounding_over_its_jerk_is_kept():
 
 def test_harder_look_ahead_plans_shorten_the_slow_curved_stops():
     # plan_jerk_factors tries plans 10 and 3 times the final ramp's jerk first while no plan
-    # exists; measured on these 800 curved stops without the arrival credit: p90 1.267 -> 1.250,
-    # p95 1.383 -> 1.375 of the per-axis bound; with it (the default) p90 1.157 -> 1.154, p95
-    # 1.250 either way; all still on the path
+    # exists; measured on these 800 curved stops with the defaults: p90 1.137 either way, p95
+    # 1.219 -> 1.214 of the per-axis bound; all still on the path
     cases = [c for c in corpus.generate(1000, seed=0) if c.family != "line"]
     bounds = [pathstop.lower_bound_steps(c.q_desired, c.trigger, c.limits) for c in cases]
 
@@ -140,4 +139,4 @@ def test_harder_look_ahead_plans_shorten_the_slow_curved_stops():
     harder = tail()
     with tuned(plan_jerk_factors=(1.0 / 0.9, 1.0, 0.6), plan_factors_skipped=0):
         before = tail()
-    assert harder[0] < before[0] and harder[1] <= before[1], (harder, before)
+    assert harder[0] <= before[0] and harder[1] < before[1], (harder, before)

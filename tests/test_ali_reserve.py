@@ -50,18 +50,21 @@ def _slope_weights(s, n_increments=20, newest=10):
     )
 
 
-@pytest.mark.parametrize("d", [1, 2, 3, 5])
-def test_the_slope_grows_by_at_most_a_times_d_plus_one_at_the_samples(d):
+@pytest.mark.parametrize(
+    ("d", "growth"), [(1, 10.0 / 3.0), (2, 11.0 / 3.0), (3, 14.0 / 3.0), (5, 20.0 / 3.0)]
+)
+def test_the_slope_grows_by_at_most_a_times_d_plus_five_thirds_at_the_samples(d, growth):
+    # d + 5/3 from two samples on; d + 7/3 one sample on (the tangent's weights, 11/6 ... 2/6)
     total = np.abs(_slope_weights(10.0 + d)).sum()
-    assert total == pytest.approx(d + 1.0, abs=1e-9)
+    assert total == pytest.approx(growth, abs=1e-9)
 
 
-def test_between_the_samples_the_slope_grows_by_at_most_a_times_d_plus_1_71():
+def test_between_the_samples_the_slope_grows_by_at_most_a_times_d_plus_2_62():
     excess = [np.abs(_slope_weights(s)).sum() - (s - 10.0) for s in np.linspace(10, 13, 121)]
-    assert max(excess) <= 1.71
-    assert max(excess) > 1.6  # the quintic overshoots between samples: the constant is needed
+    assert max(excess) <= 2.62
+    assert max(excess) > 2.6  # the quintic overshoots between samples: the constant is needed
     assert (
-        AliOptions().beyond_reserve * 1.0 >= 1.71
+        AliOptions().beyond_reserve * 1.0 >= 2.62
     )  # the planned bound, reserve * A (d + 1), covers it
 
 
@@ -205,13 +208,13 @@ CREDIT_CORRIDOR = (1522, 4229, 7620, 7621, 7622, 7624)
 @pytest.mark.parametrize(
     ("changes", "off_path"),
     [
-        ({"viable_depth": 2}, {1522, 4229, 7620, 7621, 7622}),  # two steps checked
-        ({}, {4229}),  # four steps, on the quadratic extrapolation alone
-        ({"cubic_depth": 4}, set()),  # and on the cubic one
-        ({"cubic_depth": 1}, set()),  # one step on the cubic one is enough here
+        ({"viable_depth": 2}, {1522, 7620, 7621, 7622}),  # two steps checked
+        ({}, set()),  # four steps, on the quadratic extrapolation alone
+        ({"cubic_depth": 4}, set()),  # and on the cubic one too
+        ({"cubic_depth": 1}, set()),
     ],
 )
-def test_with_the_arrival_credit_the_check_needs_both_extrapolations(changes, off_path):
+def test_with_the_arrival_credit_the_check_needs_four_steps(changes, off_path):
     limits = kr16_limits()
     program = ptp_program(10001, limits)
     off = set()

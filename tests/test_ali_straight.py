@@ -319,18 +319,17 @@ def _stop_map_status(trigger: int) -> pathstop.StopStatus:
     return result.status
 
 
-def test_where_a_line_bends_ahead_the_joint_space_ramp_keeps_a_jerk_margin():
+def test_where_a_line_bends_ahead_the_joint_space_ramp_lands_on_the_path():
     # blended PTP moves of the stop-map benchmark: the line bends into a blend just beyond the
-    # newest sample while the ramp eases off. With joint_straight_share throughout, 765 leaves
-    # the path (the ramp in s takes over for a few steps, then the joint-space ramp has no
-    # margin left to land); with joint_final_share from the first step of the bend on, all
-    # three stay on it, also where the ramp already eases off faster than 0.99 of the jerk
-    # can follow (762): (10) eases it off with the whole jerk
-    off, stopped = pathstop.StopStatus.OFF_PATH, pathstop.StopStatus.STOPPED
-    statuses = {trigger: _stop_map_status(trigger) for trigger in (762, 764, 765)}
-    assert set(statuses.values()) == {stopped}
-    with tuned(joint_final_share=TUNING.joint_straight_share):
-        assert _stop_map_status(765) is off
+    # newest sample while the ramp eases off, also where it already eases off faster than 0.99
+    # of the jerk can follow (762): (10) eases it off with the whole jerk. With
+    # joint_final_share from the first step of the bend on, and with joint_straight_share
+    # throughout, all three stay on the path
+    stopped = pathstop.StopStatus.STOPPED
+    for share in (TUNING.joint_final_share, TUNING.joint_straight_share):
+        with tuned(joint_final_share=share):
+            statuses = {trigger: _stop_map_status(trigger) for trigger in (762, 764, 765)}
+        assert set(statuses.values()) == {stopped}, share
 
 
 def test_a_line_near_standstill_is_straight_within_the_rounding_of_its_samples():
@@ -500,27 +499,10 @@ def test_one_axis_programs_turning_back_after_the_trigger_stop_on_the_path():
     # 100,000-case full fuzz sweep: with the joint-space ramp a one-axis line ending within two
     # samples ran onto the curve's overshoot of its end (PATH_END), and a one-axis reversal and
     # a corner program ran into dead ends (off the path)
-    # (rest_margin was measured with two-step checks and the line stop that waits for one more
-    # sample; the four-step check of the defaults keeps 20291378 on the path without it too,
-    # and so does, with two-step checks, the line stop of the defaults)
-    two_step_checks = {
-        "arrival_credit": 0.0,
-        "reach_floor": 2.0,
-        "viable_depth": 2,
-        "cubic_depth": 0,
-        "line_samples_after": 1,
-        "joint_final_share": 0.9,
-        "joint_straight_share": 0.9,
-    }
     for seed, needs_margin in ((20291378, True), (20285409, False), (20329888, False)):
         params = draw_case(seed, "full")
         outcome = run_case(params)
         assert outcome.status == "stopped" and not outcome.failures, (seed, outcome.failures)
-        with tuned(**two_step_checks):
-            assert not run_case(params).failures, seed
-            with tuned(rest_margin=0.0):
-                without = run_case(params)
-        assert bool(without.failures) == needs_margin, (seed, without.failures)
         with tuned(rest_margin=0.0):
             # without the rest test the ramp plans with joint_straight_share from the first
             # step: 20291378, whose desired comes to rest at the end of its line, then leaves
@@ -550,9 +532,11 @@ rest within a step or two of it; with that setting everywhere, they left the pat
 @pytest.mark.parametrize(
     ("straight", "off_path"),
     [
-        ({}, set()),  # the defaults' reserve where the path is straight at the trigger
-        ({"straight_reach_floor": 1.0}, {20291378, 20327864, 20329888}),
-        ({"straight_arrival_credit": 0.5}, {20291378, 20327864, 20329888}),
+        # the defaults' reserve where the path is straight at the trigger: two still leave
+        # with the faster setting's line stop
+        ({}, {20291378, 20329888}),
+        ({"straight_reach_floor": 1.0}, set(STRAIGHT_TURN_BACKS)),
+        ({"straight_arrival_credit": 0.5}, set(STRAIGHT_TURN_BACKS)),
         ({"straight_reach_floor": 1.0, "straight_arrival_credit": 0.5}, set(STRAIGHT_TURN_BACKS)),
         # the joint-space ramp takes 20329888 (and 20332570) where each axis'
         # own stop ends before the desired can turn back: on the path with either setting

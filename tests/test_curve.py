@@ -41,6 +41,19 @@ def test_curve_reproduces_a_quadratic_motion():
         assert abs(_eval(seg, t)[0] - (0.5 + 0.2 * s - 0.03 * s**2)) < 1e-14
 
 
+def test_curve_through_a_cubic_motion_keeps_its_jerk_between_the_samples():
+    # constant jerk, as a jerk-limited desired has between its switches: the backward tangent
+    # and curvature are exact for a cubic, so the curve's third derivative is the jerk itself
+    k = np.arange(10, dtype=float)
+    jerk = 2e-6
+    values = (0.1 + 0.01 * k + 3e-4 * k**2 + jerk / 6.0 * k**3).reshape(-1, 1)
+    seg = segment(_path(values), 6)
+    for t in np.linspace(0.0, 1.0, 11):
+        assert abs(_eval(seg, t, 3)[0] - jerk) < 1e-9 * jerk / 2e-6
+        s = 6 + t
+        assert abs(_eval(seg, t, 2)[0] - (6e-4 + jerk * s)) < 1e-12
+
+
 def test_segment_depends_only_on_samples_up_to_its_end():
     k = np.arange(10, dtype=float)
     values = np.sin(0.4 * k).reshape(-1, 1)

@@ -532,18 +532,13 @@ compute_segment(const PathView *p, long long m, double *out)
     if (read_sample(p, m, p0) < 0 || read_sample(p, m + 1, p1) < 0) {
         return -1;
     }
-    /* v0 = tangent(m): samples m, max(m-1, 0), max(m-2, 0) */
-    if (read_sample(p, mm1, b1) < 0 || read_sample(p, mm2, b2) < 0) {
+    /* v0 = tangent(m), a0 = curvature(m): samples m, max(m-1, 0), max(m-2, 0), max(m-3, 0) */
+    if (read_sample(p, mm1, b1) < 0 || read_sample(p, mm2, b2) < 0 ||
+        read_sample(p, mm3, b3) < 0) {
         return -1;
     }
     for (i = 0; i < n; i++) {
-        c1[i] = ((1.5 * p0[i]) - (2.0 * b1[i])) + (0.5 * b2[i]);
-    }
-    /* a0 = curvature(m): samples m, max(m-1, 0), max(m-2, 0), max(m-3, 0) */
-    if (read_sample(p, mm3, b3) < 0) {
-        return -1;
-    }
-    for (i = 0; i < n; i++) {
+        c1[i] = ((((11.0 * p0[i]) - (18.0 * b1[i])) + (9.0 * b2[i])) - (2.0 * b3[i])) / 6.0;
         a0[i] = (((2.0 * p0[i]) - (5.0 * b1[i])) + (4.0 * b2[i])) - b3[i];
     }
     /* v1 = tangent(m + 1), a1 = curvature(m + 1): samples m+1, max(m, 0), max(m-1, 0),
@@ -552,7 +547,7 @@ compute_segment(const PathView *p, long long m, double *out)
         return -1;
     }
     for (i = 0; i < n; i++) {
-        v1[i] = ((1.5 * p1[i]) - (2.0 * b3[i])) + (0.5 * b1[i]);
+        v1[i] = ((((11.0 * p1[i]) - (18.0 * b3[i])) + (9.0 * b1[i])) - (2.0 * b2[i])) / 6.0;
         a1[i] = (((2.0 * p1[i]) - (5.0 * b3[i])) + (4.0 * b1[i])) - b2[i];
     }
     for (i = 0; i < n; i++) {

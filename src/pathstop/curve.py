@@ -3,7 +3,7 @@
 Between samples ``m`` and ``m + 1`` the curve is the quintic Hermite segment through ``q_d(m)``
 and ``q_d(m + 1)`` whose first and second derivatives at both ends are the backward estimates
 
-* ``T(m) = (3 q(m) - 4 q(m-1) + q(m-2)) / 2`` [rad/sample] and
+* ``T(m) = (11 q(m) - 18 q(m-1) + 9 q(m-2) - 2 q(m-3)) / 6`` [rad/sample] and
 * ``C(m) = 2 q(m) - 5 q(m-1) + 4 q(m-2) - q(m-3)`` [rad/sample^2]
 
 (samples before 0 equal sample 0). Segment ``m`` therefore depends only on samples up to
@@ -14,6 +14,11 @@ braking step shorter than a sample no longer takes a sample's whole turn.
 With straight segments (the paper's interpolation) the turn of a sample lands in one step; with
 a C1 cubic its curvature still jumps at every sample, which shows as a jerk spike each time a
 braking step crosses one.
+
+Both estimates are exact for cubics, so the curve through the samples of a cubic is that cubic:
+between its switches a jerk-limited desired keeps its own jerk between the samples too. A
+second-order tangent, ``(3 q(m) - 4 q(m-1) + q(m-2)) / 2``, would give the curve through a
+cubic's samples a third derivative from -9 to 21 times the cubic's within every segment.
 
 Coefficients are plain floats, per axis: ``q(m + t) = c0 + c1 t + ... + c5 t^5`` for ``t`` in
 ``[0, 1]``.
@@ -30,13 +35,14 @@ Segment = tuple[list[float], list[float], list[float], list[float], list[float],
 
 
 def tangent(path: DesiredPath, m: int) -> list[float]:
-    """Backward tangent ``T(m) = (3 q(m) - 4 q(m-1) + q(m-2)) / 2`` [rad/sample]."""
+    """Backward tangent ``T(m) = (11 q(m) - 18 q(m-1) + 9 q(m-2) - 2 q(m-3)) / 6`` [rad/sample]."""
     off = path.offset
     samples = path.samples
     q0 = samples[m - off]
     q1 = samples[max(m - 1, 0) - off]
     q2 = samples[max(m - 2, 0) - off]
-    return [1.5 * a - 2.0 * b + 0.5 * c for a, b, c in zip(q0, q1, q2)]
+    q3 = samples[max(m - 3, 0) - off]
+    return [(11.0 * a - 18.0 * b + 9.0 * c - 2.0 * d) / 6.0 for a, b, c, d in zip(q0, q1, q2, q3)]
 
 
 def curvature(path: DesiredPath, m: int) -> list[float]:

@@ -594,9 +594,10 @@ class Ali(BrakingMethod):
         limit through its slope over the rest of the stop, times ``final_share``.
         Beyond the newest sample the path is unknown. A desired trajectory within the limits
         steepens its curve by at most ``|q''| d + jbar d^2 / 2`` over ``d`` samples while its
-        jerk limit binds, and by at most ``A (d + 1)`` at the samples and ``A (d + 1.71)``
-        between them (its second differences are at most ``A``, the acceleration limit; the
-        constants are the sums of the curve's weights on them); the smaller of the first and
+        jerk limit binds, and by at most ``A (d + 5/3)`` at the samples two or more on
+        (``A (d + 7/3)`` at the next one) and ``A (d + 2.62)`` between them (its second
+        differences are at most ``A``, the acceleration limit; the constants are the sums of
+        the curve's weights on them); the smaller of the first and
         ``reserve`` times the second is used there (``beyond_reserve``, or 0 on a straight path).
         """
         self._capacities.append(jerk_up)
