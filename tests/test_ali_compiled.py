@@ -950,6 +950,6 @@ def test_a_replaced_stage_3b_function_runs_the_python_reference():
     options = AliOptions(program_share=0.9)
     with patch.object(recoverable, "_rests", lambda *args: True):
         assert not AliCompiled(options).compiled
-    with patch.object(recoverable.PathDifferences, "at", lambda *args: ([], [], [])):
+    with patch.object(recoverable.SegmentBounds, "at", lambda *args: ([],) * 6):
         assert not AliCompiled(options).compiled
     assert AliCompiled(options).compiled

@@ -9,8 +9,10 @@ import pytest
 
 import pathstop
 from pathstop import AliOptions
+from pathstop.curve import SegmentCache
 from pathstop.methods import ALI_COMPILED, make_method
-from pathstop.methods.ali.recoverable import PathDifferences, recoverable_braking
+from pathstop.methods.ali.recoverable import SegmentBounds, recoverable_braking
+from pathstop.path import DesiredPath
 
 RECOVERABLE = AliOptions(program_share=0.9)
 
@@ -19,9 +21,16 @@ def _line_samples(n: int, speed: float) -> list[list[float]]:
     return [[speed * m, -0.5 * speed * m] for m in range(n)]
 
 
+def _path(samples):
+    path = DesiredPath(len(samples[0]))
+    for sample in samples:
+        path.append(list(sample))
+    return path
+
+
 def _cap(samples, s1, sigma1, braking, acc, jerk, share=0.9):
     return recoverable_braking(
-        PathDifferences(), samples, 0, 0, len(samples) - 1, s1, sigma1, braking, acc, jerk, share
+        SegmentBounds(), SegmentCache(), _path(samples), s1, sigma1, braking, acc, jerk, share
     )
 
 
@@ -112,3 +121,50 @@ def test_a_chained_point_to_point_stop_that_leaves_the_path_without_it_stays_wit
     assert polyline_distance(plain.q[458:], q).max() > 1e-3
     assert polyline_distance(kept.q[458:], q).max() < 1e-5
     assert kept.check().ok
+
+
+def test_the_bounds_of_a_segment_hold_between_its_samples():
+    # the curve overshoots the sample differences between the samples (where a third difference
+    # jumps); every derivative stays within its Bernstein bounds at every point of the segment
+    rng = np.random.default_rng(5)
+    k = np.arange(14, dtype=float)
+    jerk = np.where(k < 8, 1.0, -0.5) * 1e-4
+    q = np.column_stack([np.cumsum(np.cumsum(np.cumsum(jerk))), rng.normal(0.0, 1e-3, 14)])
+    path = _path(q.tolist())
+    cache = SegmentCache()
+    bounds = SegmentBounds()
+    t = np.linspace(0.0, 1.0, 201)
+    for m in range(3, 13):
+        c = np.array(cache.get(path, m))  # power x axis
+        lo1, hi1, lo2, hi2, lo3, hi3 = map(np.array, bounds.at(cache, path, m))
+        for axis in range(2):
+            p = np.polynomial.Polynomial(c[:, axis])
+            for (lo, hi), order in (((lo1, hi1), 1), ((lo2, hi2), 2), ((lo3, hi3), 3)):
+                values = p.deriv(order)(t)
+                scale = np.abs(values).max() + 1e-30
+                assert values.min() >= lo[axis] - 1e-12 * scale, (m, axis, order)
+                assert values.max() <= hi[axis] + 1e-12 * scale, (m, axis, order)
+    # where the third difference jumps the curve's jerk leaves the sample differences' range
+    top = max(
+        np.abs(np.polynomial.Polynomial(np.array(cache.get(path, m))[:, 0]).deriv(3)(t)).max()
+        for m in range(3, 13)
+    )
+    assert top > 2.0 * np.abs(jerk).max()
+
+
+@pytest.mark.parametrize(("seed", "trigger"), [(30, 3177), (242, 597)])
+def test_a_stop_whose_bend_the_sample_differences_underestimate_stays_on_the_path(seed, trigger):
+    # chained point-to-point motions using up to 87 % of their limits: between the samples of
+    # a bend the curve asks an axis for more acceleration than the sample differences show, and
+    # a braking state judged on them could neither be held nor eased off there
+    pytest.importorskip("ruckig")
+    from benchmarks.evaluate import polyline_distance
+    from benchmarks.space.cases import draw_program
+
+    program = draw_program(seed)
+    q, limits = program.q_desired, program.limits
+    assert program.measured_usage <= 0.9
+    kept = pathstop.simulate_stop(q, trigger, limits, method="ali", options=RECOVERABLE)
+    assert kept.status is pathstop.StopStatus.STOPPED
+    assert kept.check().ok
+    assert polyline_distance(kept.q[trigger:], q).max() < 1e-5

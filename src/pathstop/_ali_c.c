@@ -28,8 +28,8 @@
  * Segment coefficients are cached as SegmentCache caches them: by segment index, cleared when
  * path.revision changes, 32 oldest indices dropped when more than 64 are kept. A segment depends
  * only on received samples, so whether it comes from the cache never changes a result. The
- * signed sample differences of stage 3b (recoverable.py) are cached as PathDifferences caches
- * them: by sample index, cleared when path.revision changes and at reset.
+ * segment bounds of stage 3b (recoverable.py) are cached as SegmentBounds caches them: by
+ * segment index, cleared when path.revision changes and at reset.
  *
  * The Python class pathstop.methods.ali.compiled.AliCompiled derives from AliCore and
  * BrakingMethod; it passes the fields of AliOptions and Tuning (pathstop.methods.ali.options and
@@ -599,33 +599,33 @@ cache_get(SegCache *c, const PathView *p, long long m)
 }
 
 /* ---------------------------------------------------------------------------------------------
- * signed sample differences (stage 3b, recoverable.py PathDifferences)
+ * segment bounds (stage 3b, recoverable.py SegmentBounds)
  *
- * Row m is c'(m) = q(m+1) - q(m), c''(m) = q(m+1) - 2 q(m) + q(m-1) and
- * c'''(m) = q(m+1) - 3 q(m) + 3 q(m-1) - q(m-2), 3 n doubles. Kept in a window of consecutive
- * indices from base, cleared when path.revision changes (and at reset) as PathDifferences
- * keeps them; a row depends only on received samples, so whether it was cached never changes a
- * result. The window starts anew at the lowest row asked for when it must move or grow (rows
- * behind s are not asked for again). */
+ * Row m is, per derivative c', c'', c''' of segment m, the least and the greatest of its
+ * Bernstein coefficients: lo1, hi1, lo2, hi2, lo3, hi3, 6 n doubles. Kept in a window of
+ * consecutive indices from base, cleared when path.revision changes (and at reset) as
+ * SegmentBounds keeps them; a row depends only on received samples, so whether it was cached
+ * never changes a result. The window starts anew at the lowest row asked for when it must move
+ * or grow (rows behind s are not asked for again). */
 
 typedef struct {
-    long long revision; /* PathDifferences._revision */
+    long long revision; /* SegmentBounds._revision */
     Py_ssize_t n;       /* axes the rows are sized for (0: none yet) */
-    long long base;     /* sample index of row 0 */
+    long long base;     /* segment index of row 0 */
     Py_ssize_t cap;     /* rows in the window */
-    double *rows;       /* cap * 3 n */
+    double *rows;       /* cap * 6 n */
     unsigned char *valid;
-} DiffCache;
+} BoundsCache;
 
 static void
-diff_init(DiffCache *c)
+bounds_init(BoundsCache *c)
 {
     memset(c, 0, sizeof(*c));
     c->revision = -1;
 }
 
 static void
-diff_clear(DiffCache *c)
+bounds_clear(BoundsCache *c)
 {
     if (c->valid != NULL) {
         memset(c->valid, 0, (size_t)c->cap);
@@ -633,7 +633,7 @@ diff_clear(DiffCache *c)
 }
 
 static void
-diff_free(DiffCache *c)
+bounds_free(BoundsCache *c)
 {
     PyMem_Free(c->rows);
     PyMem_Free(c->valid);
@@ -643,40 +643,87 @@ diff_free(DiffCache *c)
     c->n = 0;
 }
 
-/* the row of sample m (3 n doubles) from the samples, as PathDifferences.at makes it */
+/* min(values) and max(values) as Python takes them: the first of equal ones */
+static double
+seq_min(const double *x, int count)
+{
+    int k;
+    double m = x[0];
+    for (k = 1; k < count; k++) {
+        if (x[k] < m) {
+            m = x[k];
+        }
+    }
+    return m;
+}
+
+static double
+seq_max(const double *x, int count)
+{
+    int k;
+    double m = x[0];
+    for (k = 1; k < count; k++) {
+        if (x[k] > m) {
+            m = x[k];
+        }
+    }
+    return m;
+}
+
+/* _segment_bounds(cache.get(path, m)) into out (6 n doubles) */
 static int
-compute_differences(const PathView *p, long long m, double *out)
+compute_bounds(SegCache *cache, const PathView *p, long long m, double *out)
 {
     Py_ssize_t i, n = p->n;
-    double q0[n], q1[n], q2[n], q3[n];
-    if (read_sample(p, m - 2, q0) < 0 || read_sample(p, m - 1, q1) < 0 ||
-        read_sample(p, m, q2) < 0 || read_sample(p, m + 1, q3) < 0) {
+    const double *coef = cache_get(cache, p, m);
+    if (coef == NULL) {
         return -1;
     }
     for (i = 0; i < n; i++) {
-        out[i] = q3[i] - q2[i];
-        out[n + i] = (q3[i] - (2.0 * q2[i])) + q1[i];
-        out[2 * n + i] = ((q3[i] - (3.0 * q2[i])) + (3.0 * q1[i])) - q0[i];
+        double a1 = coef[n + i], a2 = coef[2 * n + i], a3 = coef[3 * n + i];
+        double a4 = coef[4 * n + i], a5 = coef[5 * n + i];
+        double first[5], second[4], third[3];
+        /* c'(t) = a1 + 2 a2 t + 3 a3 t^2 + 4 a4 t^3 + 5 a5 t^4, degree 4 */
+        first[0] = a1;
+        first[1] = a1 + (0.5 * a2);
+        first[2] = (a1 + a2) + (0.5 * a3);
+        first[3] = ((a1 + (1.5 * a2)) + (1.5 * a3)) + a4;
+        first[4] = (((a1 + (2.0 * a2)) + (3.0 * a3)) + (4.0 * a4)) + (5.0 * a5);
+        /* c''(t) = 2 a2 + 6 a3 t + 12 a4 t^2 + 20 a5 t^3, degree 3 */
+        second[0] = 2.0 * a2;
+        second[1] = (2.0 * a2) + (2.0 * a3);
+        second[2] = ((2.0 * a2) + (4.0 * a3)) + (4.0 * a4);
+        second[3] = (((2.0 * a2) + (6.0 * a3)) + (12.0 * a4)) + (20.0 * a5);
+        /* c'''(t) = 6 a3 + 24 a4 t + 60 a5 t^2, degree 2 */
+        third[0] = 6.0 * a3;
+        third[1] = (6.0 * a3) + (12.0 * a4);
+        third[2] = ((6.0 * a3) + (24.0 * a4)) + (60.0 * a5);
+        out[i] = seq_min(first, 5);
+        out[n + i] = seq_max(first, 5);
+        out[2 * n + i] = seq_min(second, 4);
+        out[3 * n + i] = seq_max(second, 4);
+        out[4 * n + i] = seq_min(third, 3);
+        out[5 * n + i] = seq_max(third, 3);
     }
     return 0;
 }
 
-/* the rows lo <= m < hi (PathDifferences.at of each, in order), read by diff_row until the
-   next diff_fill */
+/* the rows lo <= m < hi (SegmentBounds.at of each, in order), read by bounds_row until the
+   next bounds_fill */
 static int
-diff_fill(DiffCache *c, const PathView *p, long long lo, long long hi)
+bounds_fill(BoundsCache *c, SegCache *cache, const PathView *p, long long lo, long long hi)
 {
     long long m;
-    Py_ssize_t width = 3 * p->n;
+    Py_ssize_t width = 6 * p->n;
     if (hi <= lo) {
         return 0;
     }
     if (p->revision != c->revision) {
-        diff_clear(c);
+        bounds_clear(c);
         c->revision = p->revision;
     }
     if (c->n != p->n) {
-        diff_free(c);
+        bounds_free(c);
         c->n = p->n;
     }
     if (c->cap == 0 || lo < c->base || hi > c->base + (long long)c->cap) {
@@ -707,7 +754,7 @@ diff_fill(DiffCache *c, const PathView *p, long long lo, long long hi)
     }
     for (m = lo; m < hi; m++) {
         if (!c->valid[m - c->base]) {
-            if (compute_differences(p, m, c->rows + (m - c->base) * width) < 0) {
+            if (compute_bounds(cache, p, m, c->rows + (m - c->base) * width) < 0) {
                 return -1;
             }
             c->valid[m - c->base] = 1;
@@ -717,9 +764,9 @@ diff_fill(DiffCache *c, const PathView *p, long long lo, long long hi)
 }
 
 static inline const double *
-diff_row(const DiffCache *c, long long m)
+bounds_row(const BoundsCache *c, long long m)
 {
-    return c->rows + (size_t)(m - c->base) * 3 * (size_t)c->n;
+    return c->rows + (size_t)(m - c->base) * 6 * (size_t)c->n;
 }
 
 /* ---------------------------------------------------------------------------------------------
@@ -772,7 +819,7 @@ typedef struct {
     double program_share;  /* ... the share of each limit the desired uses */
     /* state (the attributes of Ali) */
     SegCache cache;
-    DiffCache differences; /* Ali._differences */
+    BoundsCache bounds; /* Ali._bounds */
     int has_hist; /* _s_hist is not None */
     double s_hist[3];
     double *capacities; /* the last capacity_window upward capacities, oldest first */
@@ -2619,17 +2666,9 @@ stays_straight: /* Ali._line_stays_straight */
 #define EASE_STEPS 100000 /* _EASE_STEPS: most steps the ease-off is followed */
 #define RECOVER_ROUNDING 1e-9 /* _ROUNDING: relative slack on the limits */
 
-/* math.ceil(x) as an integer, as py_floor */
-static int
-py_ceil(double x, long long *out)
-{
-    return py_integral(x, ceil(x), out);
-}
-
 /* what recoverable_braking's closures share */
 typedef struct {
-    DiffCache *diff;
-    const PathView *p;
+    BoundsCache *bounds;
     Py_ssize_t n;
     long long newest, first;
     double s1, sigma1;
@@ -2638,19 +2677,25 @@ typedef struct {
     const double *slope, *bend;       /* |c'|, |c''| at the newest sample */
     const double *shared_acc, *shared_jerk;
     int n_far;                        /* the points beyond the newest sample: */
-    const double *far_m, *far_v, *far_a; /* where, and the bounds on |c'|, |c''| there */
+    const double *far_m, *far_rows;   /* where, and the bounds there (6 n doubles each) */
 } Recovery;
 
-/* beyond(d): bounds on |c'| (v) and |c''| (a) d samples beyond the newest one; |c'''| is
-   shared_jerk */
+/* beyond(d): the bounds d samples beyond the newest one, into row (6 n doubles) */
 static void
-recovery_beyond(const Recovery *r, double d, double *v, double *a)
+recovery_beyond(const Recovery *r, double d, double *row)
 {
-    Py_ssize_t i;
-    for (i = 0; i < r->n; i++) {
-        v[i] = py_min2((r->slope[i] + (r->bend[i] * d)) + (((0.5 * r->shared_jerk[i]) * d) * d),
-                       r->slope[i] + (r->shared_acc[i] * d));
-        a[i] = py_min2(r->shared_acc[i], r->bend[i] + (r->shared_jerk[i] * d));
+    Py_ssize_t i, n = r->n;
+    for (i = 0; i < n; i++) {
+        double v = py_min2((r->slope[i] + (r->bend[i] * d)) +
+                               (((0.5 * r->shared_jerk[i]) * d) * d),
+                           r->slope[i] + (r->shared_acc[i] * d));
+        double a = py_min2(r->shared_acc[i], r->bend[i] + (r->shared_jerk[i] * d));
+        row[i] = -v;
+        row[n + i] = v;
+        row[2 * n + i] = -a;
+        row[3 * n + i] = a;
+        row[4 * n + i] = -r->shared_jerk[i];
+        row[5 * n + i] = r->shared_jerk[i];
     }
 }
 
@@ -2676,6 +2721,15 @@ rests(double sigma, double b, const double *steepest, const double *jerk, Py_ssi
     return sigma >= need;
 }
 
+/* max(abs(hi2 x - lo1 b), abs(lo2 x - hi1 b)): the acceleration bound of holds and eases_off */
+static inline double
+worst_acceleration(const double *row, Py_ssize_t n, Py_ssize_t i, double x, double b)
+{
+    double up = fabs((row[3 * n + i] * x) - (row[i] * b));
+    double down = fabs((row[2 * n + i] * x) - (row[n + i] * b));
+    return py_max2(up, down);
+}
+
 /* holds(b): b held, then let go at rest, keeps every axis within its limits (1), or not (0) */
 static int
 recovery_holds(const Recovery *r, double b)
@@ -2686,51 +2740,41 @@ recovery_holds(const Recovery *r, double b)
     double s2 = sigma * sigma;
     double steepest[n];
     long long idx, count;
-    int exact;
+    int received;
     for (i = 0; i < n; i++) {
         steepest[i] = 0.0;
     }
-    for (exact = 1; exact >= 0; exact--) {
-        count = exact ? r->newest - r->first : (long long)r->n_far;
+    for (received = 1; received >= 0; received--) {
+        count = received ? r->newest - r->first : (long long)r->n_far;
         for (idx = 0; idx < count; idx++) {
-            const double *v, *a, *j;
+            const double *row;
             double m, x, rest, rt;
-            if (exact) {
-                v = diff_row(r->diff, r->first + idx);
-                a = v + n;
-                j = v + 2 * n;
+            if (received) {
+                row = bounds_row(r->bounds, r->first + idx);
                 m = (double)(r->first + idx);
             }
             else {
-                v = r->far_v + idx * n;
-                a = r->far_a + idx * n;
-                j = r->shared_jerk;
+                row = r->far_rows + idx * 6 * n;
                 m = r->far_m[idx];
             }
             x = m - s;
             if (x < -1.0) {
                 continue; /* behind the segment the command is on */
             }
-            rest = s2 - ((2.0 * b) * x); /* sigma^2 when the command gets there */
+            rest = s2 - ((2.0 * b) * x); /* sigma^2 where the segment starts */
             if (rest <= 0.0) {
                 return rests(sigma, b, steepest, r->jerk, n);
             }
             rt = py_sqrt(rest);
             for (i = 0; i < n; i++) {
-                if (fabs(v[i]) > steepest[i]) {
-                    steepest[i] = fabs(v[i]);
-                }
-            }
-            for (i = 0; i < n; i++) {
-                double q2, q3;
-                if (exact) {
-                    q2 = fabs((a[i] * rest) - (v[i] * b));
-                    q3 = fabs(((j[i] * rest) * rt) - (((3.0 * a[i]) * rt) * b));
-                }
-                else {
-                    q2 = (v[i] * b) + (a[i] * rest);
-                    q3 = ((j[i] * rest) * rt) + (((3.0 * a[i]) * rt) * b);
-                }
+                const double *lo2 = row + 2 * n, *hi2 = row + 3 * n;
+                const double *lo3 = row + 4 * n, *hi3 = row + 5 * n;
+                double q2, q3, up, down;
+                steepest[i] = py_max3(steepest[i], -row[i], row[n + i]);
+                q2 = worst_acceleration(row, n, i, rest, b);
+                up = fabs(((hi3[i] * rest) * rt) - (((3.0 * lo2[i]) * rt) * b));
+                down = fabs(((lo3[i] * rest) * rt) - (((3.0 * hi2[i]) * rt) * b));
+                q3 = py_max2(up, down);
                 if (q2 > r->acc_top[i] || q3 > r->jerk_top[i]) {
                     return 0;
                 }
@@ -2749,10 +2793,9 @@ recovery_eases_off(const Recovery *r, double b)
     double s = r->s1 + sigma;
     long step;
     for (step = 0; step < EASE_STEPS; step++) {
-        double bv[n], ba[n], row[3 * n], rate = INFINITY, s2;
-        const double *v, *a, *j;
+        double far[6 * n], rate = INFINITY, s2;
+        const double *row;
         long long m;
-        int exact;
         if (b <= 0.0) {
             return 1; /* coasting from here keeps the limits */
         }
@@ -2760,50 +2803,28 @@ recovery_eases_off(const Recovery *r, double b)
             return -1;
         }
         if (m < r->newest) {
-            long long at = r->first > m ? r->first : m; /* min(max(m, first), newest - 1) */
-            if (at > r->newest - 1) {
-                at = r->newest - 1;
-            }
-            if (at >= r->first) {
-                v = diff_row(r->diff, at);
-            }
-            else { /* the row of the last segment, before the first one listed */
-                if (compute_differences(r->p, at, row) < 0) {
-                    return -1;
-                }
-                v = row;
-            }
-            a = v + n;
-            j = v + 2 * n;
-            exact = 1;
+            row = bounds_row(r->bounds, m > r->first ? m : r->first);
         }
         else {
-            recovery_beyond(r, (double)(m - r->newest) + 1.0, bv, ba);
-            v = bv;
-            a = ba;
-            j = r->shared_jerk;
-            exact = 0;
+            recovery_beyond(r, (double)(m - r->newest) + 1.0, far);
+            row = far;
         }
         s2 = sigma * sigma;
         for (i = 0; i < n; i++) {
-            double q2, q3, room, j_lim = r->jerk[i];
-            if (exact) {
-                q2 = fabs((a[i] * s2) - (v[i] * b));
-                q3 = ((j[i] * s2) * sigma) - (((3.0 * a[i]) * sigma) * b); /* plus v * rate */
-                room = v[i] >= 0.0 ? j_lim - q3 : j_lim + q3;
-                if (fabs(q3) > j_lim) {
-                    return 0;
-                }
-            }
-            else {
-                q2 = (v[i] * b) + (a[i] * s2);
-                room = j_lim - (((j[i] * s2) * sigma) + (((3.0 * a[i]) * sigma) * b));
-            }
-            if (q2 > r->acc_top[i] || room < 0.0) {
+            const double *lo1 = row, *hi1 = row + n, *lo2 = row + 2 * n, *hi2 = row + 3 * n;
+            const double *lo3 = row + 4 * n, *hi3 = row + 5 * n;
+            double j_lim = r->jerk[i];
+            double q2 = worst_acceleration(row, n, i, s2, b);
+            double top = ((hi3[i] * s2) * sigma) - (((3.0 * lo2[i]) * sigma) * b); /* + c' r */
+            double bottom = ((lo3[i] * s2) * sigma) - (((3.0 * hi2[i]) * sigma) * b);
+            if (q2 > r->acc_top[i] || top > j_lim || bottom < -j_lim) {
                 return 0;
             }
-            if (v[i] != 0.0) {
-                rate = py_min2(rate, room / fabs(v[i]));
+            if (hi1[i] > 0.0) {
+                rate = py_min2(rate, (j_lim - top) / hi1[i]);
+            }
+            if (lo1[i] < 0.0) {
+                rate = py_min2(rate, (j_lim + bottom) / -lo1[i]);
             }
         }
         b = py_max2(b - rate, 0.0);
@@ -2840,17 +2861,17 @@ recoverable_braking(AliCore *self, const PathView *p, double s1, double sigma1, 
         acc[i] = lim->acc_t[i] * keep;
         jerk[i] = lim->jerk_t[i] * keep;
     }
-    if (newest - 3 < offset) {
+    if (newest - 4 < offset) {
         *out = braking; /* too few samples to bound the path beyond them */
         return 0;
     }
-    if (py_ceil(s1, &first) < 0) {
+    if (py_floor(s1, &first) < 0) {
         return -1;
     }
-    if (offset + 2 > first) {
-        first = offset + 2;
+    if (offset + 3 > first) {
+        first = offset + 3; /* the segment the command is on */
     }
-    if (diff_fill(&self->differences, p, first, newest) < 0 ||
+    if (bounds_fill(&self->bounds, &self->cache, p, first, newest) < 0 ||
         read_sample(p, newest - 2, q0) < 0 || read_sample(p, newest - 1, q1) < 0 ||
         read_sample(p, newest, q2) < 0) {
         return -1;
@@ -2865,9 +2886,8 @@ recoverable_braking(AliCore *self, const PathView *p, double s1, double sigma1, 
         n_far++;
     }
     {
-        double far_m[n_far], far_v[n_far * n], far_a[n_far * n];
-        rec.diff = &self->differences;
-        rec.p = p;
+        double far_m[n_far], far_rows[n_far * 6 * n];
+        rec.bounds = &self->bounds;
         rec.n = n;
         rec.newest = newest;
         rec.first = first;
@@ -2882,11 +2902,10 @@ recoverable_braking(AliCore *self, const PathView *p, double s1, double sigma1, 
         rec.shared_jerk = shared_jerk;
         rec.n_far = n_far;
         rec.far_m = far_m;
-        rec.far_v = far_v;
-        rec.far_a = far_a;
+        rec.far_rows = far_rows;
         for (d = 1.0, f = 0; d < BEYOND_REACH; d *= BEYOND_GROWTH, f++) {
             far_m[f] = (double)newest + d;
-            recovery_beyond(&rec, d, far_v + f * n, far_a + f * n);
+            recovery_beyond(&rec, d, far_rows + f * 6 * n);
         }
         for (i = 0; i < n; i++) {
             acc_top[i] = acc[i] * (1.0 + RECOVER_ROUNDING);
@@ -3416,7 +3435,7 @@ static PyObject *
 AliCore_reset(AliCore *self, PyObject *Py_UNUSED(ignored))
 {
     cache_clear(&self->cache);
-    diff_clear(&self->differences);
+    bounds_clear(&self->bounds);
     self->has_hist = 0;
     self->n_capacities = 0;
     drop_plan(self);
@@ -3669,7 +3688,7 @@ AliCore_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     /* tp_alloc zeroes the object; the defaults of Ali until __init__ sets them */
     cache_init(&self->cache);
     cache_init(&self->old_cache);
-    diff_init(&self->differences);
+    bounds_init(&self->bounds);
     self->final_share = 0.9;
     self->capacity_window = 5;
     self->newton_steps = 4;
@@ -3880,7 +3899,7 @@ AliCore_dealloc(AliCore *self)
     Py_ssize_t i;
     cache_free(&self->cache);
     cache_free(&self->old_cache);
-    diff_free(&self->differences);
+    bounds_free(&self->bounds);
     PyMem_Free(self->capacities);
     PyMem_Free(self->plan);
     PyMem_Free(self->plan_new);

@@ -58,8 +58,8 @@ _REFERENCE_NAMES = (
     (_method, ("SegmentCache", "reduced_acceleration_limit", "axis_stop_velocities")),
     (_method, ("own_stop_distance", "least_distance_to_turn", "eased_limit", "eased_limits")),
     (_method, ("can_keep_limits", "math", "StepOutcome", "ActiveConstraint")),
-    (_method, ("PathDifferences", "recoverable_braking")),
-    (_recoverable, ("PathDifferences", "recoverable_braking", "_rests", "math")),
+    (_method, ("SegmentBounds", "recoverable_braking")),
+    (_recoverable, ("SegmentBounds", "recoverable_braking", "_rests", "math")),
     (_approach, ("eased", "eased_limit", "eased_limits", "reduced_acceleration_limit")),
     (_approach, ("own_stop_distance", "least_distance_to_turn", "reduced_acceleration_limits")),
     (_final_stop, ("_steps_for_ratio", "reduced_acceleration_limit")),
@@ -72,7 +72,7 @@ def _reference_functions() -> tuple[object, ...]:
     names = tuple(getattr(module, name) for module, group in _REFERENCE_NAMES for name in group)
     methods = tuple(
         value
-        for cls in (Ali, _curve.SegmentCache, _recoverable.PathDifferences)
+        for cls in (Ali, _curve.SegmentCache, _recoverable.SegmentBounds)
         for _, value in sorted(vars(cls).items())
         if callable(value) or isinstance(value, (staticmethod, classmethod, property))
     )

@@ -58,7 +58,7 @@ from pathstop.methods.ali.final_approach import (
     own_stop_distance,
 )
 from pathstop.methods.ali.options import AliOptions
-from pathstop.methods.ali.recoverable import PathDifferences, recoverable_braking
+from pathstop.methods.ali.recoverable import SegmentBounds, recoverable_braking
 from pathstop.methods.ali.tuning import TUNING, Tuning
 from pathstop.methods.axis_stop import axis_stop_velocities, can_keep_limits
 from pathstop.methods.base import BrakingMethod, StepLimits, StepOutcome
@@ -116,7 +116,7 @@ class Ali(BrakingMethod):
         depth = tuning.cubic_depth
         self._cubic_depth = self._options.viable_depth if depth is None else depth
         self._cache = SegmentCache()
-        self._differences = PathDifferences()
+        self._bounds = SegmentBounds()
         self._s_hist: list[float] | None = None
         self._capacities: list[float] = []
         self._plan: list[float] | None = None
@@ -137,7 +137,7 @@ class Ali(BrakingMethod):
     def reset(self) -> None:
         """Forget the path parameter history, the look-ahead plan and cached segments."""
         self._cache.clear()
-        self._differences.clear()
+        self._bounds.clear()
         self._s_hist = None
         self._capacities = []
         self._plan = None
@@ -400,9 +400,8 @@ class Ali(BrakingMethod):
         if program_share is not None and sigma < sigma1 and not (line or ramp):
             # stage 3b: brake no harder than a state that can be held or eased off
             braking = recoverable_braking(
-                self._differences, path.samples, path.offset, path.revision, k,
-                s1, sigma1, sigma1 - sigma, limits.acc_target, limits.jerk_target,
-                program_share, self._options.viable_margin,
+                self._bounds, self._cache, path, s1, sigma1, sigma1 - sigma,
+                limits.acc_target, limits.jerk_target, program_share, self._options.viable_margin,
             )  # fmt: skip
             sigma = sigma1 - braking
         if line or ramp:

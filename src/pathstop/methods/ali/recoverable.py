@@ -7,16 +7,19 @@ deceleration ``b = sigma(k-1) - sigma(k)`` [samples/step^2]. With the command on
     acceleration  c_i'' sigma^2 - c_i' b
     jerk          c_i''' sigma^3 - 3 c_i'' sigma b + c_i' r,    r = b(k-1) - b(k),
 
-where ``c'``, ``c''``, ``c'''`` are the path's first, second and third differences per sample.
-On received samples they are known; beyond the newest sample ``k`` a desired that uses at most
-the share ``phi`` of each limit (``AliOptions.program_share``) is bounded, ``d`` samples on, by
+where ``c'``, ``c''``, ``c'''`` are the first three derivatives of the curve the command runs
+on (:mod:`pathstop.curve`) per sample. On a received segment each lies in the interval its
+Bernstein coefficients span (the convex-hull property: the bound holds at every ``s`` of the
+segment, between the samples too, where the quintic overshoots the sample differences). Beyond
+the newest sample ``k`` a desired that uses at most the share ``phi`` of each limit
+(``AliOptions.program_share``) is bounded, ``d`` samples on, by
 
     |c''| <= min(phi A, |c''(k)| + phi J d),   |c'''| <= phi J,
     |c'|  <= min(|c'(k)| + |c''(k)| d + phi J d^2 / 2, |c'(k)| + phi A d).
 
 A braking state is *recoverable* if one of two continuations keeps every axis within its
-limits on the received samples (exactly, with signs) and on every such continuation beyond
-them (with the bounds, signs adding up the worst way):
+limits for every derivative in these intervals (the signs of ``c'`` and ``c''`` adding up the
+worst way):
 
 - **hold**: ``b`` held to standstill, ``sigma^2`` falling by ``2 b`` per sample travelled;
 - **ease off**: ``b`` taken back as fast as every axis' jerk allows, then coasting (coasting at
@@ -33,7 +36,10 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["PathDifferences", "recoverable_braking"]
+from pathstop.curve import Segment, SegmentCache
+from pathstop.path import DesiredPath
+
+__all__ = ["SegmentBounds", "recoverable_braking"]
 
 _BEYOND_GROWTH = 1.5
 """Spacing of the points beyond the newest sample where the bounds are checked: each is this
@@ -48,42 +54,59 @@ _ROUNDING = 1e-9
 """Relative slack on the limits in these checks: rounding, not margin (the step itself is
 checked exactly by stage 2)."""
 
-Differences = tuple[list[float], list[float], list[float]]
+Bounds = tuple[list[float], list[float], list[float], list[float], list[float], list[float]]
+"""Per axis ``(lo1, hi1, lo2, hi2, lo3, hi3)``: ``lo_n <= c^(n) <= hi_n`` [rad/sample^n]."""
 
 
-class PathDifferences:
-    """First, second and third differences of the received samples, computed once each.
+class SegmentBounds:
+    """The intervals of ``c'``, ``c''``, ``c'''`` over each received segment, made once each.
 
-    ``at(path, m)``: ``c'(m) = q(m+1) - q(m)``, ``c''(m) = q(m+1) - 2 q(m) + q(m-1)``,
-    ``c'''(m) = q(m+1) - 3 q(m) + 3 q(m-1) - q(m-2)`` [rad per sample^n], signed.
+    ``at(cache, path, m)``: over segment ``m`` (``m <= s <= m + 1``) of the curve, the minimum
+    and maximum Bernstein coefficient of each derivative, per axis.
     """
 
     __slots__ = ("_rows", "_revision")
 
     def __init__(self) -> None:
-        self._rows: dict[int, Differences] = {}
+        self._rows: dict[int, Bounds] = {}
         self._revision = -1
 
     def clear(self) -> None:
         """Forget every row (a new stop)."""
         self._rows.clear()
 
-    def at(self, samples: list[list[float]], offset: int, revision: int, m: int) -> Differences:
-        """The differences at sample ``m`` (``offset + 2 <= m < newest``)."""
-        if revision != self._revision:
+    def at(self, cache: SegmentCache, path: DesiredPath, m: int) -> Bounds:
+        """The bounds over segment ``m`` (``path.offset + 3 <= m < path.newest``)."""
+        if path.revision != self._revision:
             self._rows.clear()
-            self._revision = revision
+            self._revision = path.revision
         row = self._rows.get(m)
         if row is None:
-            q0, q1, q2, q3 = (samples[m - 2 - offset], samples[m - 1 - offset],
-                              samples[m - offset], samples[m + 1 - offset])  # fmt: skip
-            row = (
-                [d - c for c, d in zip(q2, q3)],
-                [d - 2.0 * c + b for b, c, d in zip(q1, q2, q3)],
-                [d - 3.0 * c + 3.0 * b - a for a, b, c, d in zip(q0, q1, q2, q3)],
-            )
+            row = _segment_bounds(cache.get(path, m))
             self._rows[m] = row
         return row
+
+
+def _segment_bounds(coefficients: Segment) -> Bounds:
+    """Bernstein bounds of the derivatives of ``q(m + t) = sum c_n t^n`` for ``0 <= t <= 1``."""
+    _, c1, c2, c3, c4, c5 = coefficients
+    lo1, hi1, lo2, hi2, lo3, hi3 = [], [], [], [], [], []
+    for a1, a2, a3, a4, a5 in zip(c1, c2, c3, c4, c5):
+        # c'(t) = a1 + 2 a2 t + 3 a3 t^2 + 4 a4 t^3 + 5 a5 t^4, degree 4
+        first = (a1, a1 + 0.5 * a2, a1 + a2 + 0.5 * a3, a1 + 1.5 * a2 + 1.5 * a3 + a4,
+                 a1 + 2.0 * a2 + 3.0 * a3 + 4.0 * a4 + 5.0 * a5)  # fmt: skip
+        # c''(t) = 2 a2 + 6 a3 t + 12 a4 t^2 + 20 a5 t^3, degree 3
+        second = (2.0 * a2, 2.0 * a2 + 2.0 * a3, 2.0 * a2 + 4.0 * a3 + 4.0 * a4,
+                  2.0 * a2 + 6.0 * a3 + 12.0 * a4 + 20.0 * a5)  # fmt: skip
+        # c'''(t) = 6 a3 + 24 a4 t + 60 a5 t^2, degree 2
+        third = (6.0 * a3, 6.0 * a3 + 12.0 * a4, 6.0 * a3 + 24.0 * a4 + 60.0 * a5)
+        lo1.append(min(first))
+        hi1.append(max(first))
+        lo2.append(min(second))
+        hi2.append(max(second))
+        lo3.append(min(third))
+        hi3.append(max(third))
+    return lo1, hi1, lo2, hi2, lo3, hi3
 
 
 def _rests(sigma: float, b: float, steepest: list[float], jerk: list[float]) -> bool:
@@ -93,11 +116,9 @@ def _rests(sigma: float, b: float, steepest: list[float], jerk: list[float]) -> 
 
 
 def recoverable_braking(
-    differences: PathDifferences,
-    samples: list[list[float]],
-    offset: int,
-    revision: int,
-    newest: int,
+    bounds: SegmentBounds,
+    cache: SegmentCache,
+    path: DesiredPath,
     s1: float,
     sigma1: float,
     braking: float,
@@ -110,6 +131,8 @@ def recoverable_braking(
 
     Parameters
     ----------
+    bounds, cache, path
+        The bounds of the received segments, the curve's segments, and the received samples.
     s1, sigma1
         Path parameter and speed of the step before [samples, samples/step].
     braking
@@ -121,39 +144,38 @@ def recoverable_braking(
         sample uses at most.
     margin
         ``AliOptions.viable_margin``: the share of each limit these continuations keep free
-        (they run on sample differences, the step on the curve through the samples).
+        (they follow ``s`` in continuous time, the step in steps).
     """
     keep = 1.0 - margin
     acc = [a * keep for a in acc]
     jerk = [j * keep for j in jerk]
-    if newest - 3 < offset:
+    newest, offset, samples = path.newest, path.offset, path.samples
+    if newest - 4 < offset:
         return braking  # too few samples to bound the path beyond them
-    first = max(math.ceil(s1), offset + 2)
-    received = [(m, differences.at(samples, offset, revision, m)) for m in range(first, newest)]
+    first = max(math.floor(s1), offset + 3)  # the segment the command is on
+    received = [(m, bounds.at(cache, path, m)) for m in range(first, newest)]
     q0, q1, q2 = samples[newest - 2 - offset], samples[newest - 1 - offset], samples[-1]
     slope = [abs(c - b) for b, c in zip(q1, q2)]
     bend = [abs(c - 2.0 * b + a) for a, b, c in zip(q0, q1, q2)]
     shared_acc = [share * a for a in acc]
     shared_jerk = [share * j for j in jerk]
+    low_jerk = [-j for j in shared_jerk]
 
-    def beyond(d: float) -> Differences:
-        """Bounds on ``|c'|, |c''|, |c'''|`` ``d`` samples beyond the newest one."""
-        return (
-            [
-                min(v + a * d + 0.5 * j * d * d, v + aa * d)
-                for v, a, j, aa in zip(slope, bend, shared_jerk, shared_acc)
-            ],  # fmt: skip
-            [min(aa, a + j * d) for a, j, aa in zip(bend, shared_jerk, shared_acc)],
-            shared_jerk,
-        )
+    def beyond(d: float) -> Bounds:
+        """Bounds on ``c'``, ``c''``, ``c'''`` ``d`` samples beyond the newest one."""
+        v = [min(v + a * d + 0.5 * j * d * d, v + aa * d)
+             for v, a, j, aa in zip(slope, bend, shared_jerk, shared_acc)]  # fmt: skip
+        a = [min(aa, a + j * d) for a, j, aa in zip(bend, shared_jerk, shared_acc)]
+        return [-x for x in v], v, [-x for x in a], a, low_jerk, shared_jerk
 
-    far: list[tuple[float, Differences]] = []
+    far: list[tuple[float, Bounds]] = []
     d = 1.0
     while d < _BEYOND_REACH:
         far.append((newest + d, beyond(d)))
         d *= _BEYOND_GROWTH
     acc_top = [a * (1.0 + _ROUNDING) for a in acc]
     jerk_top = [j * (1.0 + _ROUNDING) for j in jerk]
+    axes = range(len(acc))
 
     def holds(b: float) -> bool:
         """``b`` held, then let go at rest, keeps every axis within its limits.
@@ -165,26 +187,21 @@ def recoverable_braking(
         s = s1 + sigma
         s2 = sigma * sigma
         steepest = [0.0] * len(acc)
-        for exact, points in ((True, received), (False, far)):
-            for m, (v, a, j) in points:
+        for points in (received, far):
+            for m, (lo1, hi1, lo2, hi2, lo3, hi3) in points:
                 x = m - s
                 if x < -1.0:
                     continue  # behind the segment the command is on
-                rest = s2 - 2.0 * b * x  # sigma^2 when the command gets there
+                rest = s2 - 2.0 * b * x  # sigma^2 where the segment starts
                 if rest <= 0.0:
                     return _rests(sigma, b, steepest, jerk)
                 r = math.sqrt(rest)
-                for i, vi in enumerate(v):
-                    if abs(vi) > steepest[i]:
-                        steepest[i] = abs(vi)
-                for vi, ai, ji, a_top, j_top in zip(v, a, j, acc_top, jerk_top):
-                    if exact:
-                        q2 = abs(ai * rest - vi * b)
-                        q3 = abs(ji * rest * r - 3.0 * ai * r * b)
-                    else:
-                        q2 = vi * b + ai * rest
-                        q3 = ji * rest * r + 3.0 * ai * r * b
-                    if q2 > a_top or q3 > j_top:
+                for i in axes:
+                    steepest[i] = max(steepest[i], -lo1[i], hi1[i])
+                    q2 = max(abs(hi2[i] * rest - lo1[i] * b), abs(lo2[i] * rest - hi1[i] * b))
+                    q3 = max(abs(hi3[i] * rest * r - 3.0 * lo2[i] * r * b),
+                             abs(lo3[i] * rest * r - 3.0 * hi2[i] * r * b))  # fmt: skip
+                    if q2 > acc_top[i] or q3 > jerk_top[i]:
                         return False
         return _rests(sigma, b, steepest, jerk)
 
@@ -197,28 +214,21 @@ def recoverable_braking(
                 return True  # coasting from here keeps the limits
             m = math.floor(s)
             if m < newest:
-                # the segment the command is on (the last one, where s1 ran up to it)
-                v, a, j = differences.at(samples, offset, revision, min(max(m, first), newest - 1))
-                exact = True
+                lo1, hi1, lo2, hi2, lo3, hi3 = received[max(m, first) - first][1]
             else:
-                v, a, j = beyond(m - newest + 1.0)
-                exact = False
+                lo1, hi1, lo2, hi2, lo3, hi3 = beyond(m - newest + 1.0)
             rate = math.inf
             s2 = sigma * sigma
-            for vi, ai, ji, j_lim, a_top in zip(v, a, j, jerk, acc_top):
-                if exact:
-                    q2 = abs(ai * s2 - vi * b)
-                    q3 = ji * s2 * sigma - 3.0 * ai * sigma * b  # plus vi * rate
-                    room = j_lim - q3 if vi >= 0.0 else j_lim + q3
-                    if abs(q3) > j_lim:
-                        return False
-                else:
-                    q2 = vi * b + ai * s2
-                    room = j_lim - (ji * s2 * sigma + 3.0 * ai * sigma * b)
-                if q2 > a_top or room < 0.0:
+            for i in axes:
+                q2 = max(abs(hi2[i] * s2 - lo1[i] * b), abs(lo2[i] * s2 - hi1[i] * b))
+                top = hi3[i] * s2 * sigma - 3.0 * lo2[i] * sigma * b  # plus c' r
+                bottom = lo3[i] * s2 * sigma - 3.0 * hi2[i] * sigma * b
+                if q2 > acc_top[i] or top > jerk[i] or bottom < -jerk[i]:
                     return False
-                if vi != 0.0:
-                    rate = min(rate, room / abs(vi))
+                if hi1[i] > 0.0:
+                    rate = min(rate, (jerk[i] - top) / hi1[i])
+                if lo1[i] < 0.0:
+                    rate = min(rate, (jerk[i] + bottom) / -lo1[i])
             b = max(b - rate, 0.0)
             sigma -= b
             if sigma <= 0.0:
