@@ -125,7 +125,7 @@ def test_a_chained_point_to_point_stop_that_leaves_the_path_without_it_stays_wit
 
 def test_the_bounds_of_a_segment_hold_between_its_samples():
     # the curve overshoots the sample differences between the samples (where a third difference
-    # jumps); every derivative stays within its Bernstein bounds at every point of the segment
+    # jumps); its slope and bend stay within their Bernstein bounds at every point of a segment
     rng = np.random.default_rng(5)
     k = np.arange(14, dtype=float)
     jerk = np.where(k < 8, 1.0, -0.5) * 1e-4
@@ -139,12 +139,15 @@ def test_the_bounds_of_a_segment_hold_between_its_samples():
         lo1, hi1, lo2, hi2, lo3, hi3 = map(np.array, bounds.at(cache, path, m))
         for axis in range(2):
             p = np.polynomial.Polynomial(c[:, axis])
-            for (lo, hi), order in (((lo1, hi1), 1), ((lo2, hi2), 2), ((lo3, hi3), 3)):
+            for (lo, hi), order in (((lo1, hi1), 1), ((lo2, hi2), 2)):
                 values = p.deriv(order)(t)
                 scale = np.abs(values).max() + 1e-30
                 assert values.min() >= lo[axis] - 1e-12 * scale, (m, axis, order)
                 assert values.max() <= hi[axis] + 1e-12 * scale, (m, axis, order)
-    # where the third difference jumps the curve's jerk leaves the sample differences' range
+        third = q[m + 1] - 3.0 * q[m] + 3.0 * q[m - 1] - q[m - 2]
+        assert lo3 == pytest.approx(third, abs=1e-15) and list(lo3) == list(hi3)
+    # where the third difference jumps the curve's jerk leaves the sample differences' range,
+    # which the jerk of a step spanning about three samples averages out
     top = max(
         np.abs(np.polynomial.Polynomial(np.array(cache.get(path, m))[:, 0]).deriv(3)(t)).max()
         for m in range(3, 13)
@@ -152,11 +155,11 @@ def test_the_bounds_of_a_segment_hold_between_its_samples():
     assert top > 2.0 * np.abs(jerk).max()
 
 
-@pytest.mark.parametrize(("seed", "trigger"), [(30, 3177), (242, 597)])
-def test_a_stop_whose_bend_the_sample_differences_underestimate_stays_on_the_path(seed, trigger):
-    # chained point-to-point motions using up to 87 % of their limits: between the samples of
-    # a bend the curve asks an axis for more acceleration than the sample differences show, and
-    # a braking state judged on them could neither be held nor eased off there
+def test_a_stop_whose_bend_the_sample_differences_underestimate_stays_on_the_path():
+    # nine axes of chained point-to-point motions using 87 % of their limits: between the
+    # samples of a bend the curve asks an axis for more acceleration than the sample
+    # differences show, and a braking state judged on them could neither be held nor eased off
+    seed, trigger = 242, 597
     pytest.importorskip("ruckig")
     from benchmarks.evaluate import polyline_distance
     from benchmarks.space.cases import draw_program

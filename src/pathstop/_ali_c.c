@@ -601,8 +601,9 @@ cache_get(SegCache *c, const PathView *p, long long m)
 /* ---------------------------------------------------------------------------------------------
  * segment bounds (stage 3b, recoverable.py SegmentBounds)
  *
- * Row m is, per derivative c', c'', c''' of segment m, the least and the greatest of its
- * Bernstein coefficients: lo1, hi1, lo2, hi2, lo3, hi3, 6 n doubles. Kept in a window of
+ * Row m is, per derivative c', c'' of segment m, the least and the greatest of its Bernstein
+ * coefficients, and the third difference of the samples at m as both bounds of c''': lo1,
+ * hi1, lo2, hi2, lo3, hi3, 6 n doubles. Kept in a window of
  * consecutive indices from base, cleared when path.revision changes (and at reset) as
  * SegmentBounds keeps them; a row depends only on received samples, so whether it was cached
  * never changes a result. The window starts anew at the lowest row asked for when it must move
@@ -670,19 +671,26 @@ seq_max(const double *x, int count)
     return m;
 }
 
-/* _segment_bounds(cache.get(path, m)) into out (6 n doubles) */
+/* _segment_bounds(cache.get(path, m), the third difference at m) into out (6 n doubles) */
 static int
 compute_bounds(SegCache *cache, const PathView *p, long long m, double *out)
 {
     Py_ssize_t i, n = p->n;
-    const double *coef = cache_get(cache, p, m);
+    const double *coef;
+    double x0[n], x1[n], x2[n], x3[n];
+    if (read_sample(p, m - 2, x0) < 0 || read_sample(p, m - 1, x1) < 0 ||
+        read_sample(p, m, x2) < 0 || read_sample(p, m + 1, x3) < 0) {
+        return -1;
+    }
+    coef = cache_get(cache, p, m);
     if (coef == NULL) {
         return -1;
     }
     for (i = 0; i < n; i++) {
         double a1 = coef[n + i], a2 = coef[2 * n + i], a3 = coef[3 * n + i];
         double a4 = coef[4 * n + i], a5 = coef[5 * n + i];
-        double first[5], second[4], third[3];
+        double first[5], second[4];
+        double third = ((x3[i] - (3.0 * x2[i])) + (3.0 * x1[i])) - x0[i];
         /* c'(t) = a1 + 2 a2 t + 3 a3 t^2 + 4 a4 t^3 + 5 a5 t^4, degree 4 */
         first[0] = a1;
         first[1] = a1 + (0.5 * a2);
@@ -694,16 +702,12 @@ compute_bounds(SegCache *cache, const PathView *p, long long m, double *out)
         second[1] = (2.0 * a2) + (2.0 * a3);
         second[2] = ((2.0 * a2) + (4.0 * a3)) + (4.0 * a4);
         second[3] = (((2.0 * a2) + (6.0 * a3)) + (12.0 * a4)) + (20.0 * a5);
-        /* c'''(t) = 6 a3 + 24 a4 t + 60 a5 t^2, degree 2 */
-        third[0] = 6.0 * a3;
-        third[1] = (6.0 * a3) + (12.0 * a4);
-        third[2] = ((6.0 * a3) + (24.0 * a4)) + (60.0 * a5);
         out[i] = seq_min(first, 5);
         out[n + i] = seq_max(first, 5);
         out[2 * n + i] = seq_min(second, 4);
         out[3 * n + i] = seq_max(second, 4);
-        out[4 * n + i] = seq_min(third, 3);
-        out[5 * n + i] = seq_max(third, 3);
+        out[4 * n + i] = third;
+        out[5 * n + i] = third;
     }
     return 0;
 }

@@ -8,9 +8,15 @@ deceleration ``b = sigma(k-1) - sigma(k)`` [samples/step^2]. With the command on
     jerk          c_i''' sigma^3 - 3 c_i'' sigma b + c_i' r,    r = b(k-1) - b(k),
 
 where ``c'``, ``c''``, ``c'''`` are the first three derivatives of the curve the command runs
-on (:mod:`pathstop.curve`) per sample. On a received segment each lies in the interval its
-Bernstein coefficients span (the convex-hull property: the bound holds at every ``s`` of the
-segment, between the samples too, where the quintic overshoots the sample differences). Beyond
+on (:mod:`pathstop.curve`) per sample. On a received segment ``c'`` and ``c''`` lie in the
+intervals their Bernstein coefficients span (the convex-hull property: the bounds hold at every
+``s`` of the segment, between the samples too, where the quintic bends more than the sample
+differences show; the acceleration of a step shorter than a sample meets that). ``c'''`` is the
+third difference of the samples: the jerk of a step is a third difference over three steps,
+and where ``c''' sigma^3`` counts, at ``sigma`` near 1, that spans about three samples, over
+which the curve's third derivative averages to it; pointwise the quintic's third derivative
+reaches up to 21 times a jump of the third difference, and bounding it so would forbid braking
+near every jerk switch of the desired. Beyond
 the newest sample ``k`` a desired that uses at most the share ``phi`` of each limit
 (``AliOptions.program_share``) is bounded, ``d`` samples on, by
 
@@ -82,15 +88,23 @@ class SegmentBounds:
             self._revision = path.revision
         row = self._rows.get(m)
         if row is None:
-            row = _segment_bounds(cache.get(path, m))
+            off, samples = path.offset, path.samples
+            q0, q1, q2, q3 = (samples[m - 2 - off], samples[m - 1 - off], samples[m - off],
+                              samples[m + 1 - off])  # fmt: skip
+            third = [d - 3.0 * c + 3.0 * b - a for a, b, c, d in zip(q0, q1, q2, q3)]
+            row = _segment_bounds(cache.get(path, m), third)
             self._rows[m] = row
         return row
 
 
-def _segment_bounds(coefficients: Segment) -> Bounds:
-    """Bernstein bounds of the derivatives of ``q(m + t) = sum c_n t^n`` for ``0 <= t <= 1``."""
+def _segment_bounds(coefficients: Segment, third: list[float]) -> Bounds:
+    """Bounds of ``c'`` and ``c''`` over ``q(m + t) = sum c_n t^n``, ``0 <= t <= 1``, and ``c'''``.
+
+    ``c'`` and ``c''`` lie between the least and the greatest of their Bernstein coefficients;
+    ``c'''`` is taken as ``third``, the third difference of the samples (module docstring).
+    """
     _, c1, c2, c3, c4, c5 = coefficients
-    lo1, hi1, lo2, hi2, lo3, hi3 = [], [], [], [], [], []
+    lo1, hi1, lo2, hi2 = [], [], [], []
     for a1, a2, a3, a4, a5 in zip(c1, c2, c3, c4, c5):
         # c'(t) = a1 + 2 a2 t + 3 a3 t^2 + 4 a4 t^3 + 5 a5 t^4, degree 4
         first = (a1, a1 + 0.5 * a2, a1 + a2 + 0.5 * a3, a1 + 1.5 * a2 + 1.5 * a3 + a4,
@@ -98,15 +112,11 @@ def _segment_bounds(coefficients: Segment) -> Bounds:
         # c''(t) = 2 a2 + 6 a3 t + 12 a4 t^2 + 20 a5 t^3, degree 3
         second = (2.0 * a2, 2.0 * a2 + 2.0 * a3, 2.0 * a2 + 4.0 * a3 + 4.0 * a4,
                   2.0 * a2 + 6.0 * a3 + 12.0 * a4 + 20.0 * a5)  # fmt: skip
-        # c'''(t) = 6 a3 + 24 a4 t + 60 a5 t^2, degree 2
-        third = (6.0 * a3, 6.0 * a3 + 12.0 * a4, 6.0 * a3 + 24.0 * a4 + 60.0 * a5)
         lo1.append(min(first))
         hi1.append(max(first))
         lo2.append(min(second))
         hi2.append(max(second))
-        lo3.append(min(third))
-        hi3.append(max(third))
-    return lo1, hi1, lo2, hi2, lo3, hi3
+    return lo1, hi1, lo2, hi2, third, third
 
 
 def _rests(sigma: float, b: float, steepest: list[float], jerk: list[float]) -> bool:
