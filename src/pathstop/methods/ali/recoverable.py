@@ -61,14 +61,16 @@ _ROUNDING = 1e-9
 checked exactly by stage 2)."""
 
 Bounds = tuple[list[float], list[float], list[float], list[float], list[float], list[float]]
-"""Per axis ``(lo1, hi1, lo2, hi2, lo3, hi3)``: ``lo_n <= c^(n) <= hi_n`` [rad/sample^n]."""
+"""Per axis ``(lo1, hi1, lo2, hi2, lo3, hi3)``: ``lo_n <= c^(n) <= hi_n`` [rad/sample^n]
+(``lo3 = hi3``, the third difference of the samples)."""
 
 
 class SegmentBounds:
     """The intervals of ``c'``, ``c''``, ``c'''`` over each received segment, made once each.
 
-    ``at(cache, path, m)``: over segment ``m`` (``m <= s <= m + 1``) of the curve, the minimum
-    and maximum Bernstein coefficient of each derivative, per axis.
+    ``at(cache, path, m)``: over segment ``m`` (``m <= s <= m + 1``) of the curve, the least
+    and the greatest Bernstein coefficient of ``c'`` and of ``c''``, and the third difference
+    of the samples at ``m`` for ``c'''``, per axis.
     """
 
     __slots__ = ("_rows", "_revision")
