@@ -67,6 +67,7 @@ VARIANTS = (
     Variant("viable_margin 0", {"viable_margin": 0.0}),
     Variant("viable_margin 0.1", {"viable_margin": 0.1}),
     Variant("straight_tolerance -1 (no per-axis stop on lines)", {"straight_tolerance": -1.0}),
+    Variant("program_share 0.9 (stage 3b)", {"program_share": 0.9}),
     # the stages, switched off
     Variant("no look-ahead plan", {"plan_jerk_factors": ()}),
     Variant(
