@@ -2725,7 +2725,7 @@ rests(double sigma, double b, const double *steepest, const double *jerk, Py_ssi
     return sigma >= need;
 }
 
-/* max(abs(hi2 x - lo1 b), abs(lo2 x - hi1 b)): the acceleration bound of holds and eases_off */
+/* _worst_acceleration: max(abs(hi2 x - lo1 b), abs(lo2 x - hi1 b)), of holds and eases_off */
 static inline double
 worst_acceleration(const double *row, Py_ssize_t n, Py_ssize_t i, double x, double b)
 {

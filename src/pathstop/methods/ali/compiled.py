@@ -60,6 +60,7 @@ _REFERENCE_NAMES = (
     (_method, ("can_keep_limits", "math", "StepOutcome", "ActiveConstraint")),
     (_method, ("SegmentBounds", "recoverable_braking")),
     (_recoverable, ("SegmentBounds", "recoverable_braking", "_rests", "math")),
+    (_recoverable, ("_segment_bounds", "_worst_acceleration")),
     (_approach, ("eased", "eased_limit", "eased_limits", "reduced_acceleration_limit")),
     (_approach, ("own_stop_distance", "least_distance_to_turn", "reduced_acceleration_limits")),
     (_final_stop, ("_steps_for_ratio", "reduced_acceleration_limit")),

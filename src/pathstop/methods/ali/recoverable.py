@@ -121,6 +121,17 @@ def _segment_bounds(coefficients: Segment, third: list[float]) -> Bounds:
     return lo1, hi1, lo2, hi2, third, third
 
 
+def _worst_acceleration(
+    lo1: float, hi1: float, lo2: float, hi2: float, speed2: float, b: float
+) -> float:
+    """The largest ``|c'' speed2 - c' b|`` over ``c'`` in ``[lo1, hi1]``, ``c''`` in ``[lo2, hi2]``.
+
+    ``speed2 = sigma^2 >= 0`` and ``b > 0``: the expression grows with ``c''`` and falls with
+    ``c'``, so its extremes are at two corners of the box.
+    """
+    return max(abs(hi2 * speed2 - lo1 * b), abs(lo2 * speed2 - hi1 * b))
+
+
 def _rests(sigma: float, b: float, steepest: list[float], jerk: list[float]) -> bool:
     """The speed ``sigma`` covers letting go of ``b`` at the jerk limits on slopes ``steepest``."""
     rate = min((j / v for j, v in zip(jerk, steepest) if v > 0.0), default=math.inf)
@@ -210,7 +221,7 @@ def recoverable_braking(
                 r = math.sqrt(rest)
                 for i in axes:
                     steepest[i] = max(steepest[i], -lo1[i], hi1[i])
-                    q2 = max(abs(hi2[i] * rest - lo1[i] * b), abs(lo2[i] * rest - hi1[i] * b))
+                    q2 = _worst_acceleration(lo1[i], hi1[i], lo2[i], hi2[i], rest, b)
                     q3 = max(abs(hi3[i] * rest * r - 3.0 * lo2[i] * r * b),
                              abs(lo3[i] * rest * r - 3.0 * hi2[i] * r * b))  # fmt: skip
                     if q2 > acc_top[i] or q3 > jerk_top[i]:
@@ -232,7 +243,7 @@ def recoverable_braking(
             rate = math.inf
             s2 = sigma * sigma
             for i in axes:
-                q2 = max(abs(hi2[i] * s2 - lo1[i] * b), abs(lo2[i] * s2 - hi1[i] * b))
+                q2 = _worst_acceleration(lo1[i], hi1[i], lo2[i], hi2[i], s2, b)
                 top = hi3[i] * s2 * sigma - 3.0 * lo2[i] * sigma * b  # plus c' r
                 bottom = lo3[i] * s2 * sigma - 3.0 * hi2[i] * sigma * b
                 if q2 > acc_top[i] or top > jerk[i] or bottom < -jerk[i]:
