@@ -52,7 +52,7 @@ def test_commands_lie_on_the_curve_through_the_samples(corner):
     np.testing.assert_array_equal(on_curve, result.q[trigger:])
     # and no farther from the sample polyline than the curve itself is
     dense = np.array(
-        [curve._point(path, s) for s in np.linspace(trigger - 1, q.shape[0] - 2, 4000)]
+        [curve._point(path, s) for s in np.linspace(trigger - 1, q.shape[0] - 2, 40_000)]
     )
     curve_gap = pathstop.path_deviation(dense, q).max()
     assert pathstop.path_deviation(result.q[trigger:], q).max() <= curve_gap + 1e-12

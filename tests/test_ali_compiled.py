@@ -896,12 +896,13 @@ def test_program_share_corpus_stops_step_for_step(share, lockstep):
         with_both = pathstop.simulate_stop(*stop, options=options)
         with registered(AliCompiled):
             alone = pathstop.simulate_stop(*stop, options=options)
+        with registered(AliCompiled), tuned(recoverable=False):
             plain = pathstop.simulate_stop(*stop)
         assert alone.q.tobytes() == with_both.q.tobytes(), case.name
         assert alone.s.tobytes() == with_both.s.tobytes(), case.name
         assert alone.steps == with_both.steps and alone.status is with_both.status, case.name
         cut += alone.q.tobytes() != plain.q.tobytes()
-    assert cut > 5  # stops whose braking the option cut (8 with 0.6, 11 with 0.9)
+    assert cut > 5  # stops whose braking stage 3b cut
     assert lockstep.steps > 900  # steps compared side by side (953 with 0.9)
 
 

@@ -171,3 +171,73 @@ def test_a_stop_whose_bend_the_sample_differences_underestimate_stays_on_the_pat
     assert kept.status is pathstop.StopStatus.STOPPED
     assert kept.check().ok
     assert polyline_distance(kept.q[trigger:], q).max() < 1e-5
+
+
+# -- the share seen in the received samples (``program_share=None``) ------------------------
+
+
+def _share_by_hand(q: np.ndarray, limits: pathstop.Limits) -> float:
+    """The largest ``|a|/abar``, ``|j|/jbar`` of the backward differences of ``q``."""
+    padded = np.concatenate((np.repeat(q[:1], 3, axis=0), q))
+    a = np.diff(padded, 2, axis=0)[1:]
+    j = np.diff(padded, 3, axis=0)
+    return float(max(np.max(np.abs(a) / limits.abar), np.max(np.abs(j) / limits.jbar)))
+
+
+def test_the_stopper_keeps_the_largest_share_of_the_limits_the_samples_used():
+    case = pathstop.corpus.generate(12, seed=2)[7]
+    q, limits = case.q_desired, case.limits
+    online = pathstop.Stopper(limits, method="ali")
+    for row in q[:200]:
+        online.update(row)
+    offline = pathstop.Stopper(limits, method="ali")
+    offline.follow(q[:120])
+    offline.follow(q[120:200])
+    seen = online._path.share
+    assert seen == offline._path.share  # follow() gives the bits update() gives
+    assert seen == pytest.approx(_share_by_hand(q[:200], limits), rel=1e-12)
+    assert 0.0 < seen < 1.0
+
+
+def test_a_revision_counts_into_the_share():
+    limits = pathstop.Limits([10.0, 10.0], [100.0, 100.0], cycle_time=0.004)
+    m = np.arange(80.0)
+    along = 0.1 * limits.jbar[0] * m**3 / 6.0  # a tenth of the jerk limit, from rest
+    q = np.column_stack((along, -0.5 * along))
+    stopper = pathstop.Stopper(limits, method="ali")
+    for row in q[:50]:
+        stopper.update(row)
+    stopper.trigger()
+    for row in q[50:66]:
+        stopper.update(row)
+    before = stopper._path.share
+    start = math.floor(stopper.last_step.s) + 1
+    m = np.arange(66 - start)
+    bent = q[start:66].copy()
+    bent[:, 1] += 0.5 * limits.jbar[1] * m**3 / 6.0  # half the jerk limit
+    stopper.revise_path(start, bent)
+    assert before == pytest.approx(0.256)  # the acceleration at sample 65, 0.1 J (65 - 1)
+    assert stopper._path.share == pytest.approx(0.45)  # axis 1's jerk, -0.05 + 0.5 of it
+
+
+def test_by_default_the_seen_share_is_the_one_assumed():
+    # a stated share below the one seen changes nothing; one above it brakes more gently
+    for case in pathstop.corpus.generate(40, seed=3)[::4]:
+        stop = (case.q_desired, case.trigger, case.limits, "ali")
+        seen = _share_by_hand(case.q_desired[: case.trigger + 1], case.limits)
+        default = pathstop.simulate_stop(*stop)
+        below = pathstop.simulate_stop(*stop, options=AliOptions(program_share=0.5 * seen))
+        assert default.q.tobytes() == below.q.tobytes(), case.name
+        above = pathstop.simulate_stop(*stop, options=AliOptions(program_share=0.99))
+        assert above.stop_steps >= default.stop_steps - 1, case.name
+
+
+def test_without_the_final_approach_the_stage_stays_out_and_the_stops_end():
+    # the continuations of stage 3b end in the final approach of Section II-B; without it the
+    # stage would let the braking coast at a creeping speed
+    for case in pathstop.corpus.generate(40, seed=6)[3:6]:
+        result = pathstop.simulate_stop(
+            case.q_desired, case.trigger, case.limits, "ali", final_stop=False
+        )
+        assert result.status is not pathstop.StopStatus.NOT_STOPPED, case.name
+        assert result.stop_steps < 400, case.name  # (its last step jumps to rest)

@@ -68,6 +68,11 @@ def test_between_the_samples_the_slope_grows_by_at_most_a_times_d_plus_2_62():
     )  # the planned bound, reserve * A (d + 1), covers it
 
 
+STAGE_3B_OFF = {"recoverable": False}
+"""The checks of the next step are measured by themselves: stage 3b (on by default) keeps these
+stops from braking into the dead ends they guard against (``test_stage_3b_...`` below)."""
+
+
 def _rescued_case():
     family, seed, name = RESCUED
     return next(c for c in corpus.spline_cases(seed) if c.name == name)
@@ -75,12 +80,13 @@ def _rescued_case():
 
 def test_a_stop_that_had_no_next_step_is_rescued_on_the_path():
     case = _rescued_case()
-    result = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, method="ali")
+    with tuned(**STAGE_3B_OFF):
+        result = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, method="ali")
     assert result.status is pathstop.StopStatus.STOPPED
     report = result.check()
     assert report.limits.ok and not report.rebound
     # without the check of the next step the same stop ends off the path (within the limits)
-    with patch.object(Ali, "_viable", lambda *args: True):
+    with patch.object(Ali, "_viable", lambda *args: True), tuned(**STAGE_3B_OFF):
         without = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
     assert without.left_path
     assert without.check().limits.ok
@@ -96,7 +102,7 @@ def test_the_rescue_takes_a_step_that_brakes_less():
         taken.append((s1, s, out[0]))
         return out
 
-    with patch.object(Ali, "_rescue", recording):
+    with patch.object(Ali, "_rescue", recording), tuned(**STAGE_3B_OFF):
         pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, method="ali")
     assert taken, "the check of the next step never failed"
     assert any(s_new > s for _, s, s_new in taken)
@@ -187,7 +193,7 @@ def test_a_narrow_corridor_needs_two_steps_checked_with_a_margin_and_a_finer_res
         "rescue_halvings": rescue_halvings,
         "viable_margin": viable_margin,
     }
-    with tuned(**NO_CREDIT, **changes):
+    with tuned(**NO_CREDIT, **changes, **STAGE_3B_OFF):
         for trigger in NARROW_CORRIDOR:
             result = pathstop.simulate_stop(program[: trigger + 400], trigger, limits, "ali")
             assert result.check().limits.ok, trigger  # off the path or not: within the limits
@@ -218,7 +224,7 @@ def test_with_the_arrival_credit_the_check_needs_four_steps(changes, off_path):
     limits = kr16_limits()
     program = ptp_program(10001, limits)
     off = set()
-    with tuned(**{**CREDIT, **changes}):
+    with tuned(**{**CREDIT, **changes, **STAGE_3B_OFF}):
         for trigger in CREDIT_CORRIDOR:
             result = pathstop.simulate_stop(program[: trigger + 400], trigger, limits, "ali")
             assert result.check().limits.ok, trigger
@@ -242,7 +248,7 @@ def test_the_cubic_extrapolation_continues_a_constant_jerk():
 def test_a_fuzz_stop_needs_two_steps_checked_on_the_cubic_extrapolation(cubic_depth, status):
     # clean full fuzz program 20291368 (3 axes, the 100,000-case sweep): one step on
     # the cubic extrapolation passes a step that two show to be a dead end
-    with tuned(cubic_depth=cubic_depth):
+    with tuned(cubic_depth=cubic_depth, **STAGE_3B_OFF):
         outcome = run_case(draw_case(20291368, "full"))
     assert outcome.kind == "clean" and outcome.limits_ok
     assert ("off_path" if outcome.left_path else outcome.status) == status
@@ -255,8 +261,27 @@ def test_a_corpus_stop_needs_four_steps_checked_on_the_cubic_extrapolation():
     name = "corner/771287210/blend-middle@418"
     case = next(c for c in corpus.corner_cases(771287210) if c.name == name)
     for depth, status in ((2, pathstop.StopStatus.OFF_PATH), (4, pathstop.StopStatus.STOPPED)):
-        with tuned(cubic_depth=depth):
+        with tuned(cubic_depth=depth, **STAGE_3B_OFF):
             result = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
         assert result.check().limits.ok, depth
         assert result.status is status, depth
     assert TUNING.cubic_depth is None and AliOptions().viable_depth == 4
+
+
+def test_stage_3b_keeps_the_stops_of_the_weakest_checks_on_the_path():
+    # the dead ends the checks of the next step guard against, with the weakest of them: stage
+    # 3b does not brake into them (within the share the received program used)
+    limits = kr16_limits()
+    program = ptp_program(10001, limits)
+    with tuned(**NO_CREDIT, viable_depth=1, rescue_halvings=0, viable_margin=0.0):
+        for trigger in NARROW_CORRIDOR:
+            result = pathstop.simulate_stop(program[: trigger + 400], trigger, limits, "ali")
+            assert result.check().limits.ok, trigger
+            assert result.status is pathstop.StopStatus.STOPPED and not result.left_path, trigger
+    with tuned(cubic_depth=1):
+        outcome = run_case(draw_case(20291368, "full"))
+    assert outcome.kind == "clean" and outcome.limits_ok and not outcome.left_path
+    with patch.object(Ali, "_viable", lambda *args: True):
+        case = _rescued_case()
+        result = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
+    assert result.status is pathstop.StopStatus.STOPPED and not result.left_path

@@ -19,7 +19,8 @@ from pathstop.methods.ali import Ali
 SPEEDS_UP = "spline/1705479427/slowing-down@776"
 """A stop of corpus seed 1 that, with ``arrival_credit`` 0.5, meets a step of that kind."""
 
-CREDIT = {"arrival_credit": 0.5, "reach_floor": 1.0}
+CREDIT = {"arrival_credit": 0.5, "reach_floor": 1.0, "recoverable": False}
+"""Measured without stage 3b, which does not brake into that step (see the last test)."""
 
 
 def _case() -> corpus.Case:
@@ -66,3 +67,11 @@ def test_the_step_found_lies_beyond_both_sides_of_the_plan():
     assert wide, "no step was found only by the wide search"
     # the plan braked to a halt within the step; the step found moves on by most of a sample
     assert any(s_plan == s1 and s - s1 > 0.5 for s_plan, s1, s in wide)
+
+
+def test_with_stage_3b_the_stop_stays_on_the_path_without_the_wide_search():
+    case = _case()
+    with tuned(**{**CREDIT, "recoverable": True, "wide_search": False}):
+        result = pathstop.simulate_stop(case.q_desired, case.trigger, case.limits, "ali")
+    assert result.status is pathstop.StopStatus.STOPPED and not result.left_path
+    assert result.check().limits.ok

@@ -549,8 +549,9 @@ rest within a step or two of it; with that setting everywhere, they left the pat
 )
 def test_a_path_straight_at_the_trigger_keeps_its_own_reach_floor_and_credit(straight, off_path):
     off = set()
-    # (measured without the joint-space ramp where the desired comes to rest, but where given)
-    with tuned(**{**CREDIT, "rest_stop_share": 0.0, **straight}):
+    # (measured without the joint-space ramp where the desired comes to rest, but where given,
+    # and without stage 3b, which keeps all four on the path with any of these: the test below)
+    with tuned(**{**CREDIT, "rest_stop_share": 0.0, "recoverable": False, **straight}):
         for seed in STRAIGHT_TURN_BACKS:
             outcome = run_case(draw_case(seed, "full"))
             assert outcome.kind == "clean" and outcome.failures.keys() <= {"clean_stop"}, seed
@@ -558,3 +559,21 @@ def test_a_path_straight_at_the_trigger_keeps_its_own_reach_floor_and_credit(str
                 assert outcome.left_path, (seed, outcome.status)
                 off.add(seed)
     assert off == off_path
+
+
+@pytest.mark.parametrize(
+    "straight",
+    [
+        {},
+        {"straight_reach_floor": 1.0},
+        {"straight_reach_floor": 1.0, "straight_arrival_credit": 0.5},
+    ],
+)
+def test_stage_3b_keeps_the_straight_turn_backs_on_the_path_whatever_the_reserve(straight):
+    # (20327864 still rebounds at standstill with these settings, on the path)
+    with tuned(**{**CREDIT, "rest_stop_share": 0.0, **straight}):
+        for seed in STRAIGHT_TURN_BACKS:
+            outcome = run_case(draw_case(seed, "full"))
+            assert outcome.kind == "clean" and outcome.limits_ok, seed
+            assert outcome.status == "stopped" and not outcome.left_path, seed
+            assert outcome.failures.keys() <= {"clean_stop"}, seed

@@ -55,7 +55,7 @@ static PyObject *py_reduced_limits;      /* pathstop.final_stop.reduced_accelera
 static PyObject *py_ramp_down_loss;      /* pathstop.methods.axis_stop._ramp_down_loss */
 static int outcome_fast_alloc;           /* StepOutcome can be allocated like a tuple */
 
-static PyObject *str_samples, *str_offset, *str_revision, *str_n_axes;
+static PyObject *str_samples, *str_offset, *str_revision, *str_n_axes, *str_share;
 static PyObject *str_acc_target, *str_jerk_target, *str_acc_check, *str_jerk_check;
 static PyObject *str_final_stop;
 
@@ -218,6 +218,7 @@ typedef struct {
     const double *predicted; /* not NULL: the last n_predicted of the len samples, row by row,
                                 not in the list */
     Py_ssize_t n_predicted;
+    double share; /* path.share: the largest share of a limit a received sample used */
 } PathView;
 
 /* values of a sequence of n numbers into out */
@@ -340,6 +341,11 @@ read_path(PyObject *path, PathView *p)
     if (!error && p->n < 1) {
         PyErr_SetString(PyExc_ValueError, "path.n_axes must be at least 1");
         error = 1;
+    }
+    if (!error) {
+        PyObject *x = PyObject_GetAttr(path, str_share);
+        error = x == NULL || arg_double(x, &p->share) < 0;
+        Py_XDECREF(x);
     }
     if (error) {
         Py_CLEAR(p->samples);
@@ -819,8 +825,9 @@ typedef struct {
     int rest_newton_steps;    /* joint_newton_steps where the desired comes to rest */
     int rest_onset_ramp;      /* ... the joint-space ramp while each axis' own braking builds */
     int joint_range_newton_steps; /* the range linearised again where the joint ramp put s */
-    int has_program_share; /* AliOptions.program_share is not None: stage 3b runs */
-    double program_share;  /* ... the share of each limit the desired uses */
+    int has_program_share; /* AliOptions.program_share is not None */
+    double program_share;  /* ... the share of each limit the desired may use, at least */
+    int recoverable;       /* stage 3b runs */
     /* state (the attributes of Ali) */
     SegCache cache;
     BoundsCache bounds; /* Ali._bounds */
@@ -873,6 +880,7 @@ old_view(const AliCore *self)
     v.n = self->old_n;
     v.predicted = NULL;
     v.n_predicted = 0;
+    v.share = 0.0; /* a new DesiredPath */
     return v;
 }
 
@@ -2848,6 +2856,8 @@ recovery_recoverable(const Recovery *r, double b)
     return held != 0 ? held : recovery_eases_off(r, b);
 }
 
+#define MOST_SHARE 0.999 /* recoverable._MOST_SHARE */
+
 /* recoverable_braking: the hardest deceleration <= braking whose state is recoverable, with
    program_share and viable_margin as the margin, into *out */
 static int
@@ -2856,7 +2866,9 @@ recoverable_braking(AliCore *self, const PathView *p, double s1, double sigma1, 
 {
     Py_ssize_t i, n = p->n;
     long long newest = p->newest, offset = p->offset, first;
-    double keep = 1.0 - self->viable_margin, share = self->program_share;
+    double keep = 1.0 - self->viable_margin;
+    double share = self->has_program_share ? py_max2(self->program_share, p->share) : p->share;
+    share = py_min2(share, MOST_SHARE);
     double acc[n], jerk[n], q0[n], q1[n], q2[n], slope[n], bend[n], shared_acc[n];
     double shared_jerk[n], acc_top[n], jerk_top[n], d, lo, hi;
     int n_far = 0, f, r;
@@ -3164,8 +3176,9 @@ step_impl(AliCore *self, const PathView *p, const double *q1, const double *v1, 
         active_jerk = 0;
     }
     sigma = py_min2(py_max2(sigma, sigma_lin + range_lo(&shift)), sigma_lin + range_hi(&shift));
-    if (self->has_program_share && sigma < sigma1 && !(line || ramp)) {
-        /* stage 3b: brake no harder than a state that can be held or eased off */
+    if (self->recoverable && lim->final_stop && sigma < sigma1 && !(line || ramp)) {
+        /* stage 3b: brake no harder than a state that can be held or eased off, on every
+           continuation that uses no more of the limits than the program (stated or seen) */
         double braking;
         if (PyErr_Occurred() ||
             recoverable_braking(self, p, s1, sigma1, sigma1 - sigma, lim, &braking) < 0) {
@@ -3533,7 +3546,7 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         Py_INCREF(dict);
     }
     state = Py_BuildValue(
-        "(i(diiiNiLdNddddididididiidiiddiidddiiiidN)NNNLiLNNNiiiLiii)", 1, self->final_share,
+        "(i(diiiNiLdNddddididididiidiiddiidddiiiidNi)NNNLiLNNNiiiLiii)", 1, self->final_share,
         self->capacity_window, self->newton_steps, self->search_points,
         tuple_of(self->plan_jerk_factors, self->n_factors), self->plan_max_steps,
         self->replan_every, self->reach_margin, tuple_of(self->fractions, self->n_fractions),
@@ -3547,7 +3560,7 @@ AliCore_getstate(AliCore *self, PyObject *Py_UNUSED(ignored))
         self->rest_stop_share, self->rest_stop_recheck, self->rest_newton_steps,
         self->rest_onset_ramp, self->joint_range_newton_steps, self->joint_straight_share,
         self->has_program_share ? PyFloat_FromDouble(self->program_share) : Py_NewRef(Py_None),
-        self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
+        self->recoverable, self->has_hist ? tuple_of(self->s_hist, 3) : Py_NewRef(Py_None),
         tuple_of(self->capacities, self->capacities ? self->n_capacities : 0),
         self->plan ? tuple_of(self->plan + self->plan_start, self->plan_len - self->plan_start)
                    : PyTuple_New(0),
@@ -3729,6 +3742,7 @@ AliCore_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     self->rest_newton_steps = 4;
     self->rest_onset_ramp = 1;
     self->joint_range_newton_steps = 4;
+    self->recoverable = 1;
     self->plan_revision = -1;
     self->line_end = -1;
     return (PyObject *)self;
@@ -3773,8 +3787,8 @@ read_float_tuple(PyObject *seq, double **out, int *count, const char *what)
            wide_search, viable_cubic_depth, straight_reach_floor, straight_arrival_credit,
            line_samples_after, line_stop_at_rest, rest_line_share, joint_final_share,
            rest_stop_share, rest_stop_recheck, rest_newton_steps, rest_onset_ramp,
-           joint_range_newton_steps, joint_straight_share, program_share); program_share is a
-   float or None (stage 3b off), as in AliOptions */
+           joint_range_newton_steps, joint_straight_share, program_share[, recoverable]);
+   program_share is a float or None, as in AliOptions; recoverable (default true): stage 3b */
 static int
 AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
 {
@@ -3791,7 +3805,7 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                             "line_stop_at_rest", "rest_line_share", "joint_final_share",
                             "rest_stop_share", "rest_stop_recheck", "rest_newton_steps",
                             "rest_onset_ramp", "joint_range_newton_steps",
-                            "joint_straight_share", "program_share", NULL};
+                            "joint_straight_share", "program_share", "recoverable", NULL};
     double final_share, reach_margin, join_share, reach_floor, arrival_credit, beyond_reserve;
     double straight_tolerance, rest_margin, line_share, line_alignment, viable_margin;
     double straight_reach_floor, straight_arrival_credit, rest_line_share, joint_final_share;
@@ -3799,10 +3813,10 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
     int capacity_window, newton_steps, search_points, plan_max_steps, rescue_points;
     int joint_newton_steps, plan_factors_skipped, line_newton_steps, rescue_halvings, viable_depth;
     int wide_search, viable_cubic_depth, line_samples_after, line_stop_at_rest, rest_stop_recheck;
-    int rest_newton_steps, rest_onset_ramp, joint_range_newton_steps;
+    int rest_newton_steps, rest_onset_ramp, joint_range_newton_steps, recoverable = 1;
     long long replan_every;
     PyObject *factors, *fractions, *program_share;
-    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddididididiidpiddipdddpipidO", names,
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "diiiOiLdOddddididididiidpiddipdddpipidO|p", names,
                                      &final_share, &capacity_window, &newton_steps,
                                      &search_points, &factors, &plan_max_steps, &replan_every,
                                      &reach_margin, &fractions,
@@ -3817,7 +3831,7 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
                                      &rest_line_share, &joint_final_share, &rest_stop_share,
                                      &rest_stop_recheck, &rest_newton_steps,
                                      &rest_onset_ramp, &joint_range_newton_steps,
-                                     &joint_straight_share, &program_share)) {
+                                     &joint_straight_share, &program_share, &recoverable)) {
         return -1;
     }
     if (capacity_window < 1 || newton_steps < 0 || search_points < 0 || plan_max_steps < 0 ||
@@ -3843,6 +3857,7 @@ AliCore_init(AliCore *self, PyObject *args, PyObject *kwds)
         self->program_share = share;
     }
     self->has_program_share = program_share != Py_None;
+    self->recoverable = recoverable;
     if (read_float_tuple(factors, &self->plan_jerk_factors, &self->n_factors,
                          "plan_jerk_factors must be a sequence") < 0 ||
         read_float_tuple(fractions, &self->fractions, &self->n_fractions,
@@ -4505,6 +4520,7 @@ PyInit__ali_c(void)
     INTERN(str_samples, "samples");
     INTERN(str_offset, "offset");
     INTERN(str_revision, "revision");
+    INTERN(str_share, "share");
     INTERN(str_n_axes, "n_axes");
     INTERN(str_acc_target, "acc_target");
     INTERN(str_jerk_target, "jerk_target");

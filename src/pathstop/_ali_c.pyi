@@ -53,6 +53,8 @@ class AliCore:
         rest_onset_ramp: bool,
         joint_range_newton_steps: int,
         joint_straight_share: float,
+        program_share: float | None,
+        recoverable: bool = True,
     ) -> None: ...
     def step(
         self,

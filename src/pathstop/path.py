@@ -71,13 +71,17 @@ class DesiredPath:
         Number of axes of every sample.
     """
 
-    __slots__ = ("n_axes", "samples", "offset", "revision")
+    __slots__ = ("n_axes", "samples", "offset", "revision", "share")
 
     def __init__(self, n_axes: int) -> None:
         self.n_axes = n_axes
         self.samples: list[list[float]] = []
         self.offset = 0  # absolute index of samples[0]
         self.revision = 0  # incremented whenever received samples are replaced
+        self.share = 0.0
+        """Largest share of an acceleration or jerk limit that a received sample used, its
+        backward differences over the limits (kept by :class:`~pathstop.Stopper`, which knows
+        them; samples forgotten included)."""
 
     def __len__(self) -> int:
         """Number of samples received, including those no longer kept."""

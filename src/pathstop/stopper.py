@@ -496,7 +496,12 @@ class Stopper:
                 f"later samples arrive through update()"
             )
         self._method.before_revision(self._path)
-        self._path.replace(start, rows.tolist())
+        path = self._path
+        path.replace(start, rows.tolist())
+        samples = path.samples
+        for m in range(start, min(last + 3, newest) + 1):  # the differences the rows enter
+            ratio = _desired_ratio(samples[: m + 1 - path.offset], self._abar, self._jbar, None)
+            path.share = max(path.share, ratio)
 
     def update(self, q_d_k: Any) -> FloatArray:
         """Take the desired sample of this cycle and return the commanded position.
@@ -550,6 +555,7 @@ class Stopper:
             # prediction, and this cycle's sample is predicted in turn
             self._method.before_revision(path)
             path.replace(path.newest, [sample])
+            path.share = max(path.share, _desired_ratio(samples, self._abar, self._jbar, None))
             self._received = sample
             sample = path.predicted()
         else:
@@ -580,6 +586,14 @@ class Stopper:
             if self._path_end is not None
             else _desired_ratio(samples, self._abar, self._jbar, self._vbar_limit)
         )
+        if self._path_end is None:
+            share = (
+                ratio
+                if self._vbar_limit is None
+                else _desired_ratio(samples, self._abar, self._jbar, None)
+            )
+            if share > path.share:
+                path.share = share
         if ratio > OVER_LIMIT:
             bits |= _F_DESIRED_OVER_LIMITS
         if self._state is _FOLLOWING and not self._trigger_pending:
@@ -693,6 +707,7 @@ class Stopper:
             for row in rows:
                 self.update(row)
             return
+        self._path.share = max(self._path.share, self._share_of(rows))
         tail = rows[-(KEEP_BEHIND + 1) :].tolist()
         if self._path.newest < 0:
             first = rows[0].tolist()
@@ -712,6 +727,27 @@ class Stopper:
 
     # ----------------------------------------------------------------------------------------
     # internals
+
+    def _share_of(self, rows: FloatArray) -> float:
+        """The largest :func:`desired_ratio` without velocities over ``rows`` given next.
+
+        The same bits as :meth:`update` computes row by row: the differences of each row
+        with the three samples before it (at the first sample, repeats of it).
+        """
+        samples = self._path.samples[-3:]
+        if not samples:
+            samples = [rows[0].tolist()]
+        before = np.array([samples[0]] * (3 - len(samples)) + samples, dtype=float)
+        x = np.concatenate((before, rows))
+        x0, x1, x2, x3 = x[3:], x[2:-1], x[1:-2], x[:-3]
+        w = x1 - x2
+        a = (x0 - x1) - w
+        j = a - (w - (x2 - x3))
+        worst = max(
+            float(np.max(np.abs(a) / np.asarray(self._abar))),
+            float(np.max(np.abs(j) / np.asarray(self._jbar))),
+        )
+        return max(worst, 0.0)
 
     def _has_late(self, rows: FloatArray) -> bool:
         """True if a row of ``rows`` (given after the samples so far) would be a late packet."""

@@ -111,7 +111,7 @@ def _arguments_of(options: AliOptions, tuning: Tuning) -> tuple[tuple[str, Any],
         if isinstance(value, (tuple, list)):
             values[name] = tuple(float(x) for x in value)
         elif value is None:
-            continue  # program_share unset: the core takes None too (stage 3b off)
+            continue  # program_share unset: the core takes None too (the seen share alone)
         elif type(value) is not int and type(value) is not bool:
             values[name] = float(value)
     return tuple(values.items())
@@ -187,6 +187,7 @@ if COMPILED_AVAILABLE:
         "joint_range_newton_steps": 0,
         "joint_straight_share": 0.9,
         "program_share": None,
+        "recoverable": False,
     }
     """Arguments of the C core of an :class:`AliCompiled` that runs the Python reference."""
 

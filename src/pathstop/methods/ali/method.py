@@ -396,12 +396,16 @@ class Ali(BrakingMethod):
         else:
             sigma, active = sigma_acc, ActiveConstraint(shift.acc_axis, _ACC)
         sigma = min(max(sigma, sigma_lin + shift.lo), sigma_lin + shift.hi)
-        program_share = self._options.program_share
-        if program_share is not None and sigma < sigma1 and not (line or ramp):
-            # stage 3b: brake no harder than a state that can be held or eased off
+        recoverable = self._tuning.recoverable and limits.final_stop
+        if recoverable and sigma < sigma1 and not (line or ramp):
+            # stage 3b: brake no harder than a state that can be held or eased off, on every
+            # continuation that uses no more of the limits than the program (stated or seen);
+            # its continuations end in the final approach (without it a stop could coast on)
+            stated = self._options.program_share
+            share = path.share if stated is None else max(stated, path.share)
             braking = recoverable_braking(
                 self._bounds, self._cache, path, s1, sigma1, sigma1 - sigma,
-                limits.acc_target, limits.jerk_target, program_share, self._options.viable_margin,
+                limits.acc_target, limits.jerk_target, share, self._options.viable_margin,
             )  # fmt: skip
             sigma = sigma1 - braking
         if line or ramp:

@@ -70,13 +70,17 @@ class AliOptions:
         braking along the path.
     program_share
         The largest share of each axis' acceleration and jerk limits the desired trajectory
-        uses, ``0 < program_share < 1``, or ``None`` (no such assumption). Set, every step
-        brakes no harder than a state from which the braking can be held to standstill or
-        eased off on the received path and on every continuation beyond the newest sample
-        that keeps within this share (:mod:`pathstop.methods.ali.recoverable`): stops stay on
-        paths whose axes change their acceleration slowly and whose bends arrive late, and
-        take longer, the more so the nearer the share is to 1. A planner that scales its
-        motions to 90 % of the limits gives 0.9. The compiled core runs it too (stage 3b).
+        may use, ``0 < program_share < 1``, or ``None``: the largest share its received
+        samples have used (``DesiredPath.share``, kept by the stopper from the first sample
+        on, as :meth:`~pathstop.Stopper.update` takes them). The share the method assumes is
+        never below the one seen. Every step brakes no harder than a state from which the
+        braking can be held to standstill or eased off on the received path and on every
+        continuation beyond the newest sample that keeps within that share
+        (:mod:`pathstop.methods.ali.recoverable`): stops stay on paths whose axes change
+        their acceleration slowly and whose bends arrive late, and take longer, the more so
+        the nearer the share is to 1. A program that starts slowly and later drives its axes
+        harder is stopped as its received part allows; its planner's share (0.9 where it
+        scales motions to 90 % of the limits) makes the stop hold for what comes.
     """
 
     final_share: float = 0.9

@@ -56,6 +56,10 @@ _BISECTIONS = 12
 """Halvings of the braking between coasting and the planner's: within ``2**-12`` of it."""
 _EASE_STEPS = 100_000
 """Most steps the ease-off is followed; one that takes longer counts as not recoverable."""
+_MOST_SHARE = 0.999
+"""The largest share of a limit the path beyond the newest sample is taken to use: the braking
+needs the rest at full speed (with the whole limit no braking state is recoverable there, and a
+stop would not begin)."""
 _ROUNDING = 1e-9
 """Relative slack on the limits in these checks: rounding, not margin (the step itself is
 checked exactly by stage 2)."""
@@ -163,13 +167,15 @@ def recoverable_braking(
     acc, jerk
         Per-step acceleration and jerk limits the braking aims at, per axis.
     share
-        ``AliOptions.program_share``: the share of each limit the path beyond the newest
-        sample uses at most.
+        The share of each limit the path beyond the newest sample uses at most
+        (``AliOptions.program_share``, or the share the received samples used), at most
+        ``_MOST_SHARE``.
     margin
         ``AliOptions.viable_margin``: the share of each limit these continuations keep free
         (they follow ``s`` in continuous time, the step in steps).
     """
     keep = 1.0 - margin
+    share = min(share, _MOST_SHARE)
     acc = [a * keep for a in acc]
     jerk = [j * keep for j in jerk]
     newest, offset, samples = path.newest, path.offset, path.samples

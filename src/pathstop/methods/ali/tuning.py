@@ -109,6 +109,10 @@ class Tuning:
     line_samples_after: int = 0
     """Samples that must be received, and on the line, after the one the exact line stop ends
     before (the curve up to a received sample never changes)."""
+    recoverable: bool = True
+    """Whether stage 3b runs (:mod:`pathstop.methods.ali.recoverable`): each braking step leaves
+    a state from which the braking can be held or eased off on every continuation within the
+    program's share of the limits."""
     line_stop_at_rest: bool = True
     """Whether the exact line stop also runs on a straight path whose desired comes to rest
     within the stop, once it ends on received samples."""
