@@ -193,8 +193,9 @@ def test_the_stopper_keeps_the_largest_share_of_the_limits_the_samples_used():
     offline = pathstop.Stopper(limits, method="ali")
     offline.follow(q[:120])
     offline.follow(q[120:200])
-    seen = online._path.share
-    assert seen == offline._path.share  # follow() gives the bits update() gives
+    seen = online.desired_share
+    assert seen == online._path.share
+    assert seen == offline.desired_share  # follow() gives the bits update() gives
     assert seen == pytest.approx(_share_by_hand(q[:200], limits), rel=1e-12)
     assert 0.0 < seen < 1.0
 

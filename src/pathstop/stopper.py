@@ -358,6 +358,16 @@ class Stopper:
         return self._state
 
     @property
+    def desired_share(self) -> float:
+        """Largest share of an acceleration or jerk limit any received desired sample used.
+
+        ``max |a| / abar, |j| / jbar`` over the backward differences of every sample taken
+        since the stopper was made or reset (``follow`` and revisions included): what ``"ali"`` assumes the desired may use
+        beyond the newest sample, unless ``AliOptions.program_share`` is larger.
+        """
+        return self._path.share
+
+    @property
     def last_step(self) -> StepInfo | None:
         """Diagnostics of the last :meth:`update`, ``None`` before the first."""
         return self._last

@@ -71,9 +71,8 @@ class AliOptions:
     program_share
         The largest share of each axis' acceleration and jerk limits the desired trajectory
         may use, ``0 < program_share < 1``, or ``None``: the largest share its received
-        samples have used (``DesiredPath.share``, kept by the stopper from the first sample
-        on, as :meth:`~pathstop.Stopper.update` takes them). The share the method assumes is
-        never below the one seen. Every step brakes no harder than a state from which the
+        samples have used (:attr:`~pathstop.Stopper.desired_share`). The share the method
+        assumes is never below the one seen. Every step brakes no harder than a state from which the
         braking can be held to standstill or eased off on the received path and on every
         continuation beyond the newest sample that keeps within that share
         (:mod:`pathstop.methods.ali.recoverable`): stops stay on paths whose axes change

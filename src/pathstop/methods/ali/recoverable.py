@@ -1,4 +1,4 @@
-"""Braking that can always be held or eased off: stage 3b of ``"ali"``, with ``program_share``.
+"""Braking that can always be held or eased off: stage 3b of ``"ali"``.
 
 A braking step leaves the path parameter with a speed ``sigma`` [samples/step] and a
 deceleration ``b = sigma(k-1) - sigma(k)`` [samples/step^2]. With the command on the path,
@@ -17,8 +17,9 @@ and where ``c''' sigma^3`` counts, at ``sigma`` near 1, that spans about three s
 which the curve's third derivative averages to it; pointwise the quintic's third derivative
 reaches up to 21 times a jump of the third difference, and bounding it so would forbid braking
 near every jerk switch of the desired. Beyond
-the newest sample ``k`` a desired that uses at most the share ``phi`` of each limit
-(``AliOptions.program_share``) is bounded, ``d`` samples on, by
+the newest sample ``k`` a desired that uses at most the share ``phi`` of each limit (the
+largest share its received samples used, ``DesiredPath.share``, or ``AliOptions.program_share``
+where that is larger) is bounded, ``d`` samples on, by
 
     |c''| <= min(phi A, |c''(k)| + phi J d),   |c'''| <= phi J,
     |c'|  <= min(|c'(k)| + |c''(k)| d + phi J d^2 / 2, |c'(k)| + phi A d).
