@@ -67,8 +67,9 @@ VARIANTS = (
     Variant("viable_margin 0", {"viable_margin": 0.0}),
     Variant("viable_margin 0.1", {"viable_margin": 0.1}),
     Variant("straight_tolerance -1 (no per-axis stop on lines)", {"straight_tolerance": -1.0}),
-    Variant("program_share 0.9 (stage 3b)", {"program_share": 0.9}),
+    Variant("program_share 0.9 (at least that share)", {"program_share": 0.9}),
     # the stages, switched off
+    Variant("no stage 3b (braking that can be held or eased off)", {"recoverable": False}),
     Variant("no look-ahead plan", {"plan_jerk_factors": ()}),
     Variant(
         "no Newton steps or search when the plan fails the check",
