@@ -77,7 +77,6 @@ nav:
       - Benchmark results: benchmark-results.md
       - The physical space: physical-space.md
       - "Results: the physical space": results/space.md
-      - "Results: the physical space, program_share 0.9": results/space-program-share.md
       - "Results: on-path optimum": results/onpath_optimum.md
       - "Results: ablation": results/ablation.md
       - "Results: stop-map benchmark": results/stop_map.md

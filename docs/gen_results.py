@@ -18,7 +18,6 @@ ROOT = Path(__file__).resolve().parent.parent
 BENCHMARKS = ROOT / "benchmarks"
 REPORTS = {
     "space.md": "The physical space: every stop",
-    "space-program-share.md": "The physical space with program_share 0.9",
     "onpath_optimum.md": "Shortest on-path stops with hindsight",
     "ablation.md": "Ablation of ali",
     "stop_map.md": "Stop-map benchmark",
