@@ -362,8 +362,9 @@ class Stopper:
         """Largest share of an acceleration or jerk limit any received desired sample used.
 
         ``max |a| / abar, |j| / jbar`` over the backward differences of every sample taken
-        since the stopper was made or reset (``follow`` and revisions included): what ``"ali"`` assumes the desired may use
-        beyond the newest sample, unless ``AliOptions.program_share`` is larger.
+        since the stopper was made or reset (``follow`` and revisions included): what
+        ``"ali"`` assumes the desired may use beyond the newest sample, unless
+        ``AliOptions.program_share`` is larger.
         """
         return self._path.share
 
