@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from pathstop._validation import FloatArray, as_trajectory, check_choice
+from pathstop.checks import backward_differences
 from pathstop.errors import InvalidInputError
 from pathstop.final_stop import reduced_acceleration_limits
 from pathstop.limits import Limits
@@ -509,9 +510,10 @@ class Stopper:
         self._method.before_revision(self._path)
         path = self._path
         path.replace(start, rows.tolist())
-        samples = path.samples
+        samples, offset = path.samples, path.offset
         for m in range(start, min(last + 3, newest) + 1):  # the differences the rows enter
-            ratio = _desired_ratio(samples[: m + 1 - path.offset], self._abar, self._jbar, None)
+            window = samples[max(m - 3 - offset, 0) : m + 1 - offset]  # what desired_ratio reads
+            ratio = _desired_ratio(window, self._abar, self._jbar, None)
             path.share = max(path.share, ratio)
 
     def update(self, q_d_k: Any) -> FloatArray:
@@ -745,20 +747,13 @@ class Stopper:
         The same bits as :meth:`update` computes row by row: the differences of each row
         with the three samples before it (at the first sample, repeats of it).
         """
-        samples = self._path.samples[-3:]
-        if not samples:
-            samples = [rows[0].tolist()]
-        before = np.array([samples[0]] * (3 - len(samples)) + samples, dtype=float)
-        x = np.concatenate((before, rows))
-        x0, x1, x2, x3 = x[3:], x[2:-1], x[1:-2], x[:-3]
-        w = x1 - x2
-        a = (x0 - x1) - w
-        j = a - (w - (x2 - x3))
-        worst = max(
-            float(np.max(np.abs(a) / np.asarray(self._abar))),
-            float(np.max(np.abs(j) / np.asarray(self._jbar))),
+        before = self._path.samples[-3:]  # (backward_differences repeats the oldest, as update)
+        x = np.concatenate((np.array(before, dtype=float).reshape(-1, self._n), rows))
+        _, a, j = backward_differences(x)
+        return max(
+            float(np.max(np.abs(a[len(before) :]) / np.asarray(self._abar))),
+            float(np.max(np.abs(j[len(before) :]) / np.asarray(self._jbar))),
         )
-        return max(worst, 0.0)
 
     def _has_late(self, rows: FloatArray) -> bool:
         """True if a row of ``rows`` (given after the samples so far) would be a late packet."""
