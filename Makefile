@@ -22,7 +22,7 @@ typecheck: $(STAMP)
 	$(VENV)/bin/mypy
 
 pytest: $(STAMP)
-	$(PY) -m pytest -q -n 2  # two processes: the machine CI runs on has two cores
+	$(PY) -m pytest -q -n 2 -m "not sweep"  # two processes: the machine CI runs on has two cores
 
 # The docs site (mkdocs.yml) into site/, warnings as errors; the API reference is generated
 # from the package by docs/gen_reference.py. (Not --quiet: it hides the warnings --strict counts.)
@@ -41,6 +41,7 @@ bench-quick: $(STAMP)
 	$(PY) -m benchmarks.run --quick
 
 fuzz: $(STAMP)
+	$(PY) -m pytest -q -n 2 -m sweep  # the longer lockstep sweeps of the compiled core
 	$(PY) -m benchmarks.fuzz --cases $(N)
 
 space: $(STAMP)

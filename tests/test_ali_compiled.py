@@ -495,8 +495,11 @@ FUZZ_BASE_SEED = 20_000
 
 @pytest.mark.parametrize(
     ("profile", "first", "n_cases", "least_steps"),
-    # 1,100 short cases in four blocks (so that parallel test workers share them), 100 full ones
-    [("short", 275 * block, 275, 4_000) for block in range(4)] + [("full", 0, 100, 4_500)],
+    # 1,100 short cases in four blocks (so that parallel test workers share them), 100 full ones;
+    # the last two short blocks run with `make fuzz` (marker "sweep"), to keep `make test` short
+    [("short", 0, 275, 4_000), ("short", 275, 275, 4_000)]
+    + [pytest.param("short", 275 * block, 275, 4_000, marks=pytest.mark.sweep) for block in (2, 3)]
+    + [("full", 0, 100, 4_500)],
 )
 def test_fuzz_cases_with_faults_and_corrections_step_for_step(
     profile, first, n_cases, least_steps, lockstep
