@@ -72,11 +72,15 @@ VARIANTS = (
     Variant("no stage 3b (braking that can be held or eased off)", {"recoverable": False}),
     Variant("no look-ahead plan", {"plan_jerk_factors": ()}),
     Variant(
+        "harder look-ahead plans too (10 and 3 times)",
+        {"plan_jerk_factors": (10.0, 3.0, 1.0 / 0.9, 1.0, 0.6), "plan_factors_skipped": 2},
+    ),
+    Variant(
         "no Newton steps or search when the plan fails the check",
         {"newton_steps": 0, "search_points": 0},
     ),
     Variant("no search beyond both sides of the plan", {"wide_search": False}),
-    Variant("final approach without capacity window", {"capacity_window": 1}),
+    Variant("final approach with a capacity window of 5 steps", {"capacity_window": 5}),
     Variant("no halvings in the rescue", {"rescue_halvings": 0}),
     Variant("no check on the cubic extrapolation", {"cubic_depth": 0}),
     Variant("no exact line stop", {"line_share": 0.0}),

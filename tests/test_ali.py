@@ -120,10 +120,11 @@ def test_a_plan_whose_stop_ends_a_rounding_over_its_jerk_is_kept():
     assert np.all(np.abs(a) <= 1.5 * acc_s * h) and np.all(np.abs(np.diff(a)) <= 1.5 * jerk_s * h)
 
 
-def test_harder_look_ahead_plans_shorten_the_slow_curved_stops():
-    # plan_jerk_factors tries plans 10 and 3 times the final ramp's jerk first while no plan
-    # exists; measured on these 800 curved stops with the defaults: p90 1.137 either way, p95
-    # 1.219 -> 1.214 of the per-axis bound; all still on the path
+def test_look_ahead_plans_shorten_the_slow_curved_stops():
+    # the checked plans of stage 6 let a stop brake at the final approach's jerk once the rest
+    # of it lies on received samples; without them the last steps follow the final approach
+    # alone; measured on these 800 curved stops: p90 1.143 of the per-axis bound, 1.156 without
+    # them, p95 1.250 either way
     cases = [c for c in corpus.generate(1000, seed=0) if c.family != "line"]
     bounds = [pathstop.lower_bound_steps(c.q_desired, c.trigger, c.limits) for c in cases]
 
@@ -137,6 +138,6 @@ def test_harder_look_ahead_plans_shorten_the_slow_curved_stops():
         return float(np.percentile(ratios, 90)), float(np.percentile(ratios, 95))
 
     harder = tail()
-    with tuned(plan_jerk_factors=(1.0 / 0.9, 1.0, 0.6), plan_factors_skipped=0):
+    with tuned(plan_jerk_factors=()):
         before = tail()
-    assert harder[0] <= before[0] and harder[1] < before[1], (harder, before)
+    assert harder[0] < before[0] and harder[1] <= before[1], (harder, before)

@@ -620,7 +620,7 @@ def test_a_stopper_reused_across_stops_and_resets(lockstep):
     [
         {"plan_jerk_factors": ()},
         {"newton_steps": 0, "search_points": 0},
-        {"final_share": 1.0, "capacity_window": 1},
+        {"final_share": 1.0, "capacity_window": 5},
         {"reach_margin": 1.0},
         {"replan_every": 2, "geometry_fractions": (0.25, 1.0), "join_share": 0.5},
         {"replan_every": 3},

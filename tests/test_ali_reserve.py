@@ -68,9 +68,11 @@ def test_between_the_samples_the_slope_grows_by_at_most_a_times_d_plus_2_62():
     )  # the planned bound, reserve * A (d + 1), covers it
 
 
-STAGE_3B_OFF = {"recoverable": False}
+STAGE_3B_OFF = {"recoverable": False, "capacity_window": 5}
 """The checks of the next step are measured by themselves: stage 3b (on by default) keeps these
-stops from braking into the dead ends they guard against (``test_stage_3b_...`` below)."""
+stops from braking into the dead ends they guard against (``test_stage_3b_...`` below). Without
+it the final approach plans with the smallest capacity of the last five steps, which stage 3b
+makes unnecessary (``Tuning.capacity_window``)."""
 
 
 def _rescued_case():

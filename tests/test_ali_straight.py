@@ -197,10 +197,10 @@ def test_the_joint_space_ramp_starts_its_ramp_down_late_enough_for_the_line_stop
 
 def test_where_the_desired_comes_to_rest_the_line_stop_runs_once_it_fits():
     # corpus seed 0: slowing-down lines whose desired comes to rest within the stop keep the ramp
-    # in s (rest_margin), 3-4 steps slower than ali-paper until the line stop also ran there
+    # in s (rest_margin), 1-2 steps slower than ali-paper without the line stop there
     for name, before, now in (
-        ("line/2720427543/slowing-down@117", 10, 8),
-        ("line/3797367295/slowing-down@156", 14, 11),
+        ("line/2720427543/slowing-down@117", 9, 8),
+        ("line/3797367295/slowing-down@156", 13, 11),
     ):
         case = _line_case(name)
         # (measured without the joint-space ramp there, rest_stop_share 0)

@@ -2686,7 +2686,7 @@ typedef struct {
     double s1, sigma1;
     const double *jerk;               /* the jerk limits with the margin taken off */
     const double *acc_top, *jerk_top; /* ... with the rounding slack on */
-    const double *slope, *bend;       /* |c'|, |c''| at the newest sample */
+    const double *slope, *bend;       /* c', c'' at the newest sample (c'' clamped) */
     const double *shared_acc, *shared_jerk;
     int n_far;                        /* the points beyond the newest sample: */
     const double *far_m, *far_rows;   /* where, and the bounds there (6 n doubles each) */
@@ -2698,14 +2698,12 @@ recovery_beyond(const Recovery *r, double d, double *row)
 {
     Py_ssize_t i, n = r->n;
     for (i = 0; i < n; i++) {
-        double v = py_min2((r->slope[i] + (r->bend[i] * d)) +
-                               (((0.5 * r->shared_jerk[i]) * d) * d),
-                           r->slope[i] + (r->shared_acc[i] * d));
-        double a = py_min2(r->shared_acc[i], r->bend[i] + (r->shared_jerk[i] * d));
-        row[i] = -v;
-        row[n + i] = v;
-        row[2 * n + i] = -a;
-        row[3 * n + i] = a;
+        double v = r->slope[i], a = r->bend[i], j = r->shared_jerk[i], aa = r->shared_acc[i];
+        double grown = ((0.5 * j) * d) * d;
+        row[i] = v + py_max2((a * d) - grown, (-aa) * d);
+        row[n + i] = v + py_min2((a * d) + grown, aa * d);
+        row[2 * n + i] = py_max2(-aa, a - (j * d));
+        row[3 * n + i] = py_min2(aa, a + (j * d));
         row[4 * n + i] = -r->shared_jerk[i];
         row[5 * n + i] = r->shared_jerk[i];
     }
@@ -2893,10 +2891,11 @@ recoverable_braking(AliCore *self, const PathView *p, double s1, double sigma1, 
         return -1;
     }
     for (i = 0; i < n; i++) {
-        slope[i] = fabs(q2[i] - q1[i]);
-        bend[i] = fabs((q2[i] - (2.0 * q1[i])) + q0[i]);
         shared_acc[i] = share * acc[i];
         shared_jerk[i] = share * jerk[i];
+        slope[i] = q2[i] - q1[i];
+        bend[i] = py_min2(py_max2((q2[i] - (2.0 * q1[i])) + q0[i], -shared_acc[i]),
+                          shared_acc[i]);
     }
     for (d = 1.0; d < BEYOND_REACH; d *= BEYOND_GROWTH) {
         n_far++;

@@ -592,9 +592,10 @@ class Ali(BrakingMethod):
     ) -> float:
         """Jerk in ``s`` [samples/step^3] that the final ramp of (5)-(10) plans with.
 
-        The smallest upward capacity of the last ``capacity_window`` steps (not used while the
-        joint-space ramp runs on a path still ``straight`` ahead), no more than each axis' jerk
-        limit through its slope over the rest of the stop, times ``final_share``.
+        The smallest upward capacity of the last ``capacity_window`` steps (by default this
+        step's alone; not used while the joint-space ramp runs on a path still ``straight``
+        ahead), no more than each axis' jerk limit through its slope over the rest of the stop,
+        times ``final_share``.
         Beyond the newest sample the path is unknown. A desired trajectory within the limits
         steepens its curve by at most ``|q''| d + jbar d^2 / 2`` over ``d`` samples while its
         jerk limit binds, and by at most ``A (d + 5/3)`` at the samples two or more on

@@ -185,18 +185,22 @@ def recoverable_braking(
     first = max(math.floor(s1), offset + 3)  # the segment the command is on
     received = [(m, bounds.at(cache, path, m)) for m in range(first, newest)]
     q0, q1, q2 = samples[newest - 2 - offset], samples[newest - 1 - offset], samples[-1]
-    slope = [abs(c - b) for b, c in zip(q1, q2)]
-    bend = [abs(c - 2.0 * b + a) for a, b, c in zip(q0, q1, q2)]
     shared_acc = [share * a for a in acc]
     shared_jerk = [share * j for j in jerk]
     low_jerk = [-j for j in shared_jerk]
+    slope = [c - b for b, c in zip(q1, q2)]
+    bend = [min(max(c - 2.0 * b + a, -aa), aa) for a, b, c, aa in zip(q0, q1, q2, shared_acc)]
 
     def beyond(d: float) -> Bounds:
         """Bounds on ``c'``, ``c''``, ``c'''`` ``d`` samples beyond the newest one."""
-        v = [min(v + a * d + 0.5 * j * d * d, v + aa * d)
-             for v, a, j, aa in zip(slope, bend, shared_jerk, shared_acc)]  # fmt: skip
-        a = [min(aa, a + j * d) for a, j, aa in zip(bend, shared_jerk, shared_acc)]
-        return [-x for x in v], v, [-x for x in a], a, low_jerk, shared_jerk
+        lo1, hi1, lo2, hi2 = [], [], [], []
+        for v, a, j, aa in zip(slope, bend, shared_jerk, shared_acc):
+            grown = 0.5 * j * d * d
+            lo1.append(v + max(a * d - grown, -aa * d))
+            hi1.append(v + min(a * d + grown, aa * d))
+            lo2.append(max(-aa, a - j * d))
+            hi2.append(min(aa, a + j * d))
+        return lo1, hi1, lo2, hi2, low_jerk, shared_jerk
 
     far: list[tuple[float, Bounds]] = []
     d = 1.0

@@ -18,9 +18,10 @@ __all__ = ["TUNING", "Tuning"]
 class Tuning:
     """Private constants of :class:`~pathstop.methods.ali.method.Ali`; see each field."""
 
-    capacity_window: int = 5
+    capacity_window: int = 1
     """Steps over which the smallest upward jerk capacity along the path is taken for the final
-    approach: the capacity of the steps just taken predicts the next ones."""
+    approach (1: the capacity of this step alone; stage 3b keeps the braking recoverable where
+    the capacity falls)."""
     newton_steps: int = 4
     """Newton steps on the linearised feasible range when the planned ``s`` fails the check."""
     search_points: int = 24
@@ -29,10 +30,10 @@ class Tuning:
     """If neither side of that search finds a step within the limits, search again over all of
     ``[s(k-1), newest sample]``: where the desired slows down, the only steps within the limits
     may lie well ahead of a plan that brakes."""
-    plan_jerk_factors: tuple[float, ...] = (10.0, 3.0, 1.0 / 0.9, 1.0, 0.6)
+    plan_jerk_factors: tuple[float, ...] = (1.0 / 0.9, 1.0, 0.6)
     """Jerks tried for a look-ahead plan, as multiples of the final approach's jerk, the hardest
     first (each plan is checked exactly, step by step; empty: no look-ahead plan)."""
-    plan_factors_skipped: int = 2
+    plan_factors_skipped: int = 0
     """While a checked plan exists, the first this many ``plan_jerk_factors`` are not tried:
     from a state that already has a plan they rarely give one, and each costs a plan's check."""
     plan_max_steps: int = 2000
