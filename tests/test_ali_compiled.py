@@ -268,6 +268,22 @@ def test_desired_ratio_is_that_of_the_stopper_to_the_bit(n_axes):
         assert type(got) is float and bits(got) == bits(expected), trial
 
 
+@pytest.mark.parametrize("n_axes", [1, 2, 6, 12])
+def test_desired_shares_are_those_of_the_stopper_to_the_bit(n_axes):
+    rng = np.random.default_rng(200 + n_axes)
+    for trial in range(1500):
+        samples = diagnostics_path(rng, n_axes, int(rng.integers(1, 9)))
+        abar = rng.uniform(1e-9, 1e-2, n_axes).tolist()
+        jbar = rng.uniform(1e-12, 1e-3, n_axes).tolist()
+        expected, got = call_both(
+            pathstop.stopper.desired_shares, _ali_c.desired_shares, samples, abar, jbar
+        )
+        assert type(got) is tuple and [bits(x) for x in got] == [bits(x) for x in expected]
+        # the larger share is desired_ratio's without velocities, the jerk share at most it
+        assert bits(got[0]) == bits(pathstop.stopper.desired_ratio(samples, abar, jbar, None))
+        assert got[1] <= got[0], trial
+
+
 def test_desired_ratio_edge_inputs():
     one = [[0.5]]
     for samples, abar, jbar, vbar in [

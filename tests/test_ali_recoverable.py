@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import pathstop
-from pathstop import AliOptions
+from pathstop import AliOptions, corpus
 from pathstop.curve import SegmentCache
 from pathstop.methods import ALI_COMPILED, make_method
 from pathstop.methods.ali.recoverable import SegmentBounds, recoverable_braking
@@ -28,10 +28,11 @@ def _path(samples):
     return path
 
 
-def _cap(samples, s1, sigma1, braking, acc, jerk, share=0.9):
+def _cap(samples, s1, sigma1, braking, acc, jerk, share=0.9, jerk_share=0.9):
     return recoverable_braking(
-        SegmentBounds(), SegmentCache(), _path(samples), s1, sigma1, braking, acc, jerk, share
-    )
+        SegmentBounds(), SegmentCache(), _path(samples), s1, sigma1, braking, acc, jerk, share,
+        jerk_share,
+    )  # fmt: skip
 
 
 def test_on_a_line_within_reach_of_its_limits_the_braking_is_kept():
@@ -176,16 +177,17 @@ def test_a_stop_whose_bend_the_sample_differences_underestimate_stays_on_the_pat
 # -- the share seen in the received samples (``program_share=None``) ------------------------
 
 
-def _share_by_hand(q: np.ndarray, limits: pathstop.Limits) -> float:
+def _share_by_hand(q: np.ndarray, limits: pathstop.Limits, jerk_only: bool = False) -> float:
     """The largest ``|a|/abar``, ``|j|/jbar`` of the backward differences of ``q``."""
     padded = np.concatenate((np.repeat(q[:1], 3, axis=0), q))
     a = np.diff(padded, 2, axis=0)[1:]
     j = np.diff(padded, 3, axis=0)
-    return float(max(np.max(np.abs(a) / limits.abar), np.max(np.abs(j) / limits.jbar)))
+    jerk = float(np.max(np.abs(j) / limits.jbar))
+    return jerk if jerk_only else max(float(np.max(np.abs(a) / limits.abar)), jerk)
 
 
 def test_the_stopper_keeps_the_largest_share_of_the_limits_the_samples_used():
-    case = pathstop.corpus.generate(12, seed=2)[7]
+    case = corpus.generate(12, seed=2)[7]
     q, limits = case.q_desired, case.limits
     online = pathstop.Stopper(limits, method="ali")
     for row in q[:200]:
@@ -198,6 +200,24 @@ def test_the_stopper_keeps_the_largest_share_of_the_limits_the_samples_used():
     assert seen == offline.desired_share  # follow() gives the bits update() gives
     assert seen == pytest.approx(_share_by_hand(q[:200], limits), rel=1e-12)
     assert 0.0 < seen < 1.0
+    jerk = online._path.jerk_share
+    assert jerk == offline._path.jerk_share
+    assert jerk == pytest.approx(_share_by_hand(q[:200], limits, jerk_only=True), rel=1e-12)
+    assert 0.0 < jerk <= seen
+
+
+def test_the_jerk_share_is_kept_apart_from_the_share_of_acceleration():
+    # a tenth of the jerk limit builds up half the acceleration limit, then holds it
+    limits = pathstop.Limits([10.0, 10.0], [100.0, 100.0], cycle_time=0.004)
+    ramp = 0.5 * limits.abar[0] / (0.1 * limits.jbar[0])  # samples to build it up
+    m = np.arange(300.0)
+    acc = 0.1 * limits.jbar[0] * np.minimum(m, ramp)
+    along = np.cumsum(np.cumsum(acc))
+    q = np.column_stack((along, 0.5 * along))
+    stopper = pathstop.Stopper(limits, method="ali")
+    stopper.follow(q)
+    assert stopper.desired_share == pytest.approx(0.5, rel=1e-6)
+    assert stopper._path.jerk_share == pytest.approx(0.1, rel=1e-6)
 
 
 def test_a_revision_counts_into_the_share():
@@ -219,11 +239,12 @@ def test_a_revision_counts_into_the_share():
     stopper.revise_path(start, bent)
     assert before == pytest.approx(0.256)  # the acceleration at sample 65, 0.1 J (65 - 1)
     assert stopper._path.share == pytest.approx(0.45)  # axis 1's jerk, -0.05 + 0.5 of it
+    assert stopper._path.jerk_share == pytest.approx(0.45)
 
 
 def test_by_default_the_seen_share_is_the_one_assumed():
     # a stated share below the one seen changes nothing; one above it brakes more gently
-    for case in pathstop.corpus.generate(40, seed=3)[::4]:
+    for case in corpus.generate(40, seed=3)[::4]:
         stop = (case.q_desired, case.trigger, case.limits, "ali")
         seen = _share_by_hand(case.q_desired[: case.trigger + 1], case.limits)
         default = pathstop.simulate_stop(*stop)
@@ -236,7 +257,7 @@ def test_by_default_the_seen_share_is_the_one_assumed():
 def test_without_the_final_approach_the_stage_stays_out_and_the_stops_end():
     # the continuations of stage 3b end in the final approach of Section II-B; without it the
     # stage would let the braking coast at a creeping speed
-    for case in pathstop.corpus.generate(40, seed=6)[3:6]:
+    for case in corpus.generate(40, seed=6)[3:6]:
         result = pathstop.simulate_stop(
             case.q_desired, case.trigger, case.limits, "ali", final_stop=False
         )

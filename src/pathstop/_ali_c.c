@@ -56,6 +56,7 @@ static PyObject *py_ramp_down_loss;      /* pathstop.methods.axis_stop._ramp_dow
 static int outcome_fast_alloc;           /* StepOutcome can be allocated like a tuple */
 
 static PyObject *str_samples, *str_offset, *str_revision, *str_n_axes, *str_share;
+static PyObject *str_jerk_share;
 static PyObject *str_acc_target, *str_jerk_target, *str_acc_check, *str_jerk_check;
 static PyObject *str_final_stop;
 
@@ -219,6 +220,7 @@ typedef struct {
                                 not in the list */
     Py_ssize_t n_predicted;
     double share; /* path.share: the largest share of a limit a received sample used */
+    double jerk_share; /* path.jerk_share: the same of a jerk limit */
 } PathView;
 
 /* values of a sequence of n numbers into out */
@@ -345,6 +347,11 @@ read_path(PyObject *path, PathView *p)
     if (!error) {
         PyObject *x = PyObject_GetAttr(path, str_share);
         error = x == NULL || arg_double(x, &p->share) < 0;
+        Py_XDECREF(x);
+    }
+    if (!error) {
+        PyObject *x = PyObject_GetAttr(path, str_jerk_share);
+        error = x == NULL || arg_double(x, &p->jerk_share) < 0;
         Py_XDECREF(x);
     }
     if (error) {
@@ -881,6 +888,7 @@ old_view(const AliCore *self)
     v.predicted = NULL;
     v.n_predicted = 0;
     v.share = 0.0; /* a new DesiredPath */
+    v.jerk_share = 0.0;
     return v;
 }
 
@@ -2794,6 +2802,17 @@ recovery_holds(const Recovery *r, double b)
     return rests(sigma, b, steepest, r->jerk, n);
 }
 
+/* segment(m): the bounds over segment m, received or beyond the newest sample (into far) */
+static const double *
+recovery_segment(const Recovery *r, long long m, double *far)
+{
+    if (m < r->newest) {
+        return bounds_row(r->bounds, m > r->first ? m : r->first);
+    }
+    recovery_beyond(r, (double)(m - r->newest) + 1.0, far);
+    return far;
+}
+
 /* eases_off(b): b taken back as fast as the jerk limits allow keeps every axis within them */
 static int
 recovery_eases_off(const Recovery *r, double b)
@@ -2812,13 +2831,7 @@ recovery_eases_off(const Recovery *r, double b)
         if (py_floor(s, &m) < 0) {
             return -1;
         }
-        if (m < r->newest) {
-            row = bounds_row(r->bounds, m > r->first ? m : r->first);
-        }
-        else {
-            recovery_beyond(r, (double)(m - r->newest) + 1.0, far);
-            row = far;
-        }
+        row = recovery_segment(r, m, far);
         s2 = sigma * sigma;
         for (i = 0; i < n; i++) {
             const double *lo1 = row, *hi1 = row + n, *lo2 = row + 2 * n, *hi2 = row + 3 * n;
@@ -2866,7 +2879,10 @@ recoverable_braking(AliCore *self, const PathView *p, double s1, double sigma1, 
     long long newest = p->newest, offset = p->offset, first;
     double keep = 1.0 - self->viable_margin;
     double share = self->has_program_share ? py_max2(self->program_share, p->share) : p->share;
+    double jerk_share =
+        self->has_program_share ? py_max2(self->program_share, p->jerk_share) : p->jerk_share;
     share = py_min2(share, MOST_SHARE);
+    jerk_share = py_min2(jerk_share, MOST_SHARE);
     double acc[n], jerk[n], q0[n], q1[n], q2[n], slope[n], bend[n], shared_acc[n];
     double shared_jerk[n], acc_top[n], jerk_top[n], d, lo, hi;
     int n_far = 0, f, r;
@@ -2892,7 +2908,7 @@ recoverable_braking(AliCore *self, const PathView *p, double s1, double sigma1, 
     }
     for (i = 0; i < n; i++) {
         shared_acc[i] = share * acc[i];
-        shared_jerk[i] = share * jerk[i];
+        shared_jerk[i] = jerk_share * jerk[i];
         slope[i] = q2[i] - q1[i];
         bend[i] = py_min2(py_max2((q2[i] - (2.0 * q1[i])) + q0[i], -shared_acc[i]),
                           shared_acc[i]);
@@ -4118,17 +4134,12 @@ list_item(PyObject *samples, long long i)
    Over the axes of zip(d0, d1, d2, d3, abar, jbar) (the shortest of them), then, with vbar, of
    zip(d0, d1, vbar), as the Python loops run. */
 static PyObject *
-mod_desired_ratio(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
+desired_ratios(PyObject *const *args, int shares)
 {
     PyObject *samples, *rows[4], *owned[6] = {NULL, NULL, NULL, NULL, NULL, NULL}, **items[6];
     PyObject *result = NULL;
     Py_ssize_t len, size[6], i, n, nv = 0;
     int with_vbar, k;
-    if (nargs != 4) {
-        PyErr_SetString(PyExc_TypeError, "desired_ratio(samples, abar, jbar, vbar) takes 4 "
-                                         "arguments");
-        return NULL;
-    }
     samples = args[0];
     if (!PyList_Check(samples)) {
         PyErr_SetString(PyExc_TypeError, "samples must be a list");
@@ -4144,7 +4155,7 @@ mod_desired_ratio(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
     for (k = 1; k < 4; k++) {
         rows[k] = len > k ? PyList_GET_ITEM(samples, len - 1 - k) : rows[k - 1];
     }
-    with_vbar = args[3] != Py_None;
+    with_vbar = !shares && args[3] != Py_None;
     for (k = 0; k < 6; k++) {
         PyObject *seq = k < 4 ? rows[k] : args[k - 3];
         items[k] = row_items(seq, &size[k], &owned[k]);
@@ -4160,7 +4171,7 @@ mod_desired_ratio(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
         PyObject *vowned = NULL, **vitems = NULL;
         Py_ssize_t vsize = 0, m = size[0];
         double d[4][m + 1], abar[n + 1], jbar[n + 1], vbar[m + 1];
-        double worst = 0.0, w, a, r;
+        double worst = 0.0, jerk_worst = 0.0, w, a, r;
         if (with_vbar) {
             vitems = row_items(args[3], &vsize, &vowned);
             if (vitems == NULL) {
@@ -4193,6 +4204,9 @@ mod_desired_ratio(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
             if (r > worst) {
                 worst = r;
             }
+            if (r > jerk_worst) {
+                jerk_worst = r;
+            }
         }
         for (i = 0; i < nv; i++) {
             r = py_div(fabs(d[0][i] - d[1][i]), vbar[i]);
@@ -4201,7 +4215,7 @@ mod_desired_ratio(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
             }
         }
         if (!PyErr_Occurred()) {
-            result = PyFloat_FromDouble(worst);
+            result = shares ? Py_BuildValue("(dd)", worst, jerk_worst) : PyFloat_FromDouble(worst);
         }
     }
 done:
@@ -4209,6 +4223,33 @@ done:
         Py_XDECREF(owned[k]);
     }
     return result;
+}
+
+static PyObject *
+mod_desired_ratio(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
+{
+    if (nargs != 4) {
+        PyErr_SetString(PyExc_TypeError, "desired_ratio(samples, abar, jbar, vbar) takes 4 "
+                                         "arguments");
+        return NULL;
+    }
+    return desired_ratios(args, 0);
+}
+
+/* desired_shares(samples, abar, jbar): pathstop.stopper.desired_shares, the same bits */
+static PyObject *
+mod_desired_shares(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
+{
+    PyObject *with_none[4];
+    if (nargs != 3) {
+        PyErr_SetString(PyExc_TypeError, "desired_shares(samples, abar, jbar) takes 3 arguments");
+        return NULL;
+    }
+    with_none[0] = args[0];
+    with_none[1] = args[1];
+    with_none[2] = args[2];
+    with_none[3] = Py_None;
+    return desired_ratios(with_none, 1);
 }
 
 /* pathstop.path.point_to_segments(q, samples, first, last), with the row values read here */
@@ -4475,6 +4516,8 @@ static PyMethodDef module_methods[] = {
      "core computes it."},
     {"desired_ratio", (PyCFunction)(void (*)(void))mod_desired_ratio, METH_FASTCALL,
      "desired_ratio(samples, abar, jbar, vbar): pathstop.stopper.desired_ratio, compiled."},
+    {"desired_shares", (PyCFunction)(void (*)(void))mod_desired_shares, METH_FASTCALL,
+     "desired_shares(samples, abar, jbar): pathstop.stopper.desired_shares, compiled."},
     {"plain_sample", (PyCFunction)(void (*)(void))mod_plain_sample, METH_FASTCALL,
      "plain_sample(q_d_k, n): q_d_k.tolist() for a finite float64 array of shape (n,), else "
      "None."},
@@ -4520,6 +4563,7 @@ PyInit__ali_c(void)
     INTERN(str_offset, "offset");
     INTERN(str_revision, "revision");
     INTERN(str_share, "share");
+    INTERN(str_jerk_share, "jerk_share");
     INTERN(str_n_axes, "n_axes");
     INTERN(str_acc_target, "acc_target");
     INTERN(str_jerk_target, "jerk_target");

@@ -99,6 +99,11 @@ def desired_ratio(
 ) -> float:
     """:func:`pathstop.stopper.desired_ratio` as computed here."""
 
+def desired_shares(
+    samples: list[list[float]], abar: list[float], jbar: list[float]
+) -> tuple[float, float]:
+    """:func:`pathstop.stopper.desired_shares` as computed here."""
+
 def path_distance(
     q: list[float],
     samples: list[list[float]],

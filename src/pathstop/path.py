@@ -71,7 +71,7 @@ class DesiredPath:
         Number of axes of every sample.
     """
 
-    __slots__ = ("n_axes", "samples", "offset", "revision", "share")
+    __slots__ = ("n_axes", "samples", "offset", "revision", "share", "jerk_share")
 
     def __init__(self, n_axes: int) -> None:
         self.n_axes = n_axes
@@ -82,6 +82,8 @@ class DesiredPath:
         """Largest share of an acceleration or jerk limit that a received sample used, its
         backward differences over the limits (kept by :class:`~pathstop.Stopper`, which knows
         them; samples forgotten included)."""
+        self.jerk_share = 0.0
+        """The same for the jerk limits alone (``<= share``)."""
 
     def __len__(self) -> int:
         """Number of samples received, including those no longer kept."""

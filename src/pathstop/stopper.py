@@ -116,6 +116,32 @@ def desired_ratio(
     return worst
 
 
+def desired_shares(
+    samples: list[list[float]], abar: list[float], jbar: list[float]
+) -> tuple[float, float]:
+    """:func:`desired_ratio` without velocities, and its largest ``|j|/jbar`` alone.
+
+    The compiled core has the same, bit for bit.
+    """
+    d0 = samples[-1]
+    d1 = samples[-2] if len(samples) >= 2 else d0
+    d2 = samples[-3] if len(samples) >= 3 else d1
+    d3 = samples[-4] if len(samples) >= 4 else d2
+    worst = jerk_worst = 0.0
+    for x0, x1, x2, x3, a_limit, j_limit in zip(d0, d1, d2, d3, abar, jbar):
+        w = x1 - x2
+        a = (x0 - x1) - w  # a(k) = v(k) - v(k-1)
+        r = abs(a) / a_limit
+        if r > worst:
+            worst = r
+        r = abs(a - (w - (x2 - x3))) / j_limit  # j(k) = a(k) - a(k-1)
+        if r > worst:
+            worst = r
+        if r > jerk_worst:
+            jerk_worst = r
+    return worst, jerk_worst
+
+
 def path_distance(
     q: list[float],
     samples: list[list[float]],
@@ -160,6 +186,7 @@ def _no_plain_sample(q_d_k: Any, n: int) -> list[float] | None:
 
 
 _desired_ratio, _path_distance, _plain_sample = desired_ratio, path_distance, _no_plain_sample
+_desired_shares = desired_shares
 COMPILED_STEP = False
 """The stopper computes :func:`desired_ratio` and :func:`path_distance` in the compiled core
 (``pathstop._ali_c``, the same bits), and reads a plain float64 sample there; else (without
@@ -167,12 +194,14 @@ the extension, with ``PATHSTOP_PURE_PYTHON``) with the functions here."""
 if COMPILED_AVAILABLE and not PURE_PYTHON:
     try:
         from pathstop._ali_c import desired_ratio as _c_ratio
+        from pathstop._ali_c import desired_shares as _c_shares
         from pathstop._ali_c import path_distance as _c_distance
         from pathstop._ali_c import plain_sample as _c_plain_sample
     except ImportError:  # an extension built from an older source: the functions here
         pass
     else:
         _desired_ratio, _path_distance, _plain_sample = _c_ratio, _c_distance, _c_plain_sample
+        _desired_shares = _c_shares
         COMPILED_STEP = True
 
 _REAL_TYPES = (int, float, np.integer, np.floating)  # what a sample's entries may be
@@ -513,8 +542,9 @@ class Stopper:
         samples, offset = path.samples, path.offset
         for m in range(start, min(last + 3, newest) + 1):  # the differences the rows enter
             window = samples[max(m - 3 - offset, 0) : m + 1 - offset]  # what desired_ratio reads
-            ratio = _desired_ratio(window, self._abar, self._jbar, None)
+            ratio, jerk_ratio = _desired_shares(window, self._abar, self._jbar)
             path.share = max(path.share, ratio)
+            path.jerk_share = max(path.jerk_share, jerk_ratio)
 
     def update(self, q_d_k: Any) -> FloatArray:
         """Take the desired sample of this cycle and return the commanded position.
@@ -568,7 +598,9 @@ class Stopper:
             # prediction, and this cycle's sample is predicted in turn
             self._method.before_revision(path)
             path.replace(path.newest, [sample])
-            path.share = max(path.share, _desired_ratio(samples, self._abar, self._jbar, None))
+            ratio, jerk_ratio = _desired_shares(samples, self._abar, self._jbar)
+            path.share = max(path.share, ratio)
+            path.jerk_share = max(path.jerk_share, jerk_ratio)
             self._received = sample
             sample = path.predicted()
         else:
@@ -594,19 +626,18 @@ class Stopper:
             self._check_resolution(sample)
             self._check_range(sample)
             self._q1 = self._q2 = self._q3 = sample
-        ratio = (
-            0.0
-            if self._path_end is not None
-            else _desired_ratio(samples, self._abar, self._jbar, self._vbar_limit)
-        )
+        ratio = 0.0
         if self._path_end is None:
-            share = (
-                ratio
+            share, jerk_share = _desired_shares(samples, self._abar, self._jbar)
+            ratio = (
+                share
                 if self._vbar_limit is None
-                else _desired_ratio(samples, self._abar, self._jbar, None)
+                else _desired_ratio(samples, self._abar, self._jbar, self._vbar_limit)
             )
             if share > path.share:
                 path.share = share
+            if jerk_share > path.jerk_share:
+                path.jerk_share = jerk_share
         if ratio > OVER_LIMIT:
             bits |= _F_DESIRED_OVER_LIMITS
         if self._state is _FOLLOWING and not self._trigger_pending:
@@ -720,7 +751,9 @@ class Stopper:
             for row in rows:
                 self.update(row)
             return
-        self._path.share = max(self._path.share, self._share_of(rows))
+        share, jerk_share = self._shares_of(rows)
+        self._path.share = max(self._path.share, share)
+        self._path.jerk_share = max(self._path.jerk_share, jerk_share)
         tail = rows[-(KEEP_BEHIND + 1) :].tolist()
         if self._path.newest < 0:
             first = rows[0].tolist()
@@ -741,8 +774,8 @@ class Stopper:
     # ----------------------------------------------------------------------------------------
     # internals
 
-    def _share_of(self, rows: FloatArray) -> float:
-        """The largest :func:`desired_ratio` without velocities over ``rows`` given next.
+    def _shares_of(self, rows: FloatArray) -> tuple[float, float]:
+        """The largest :func:`desired_shares` over ``rows`` given next.
 
         The same bits as :meth:`update` computes row by row: the differences of each row
         with the three samples before it (at the first sample, repeats of it).
@@ -750,10 +783,8 @@ class Stopper:
         before = self._path.samples[-3:]  # (backward_differences repeats the oldest, as update)
         x = np.concatenate((np.array(before, dtype=float).reshape(-1, self._n), rows))
         _, a, j = backward_differences(x)
-        return max(
-            float(np.max(np.abs(a[len(before) :]) / np.asarray(self._abar))),
-            float(np.max(np.abs(j[len(before) :]) / np.asarray(self._jbar))),
-        )
+        jerk = float(np.max(np.abs(j[len(before) :]) / np.asarray(self._jbar)))
+        return max(float(np.max(np.abs(a[len(before) :]) / np.asarray(self._abar))), jerk), jerk
 
     def _has_late(self, rows: FloatArray) -> bool:
         """True if a row of ``rows`` (given after the samples so far) would be a late packet."""

@@ -403,9 +403,11 @@ class Ali(BrakingMethod):
             # its continuations end in the final approach (without it a stop could coast on)
             stated = self._options.program_share
             share = path.share if stated is None else max(stated, path.share)
+            jerk_share = path.jerk_share if stated is None else max(stated, path.jerk_share)
             braking = recoverable_braking(
                 self._bounds, self._cache, path, s1, sigma1, sigma1 - sigma,
-                limits.acc_target, limits.jerk_target, share, self._options.viable_margin,
+                limits.acc_target, limits.jerk_target, share, jerk_share,
+                self._options.viable_margin,
             )  # fmt: skip
             sigma = sigma1 - braking
         if line or ramp:

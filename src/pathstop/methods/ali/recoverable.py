@@ -17,12 +17,16 @@ and where ``c''' sigma^3`` counts, at ``sigma`` near 1, that spans about three s
 which the curve's third derivative averages to it; pointwise the quintic's third derivative
 reaches up to 21 times a jump of the third difference, and bounding it so would forbid braking
 near every jerk switch of the desired. Beyond
-the newest sample ``k`` a desired that uses at most the share ``phi`` of each limit (the
-largest share its received samples used, ``DesiredPath.share``, or ``AliOptions.program_share``
-where that is larger) is bounded, ``d`` samples on, by
+the newest sample ``k`` a desired that uses at most the share ``phi`` of each acceleration
+limit and ``psi`` of each jerk limit (the largest shares its received samples used,
+``DesiredPath.share`` and ``DesiredPath.jerk_share``, or ``AliOptions.program_share`` where
+that is larger) continues from the slope ``c'(k)`` and the bend ``c''(k)`` of its newest
+samples; ``d`` samples on
 
-    |c''| <= min(phi A, |c''(k)| + phi J d),   |c'''| <= phi J,
-    |c'|  <= min(|c'(k)| + |c''(k)| d + phi J d^2 / 2, |c'(k)| + phi A d).
+    c''  lies in  [max(-phi A, c''(k) - psi J d), min(phi A, c''(k) + psi J d)],
+    c'   lies in  c'(k) + [max(c''(k) d - psi J d^2 / 2, -phi A d),
+                           min(c''(k) d + psi J d^2 / 2, phi A d)],
+    |c'''| <= psi J.
 
 A braking state is *recoverable* if one of two continuations keeps every axis within its
 limits for every derivative in these intervals (the signs of ``c'`` and ``c''`` adding up the
@@ -153,6 +157,7 @@ def recoverable_braking(
     acc: list[float],
     jerk: list[float],
     share: float,
+    jerk_share: float,
     margin: float = 0.0,
 ) -> float:
     """The hardest deceleration ``<= braking`` whose state is recoverable (module docstring).
@@ -167,9 +172,10 @@ def recoverable_braking(
         The planner's deceleration ``sigma1 - sigma`` [samples/step^2], ``> 0``.
     acc, jerk
         Per-step acceleration and jerk limits the braking aims at, per axis.
-    share
-        The share of each limit the path beyond the newest sample uses at most
-        (``AliOptions.program_share``, or the share the received samples used), at most
+    share, jerk_share
+        The share of each acceleration limit and of each jerk limit that the path beyond the
+        newest sample uses at most (``AliOptions.program_share``, or the shares the received
+        samples used, ``DesiredPath.share`` and ``DesiredPath.jerk_share``), each at most
         ``_MOST_SHARE``.
     margin
         ``AliOptions.viable_margin``: the share of each limit these continuations keep free
@@ -177,6 +183,7 @@ def recoverable_braking(
     """
     keep = 1.0 - margin
     share = min(share, _MOST_SHARE)
+    jerk_share = min(jerk_share, _MOST_SHARE)
     acc = [a * keep for a in acc]
     jerk = [j * keep for j in jerk]
     newest, offset, samples = path.newest, path.offset, path.samples
@@ -186,7 +193,7 @@ def recoverable_braking(
     received = [(m, bounds.at(cache, path, m)) for m in range(first, newest)]
     q0, q1, q2 = samples[newest - 2 - offset], samples[newest - 1 - offset], samples[-1]
     shared_acc = [share * a for a in acc]
-    shared_jerk = [share * j for j in jerk]
+    shared_jerk = [jerk_share * j for j in jerk]
     low_jerk = [-j for j in shared_jerk]
     slope = [c - b for b, c in zip(q1, q2)]
     bend = [min(max(c - 2.0 * b + a, -aa), aa) for a, b, c, aa in zip(q0, q1, q2, shared_acc)]
@@ -239,6 +246,12 @@ def recoverable_braking(
                         return False
         return _rests(sigma, b, steepest, jerk)
 
+    def segment(m: int) -> Bounds:
+        """The bounds over segment ``m``, received or beyond the newest sample."""
+        if m < newest:
+            return received[max(m, first) - first][1]
+        return beyond(m - newest + 1.0)
+
     def eases_off(b: float) -> bool:
         """``b`` taken back as fast as the jerk limits allow keeps every axis within them."""
         sigma = sigma1 - b
@@ -246,11 +259,7 @@ def recoverable_braking(
         for _ in range(_EASE_STEPS):
             if b <= 0.0:
                 return True  # coasting from here keeps the limits
-            m = math.floor(s)
-            if m < newest:
-                lo1, hi1, lo2, hi2, lo3, hi3 = received[max(m, first) - first][1]
-            else:
-                lo1, hi1, lo2, hi2, lo3, hi3 = beyond(m - newest + 1.0)
+            lo1, hi1, lo2, hi2, lo3, hi3 = segment(math.floor(s))
             rate = math.inf
             s2 = sigma * sigma
             for i in axes:
