@@ -94,21 +94,10 @@ def desired_ratio(
     Backward differences of the last four samples (fewer repeat the oldest of them). Every
     cycle computes it: the compiled core has the same, bit for bit (``COMPILED_STEP``).
     """
-    d0 = samples[-1]
-    d1 = samples[-2] if len(samples) >= 2 else d0
-    d2 = samples[-3] if len(samples) >= 3 else d1
-    d3 = samples[-4] if len(samples) >= 4 else d2
-    worst = 0.0
-    for x0, x1, x2, x3, a_limit, j_limit in zip(d0, d1, d2, d3, abar, jbar):
-        w = x1 - x2
-        a = (x0 - x1) - w  # a(k) = v(k) - v(k-1)
-        r = abs(a) / a_limit
-        if r > worst:
-            worst = r
-        r = abs(a - (w - (x2 - x3))) / j_limit  # j(k) = a(k) - a(k-1)
-        if r > worst:
-            worst = r
+    worst, _ = desired_shares(samples, abar, jbar)
     if vbar is not None:
+        d0 = samples[-1]
+        d1 = samples[-2] if len(samples) >= 2 else d0
         for x0, x1, limit in zip(d0, d1, vbar):
             r = abs(x0 - x1) / limit
             if r > worst:
