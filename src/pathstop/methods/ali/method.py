@@ -15,13 +15,14 @@ its job, its principle and its equations):
    (:meth:`Ali._violation`); Newton steps and a search find the nearest ``s`` that passes, else
    the least bad one is taken with ``feasible=False`` (:meth:`Ali._settle`).
 3. **Braking in s**: ``sigma = s(k) - s(k-1)`` follows (13), (14) with the capacities of stage 2.
-   With :attr:`~pathstop.methods.ali.options.AliOptions.program_share` set, no harder than a
-   state from which the braking can be held to standstill or eased off on every path within
-   that share of the limits (stage 3b, :mod:`pathstop.methods.ali.recoverable`).
-4. **The final approach**, (5)-(10) on the scalar ``s`` with the smallest upward jerk capacity of
-   the last steps times ``final_share``, bounded by each axis' jerk through its slope over the
-   rest of the stop and, beyond the newest sample, by what a desired within its limits can do
-   (:meth:`Ali._final_jerk`).
+   No harder than a state from which the braking can be held to standstill or eased off on
+   every path within the shares of the limits the received samples used (or
+   :attr:`~pathstop.methods.ali.options.AliOptions.program_share`, where larger): stage 3b,
+   :mod:`pathstop.methods.ali.recoverable`.
+4. **The final approach**, (5)-(10) on the scalar ``s`` with the upward jerk capacity of the
+   step (``Tuning.capacity_window``) times ``final_share``, bounded by each axis' jerk through
+   its slope over the rest of the stop and, beyond the newest sample, by what a desired within
+   its limits can do (:meth:`Ali._final_jerk`).
 5. **Straight paths**: the axes decouple, so no axis brakes harder than its own final stop
    (:meth:`Ali._joint_floor`), and once the rest lies on received samples each axis takes its
    own exact stop (:meth:`Ali._line_stop_fits`).
