@@ -403,6 +403,31 @@ class Stopper:
         return self._s
 
     @property
+    def speed(self) -> float:
+        """Speed of the command along the path, as a fraction of the program's [-].
+
+        The change of :attr:`s` over the last cycle: 1 while following (the command is the
+        desired sample of each cycle), falling to 0 while braking, 0 once stopped and before
+        the first update; ``nan`` for DPI while braking (no path parameter).
+        """
+        if self._state is _FOLLOWING:
+            return 1.0 if self._last is not None else 0.0
+        if self._state is _STOPPED:
+            return 0.0
+        return self._s - self._s_before
+
+    @property
+    def lag(self) -> float:
+        """Samples the command is behind the newest received sample, ``k - s`` [samples].
+
+        0 while following; it grows while the robot brakes and the stream goes on. ``nan`` for
+        DPI while braking (no path parameter); 0 before the first update.
+        """
+        if self._last is None:
+            return 0.0
+        return self._path.newest - self._s
+
+    @property
     def stop_start(self) -> int | None:
         """Index of the first braking step of the current stop, ``None`` while following."""
         return self._stop_start
@@ -426,6 +451,7 @@ class Stopper:
         self._q2: list[float] = []
         self._q3: list[float] = []
         self._s = math.nan
+        self._s_before = math.nan
         self._last: StepInfo | None = None
         self._path_end: tuple[int, list[float], list[float], int] | None = None
         self._stop_start: int | None = None
@@ -567,6 +593,7 @@ class Stopper:
         path = self._path
         samples = path.samples
         bits = 0
+        self._s_before = self._s  # for speed: the path parameter of the command before
         if self._path_end is not None:
             sample = self._extrapolated(path.newest + 1)
         elif sample is None:
