@@ -85,6 +85,13 @@ class DesiredPath:
         self.jerk_share = 0.0
         """The same for the jerk limits alone (``<= share``)."""
 
+    def count_shares(self, share: float, jerk_share: float) -> None:
+        """Raise :attr:`share` and :attr:`jerk_share` to those of a sample taken."""
+        if share > self.share:
+            self.share = share
+        if jerk_share > self.jerk_share:
+            self.jerk_share = jerk_share
+
     def __len__(self) -> int:
         """Number of samples received, including those no longer kept."""
         return self.offset + len(self.samples)

@@ -557,9 +557,7 @@ class Stopper:
         samples, offset = path.samples, path.offset
         for m in range(start, min(last + 3, newest) + 1):  # the differences the rows enter
             window = samples[max(m - 3 - offset, 0) : m + 1 - offset]  # what desired_ratio reads
-            ratio, jerk_ratio = _desired_shares(window, self._abar, self._jbar)
-            path.share = max(path.share, ratio)
-            path.jerk_share = max(path.jerk_share, jerk_ratio)
+            path.count_shares(*_desired_shares(window, self._abar, self._jbar))
 
     def update(self, q_d_k: Any) -> FloatArray:
         """Take the desired sample of this cycle and return the commanded position.
@@ -614,9 +612,7 @@ class Stopper:
             # prediction, and this cycle's sample is predicted in turn
             self._method.before_revision(path)
             path.replace(path.newest, [sample])
-            ratio, jerk_ratio = _desired_shares(samples, self._abar, self._jbar)
-            path.share = max(path.share, ratio)
-            path.jerk_share = max(path.jerk_share, jerk_ratio)
+            path.count_shares(*_desired_shares(samples, self._abar, self._jbar))
             self._received = sample
             sample = path.predicted()
         else:
@@ -650,10 +646,7 @@ class Stopper:
                 if self._vbar_limit is None
                 else _desired_ratio(samples, self._abar, self._jbar, self._vbar_limit)
             )
-            if share > path.share:
-                path.share = share
-            if jerk_share > path.jerk_share:
-                path.jerk_share = jerk_share
+            path.count_shares(share, jerk_share)
         if ratio > OVER_LIMIT:
             bits |= _F_DESIRED_OVER_LIMITS
         if self._state is _FOLLOWING and not self._trigger_pending:
@@ -767,9 +760,7 @@ class Stopper:
             for row in rows:
                 self.update(row)
             return
-        share, jerk_share = self._shares_of(rows)
-        self._path.share = max(self._path.share, share)
-        self._path.jerk_share = max(self._path.jerk_share, jerk_share)
+        self._path.count_shares(*self._shares_of(rows))
         tail = rows[-(KEEP_BEHIND + 1) :].tolist()
         if self._path.newest < 0:
             first = rows[0].tolist()
