@@ -2822,7 +2822,7 @@ recovery_eases_off(const Recovery *r, double b)
     double s = r->s1 + sigma;
     long step;
     for (step = 0; step < EASE_STEPS; step++) {
-        double far[6 * n], rate = INFINITY, s2;
+        double far[6 * n], rate = INFINITY, least = 0.0, s2;
         const double *row;
         long long m;
         if (b <= 0.0) {
@@ -2840,17 +2840,34 @@ recovery_eases_off(const Recovery *r, double b)
             double q2 = worst_acceleration(row, n, i, s2, b);
             double top = ((hi3[i] * s2) * sigma) - (((3.0 * lo2[i]) * sigma) * b); /* + c' r */
             double bottom = ((lo3[i] * s2) * sigma) - (((3.0 * hi2[i]) * sigma) * b);
-            if (q2 > r->acc_top[i] || top > j_lim || bottom < -j_lim) {
+            if (q2 > r->acc_top[i]) {
                 return 0;
             }
+            /* c' r lies in [lo1 r, hi1 r] (r >= 0): each sign of the slope bounds r */
             if (hi1[i] > 0.0) {
                 rate = py_min2(rate, (j_lim - top) / hi1[i]);
+            }
+            else if (hi1[i] < 0.0) {
+                least = py_max2(least, (j_lim - top) / hi1[i]);
+            }
+            else if (top > j_lim) {
+                return 0;
             }
             if (lo1[i] < 0.0) {
                 rate = py_min2(rate, (j_lim + bottom) / -lo1[i]);
             }
+            else if (lo1[i] > 0.0) {
+                least = py_max2(least, (-j_lim - bottom) / lo1[i]);
+            }
+            else if (bottom < -j_lim) {
+                return 0;
+            }
         }
-        b = py_max2(b - rate, 0.0);
+        rate = py_min2(rate, b);
+        if (rate < least) {
+            return 0; /* no release within the jerk limits of every axis */
+        }
+        b -= rate;
         sigma -= b;
         if (sigma <= 0.0) {
             return 0; /* at rest with the braking still on */

@@ -34,7 +34,11 @@ worst way):
 
 - **hold**: ``b`` held to standstill, ``sigma^2`` falling by ``2 b`` per sample travelled;
 - **ease off**: ``b`` taken back as fast as every axis' jerk allows, then coasting (coasting at
-  ``sigma <= 1`` keeps the limits on any path that keeps them itself).
+  ``sigma <= 1`` keeps the limits on any path that keeps them itself). Taking back ``r`` adds
+  ``c_i' r`` to the jerk of axis ``i``: on an axis whose slope has one sign that bounds ``r``
+  from above (the jerk it adds) or from below (the jerk it takes off an axis the rest of the
+  step's jerk pushes past its limit); the step takes the largest ``r`` of every bound, and the
+  state is a dead end where no ``r`` meets them all.
 
 Braking builds up through the axes whose jerk is softest; once it is built up they take as
 long to let it go. A state that is not recoverable is a dead end waiting for the next bend of
@@ -260,19 +264,31 @@ def recoverable_braking(
             if b <= 0.0:
                 return True  # coasting from here keeps the limits
             lo1, hi1, lo2, hi2, lo3, hi3 = segment(math.floor(s))
-            rate = math.inf
+            rate, least = math.inf, 0.0  # the release r this step: least <= r <= rate
             s2 = sigma * sigma
             for i in axes:
                 q2 = _worst_acceleration(lo1[i], hi1[i], lo2[i], hi2[i], s2, b)
                 top = hi3[i] * s2 * sigma - 3.0 * lo2[i] * sigma * b  # plus c' r
                 bottom = lo3[i] * s2 * sigma - 3.0 * hi2[i] * sigma * b
-                if q2 > acc_top[i] or top > jerk[i] or bottom < -jerk[i]:
+                if q2 > acc_top[i]:
                     return False
+                # c' r lies in [lo1 r, hi1 r] (r >= 0): each sign of the slope bounds r
                 if hi1[i] > 0.0:
                     rate = min(rate, (jerk[i] - top) / hi1[i])
+                elif hi1[i] < 0.0:
+                    least = max(least, (jerk[i] - top) / hi1[i])
+                elif top > jerk[i]:
+                    return False
                 if lo1[i] < 0.0:
                     rate = min(rate, (jerk[i] + bottom) / -lo1[i])
-            b = max(b - rate, 0.0)
+                elif lo1[i] > 0.0:
+                    least = max(least, (-jerk[i] - bottom) / lo1[i])
+                elif bottom < -jerk[i]:
+                    return False
+            rate = min(rate, b)
+            if rate < least:
+                return False  # no release within the jerk limits of every axis
+            b -= rate
             sigma -= b
             if sigma <= 0.0:
                 return False  # at rest with the braking still on
