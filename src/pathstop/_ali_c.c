@@ -2685,6 +2685,7 @@ stays_straight: /* Ali._line_stays_straight */
 #define BISECTIONS 12     /* _BISECTIONS */
 #define EASE_STEPS 100000 /* _EASE_STEPS: most steps the ease-off is followed */
 #define RECOVER_ROUNDING 1e-9 /* _ROUNDING: relative slack on the limits */
+#define WHOLE_ROWS 64 /* segments beyond the newest sample whose bounds one call keeps */
 
 /* what recoverable_braking's closures share */
 typedef struct {
@@ -2698,6 +2699,8 @@ typedef struct {
     const double *shared_acc, *shared_jerk;
     int n_far;                        /* the points beyond the newest sample: */
     const double *far_m, *far_rows;   /* where, and the bounds there (6 n doubles each) */
+    double *whole_rows;               /* beyond(d) of the segments d = 1 .. WHOLE_ROWS ... */
+    unsigned char *whole_made;        /* ... once made (they do not change within a call) */
 } Recovery;
 
 /* beyond(d): the bounds d samples beyond the newest one, into row (6 n doubles) */
@@ -2806,10 +2809,19 @@ recovery_holds(const Recovery *r, double b)
 static const double *
 recovery_segment(const Recovery *r, long long m, double *far)
 {
+    long long whole = m - r->newest;
     if (m < r->newest) {
         return bounds_row(r->bounds, m > r->first ? m : r->first);
     }
-    recovery_beyond(r, (double)(m - r->newest) + 1.0, far);
+    if (whole < WHOLE_ROWS) {
+        double *row = r->whole_rows + whole * 6 * r->n;
+        if (!r->whole_made[whole]) {
+            recovery_beyond(r, (double)whole + 1.0, row);
+            r->whole_made[whole] = 1;
+        }
+        return row;
+    }
+    recovery_beyond(r, (double)whole + 1.0, far);
     return far;
 }
 
@@ -2934,7 +2946,8 @@ recoverable_braking(AliCore *self, const PathView *p, double s1, double sigma1, 
         n_far++;
     }
     {
-        double far_m[n_far], far_rows[n_far * 6 * n];
+        double far_m[n_far], far_rows[n_far * 6 * n], whole_rows[WHOLE_ROWS * 6 * n];
+        unsigned char whole_made[WHOLE_ROWS] = {0};
         rec.bounds = &self->bounds;
         rec.n = n;
         rec.newest = newest;
@@ -2951,6 +2964,8 @@ recoverable_braking(AliCore *self, const PathView *p, double s1, double sigma1, 
         rec.n_far = n_far;
         rec.far_m = far_m;
         rec.far_rows = far_rows;
+        rec.whole_rows = whole_rows;
+        rec.whole_made = whole_made;
         for (d = 1.0, f = 0; d < BEYOND_REACH; d *= BEYOND_GROWTH, f++) {
             far_m[f] = (double)newest + d;
             recovery_beyond(&rec, d, far_rows + f * 6 * n);
