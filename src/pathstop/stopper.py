@@ -686,6 +686,9 @@ class Stopper:
             # held where the stop ended: past the end of the path or not, off the curve or not
             bits |= last.flags.value & (_F_LEFT_PATH | _F_PAST_PATH_END)
             status = _S_STOPPED
+            # nothing reads the samples ahead of a command at rest: memory stays bounded
+            # however long the stream goes on (the newest ones remain for the shares)
+            path.forget_before(k - KEEP_BEHIND)
         else:
             q, s, active, iterations, feasible, status, on_path = self._brake(k)
             if not on_path:
