@@ -239,6 +239,7 @@ _STYLES = {
     "ali-paper": {"lw": 1.5, "ls": "--"},
     "dpi": {"lw": 1.8, "ls": "-"},
     "classic": {"lw": 1.5, "ls": "-."},
+    "time-scaling": {"lw": 1.5, "ls": (0, (3, 1, 1, 1))},
     "ruckig-per-axis": {"lw": 3.0, "ls": "-", "alpha": 0.6},
     "ruckig-sync": {"lw": 1.5, "ls": ":"},
 }

@@ -1,4 +1,4 @@
-"""``make bench``: pathstop against classic scaling and Ruckig, on the same stops, in one run.
+"""``make bench``: pathstop against classic scaling, time scaling and Ruckig, on the same stops.
 
 Writes ``RESULTS.md``, ``results.json`` (the same numbers), ``stop_time_ratio.png`` and
 ``path_deviation.png`` into ``--out`` (default: this folder; ``--quick`` writes to ``quick/``,
@@ -290,7 +290,7 @@ def fuzz_section(summary_path: Path = FUZZ_SWEEP) -> list[str]:
 def write_markdown(path: Path, data: dict[str, Any], methods: Sequence[str]) -> None:
     env = data["environment"]
     lines = [
-        "# Benchmark results: pathstop against classic scaling and Ruckig",
+        "# Benchmark results: pathstop against classic scaling, time scaling and Ruckig",
         "",
         f"Produced by `{data['command']}` on {env['date']} in {data['wall_time_s']:.0f} s "
         f"({data['jobs']} worker processes for the stops; the timings afterwards in one process, "
@@ -407,9 +407,9 @@ def write_markdown(path: Path, data: dict[str, Any], methods: Sequence[str]) -> 
         "`time.perf_counter_ns` in one process (garbage collector on, as in a real loop; the "
         "records of the benchmark's own stops are kept out of its passes with `gc.freeze()`, "
         "since a control loop's heap does not hold them). "
-        "pathstop and classic: the `update` call of the online object, run as in a control "
-        "loop (the last 50 cycles before the trigger through `update`, then one sample row "
-        "per cycle, nothing else between two timed calls). Ruckig: the raw "
+        "pathstop, classic and time scaling: the `update` call of the online object, run as in "
+        "a control loop (the last 50 cycles before the trigger through `update`, then one "
+        "sample row per cycle, nothing else between two timed calls). Ruckig: the raw "
         "`otg.update(inp, out)` call; *online loop* is Ruckig's normal use (it plans once and "
         "then samples), *recompute* calls `otg.reset()` before each cycle so that every update "
         "plans the stop anew from the current state, as each pathstop step does. The machine is "

@@ -27,7 +27,7 @@ import numpy as np
 
 import pathstop
 from benchmarks.cases import BenchCase
-from pathstop.baselines import ClassicScaling, RuckigStop
+from pathstop.baselines import ClassicScaling, RuckigStop, TimeScaling
 
 _MAX_EXTRA = 20_000
 # following cycles run through ``update`` before the trigger, as in the control loop
@@ -94,6 +94,8 @@ def measure(
         for case in cases:
             if method == "classic":
                 stopper: Any = ClassicScaling(case.limits)
+            elif method == "time-scaling":
+                stopper = TimeScaling(case.limits)
             else:
                 stopper = pathstop.Stopper(case.limits, method=method)
             samples.extend(_time_online(stopper, case))

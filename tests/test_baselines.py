@@ -1,4 +1,4 @@
-"""Baselines: classic velocity scaling [1] and the Ruckig stops."""
+"""Baselines: classic velocity scaling [1], time scaling and the Ruckig stops."""
 
 import sys
 
@@ -7,7 +7,13 @@ import pytest
 
 import pathstop
 from pathstop import corpus
-from pathstop.baselines import BASELINES, ClassicScaling, make_baseline, simulate_baseline
+from pathstop.baselines import (
+    BASELINES,
+    ClassicScaling,
+    TimeScaling,
+    make_baseline,
+    simulate_baseline,
+)
 from pathstop.stopper import DEFAULT_MARGIN
 from trajectories import blended_corner, corner_limits, straight_line
 
@@ -82,12 +88,63 @@ def test_classic_is_causal_and_offline_equals_online():
     np.testing.assert_array_equal(other.q[: trigger + 20], offline.q[: trigger + 20])
 
 
+# ------------------------------------------------------------------------------------------------
+# time scaling
+
+
+def test_time_scaling_on_a_line_ramps_its_factor_down_at_the_acceleration_limit():
+    # per-step units: axis 0 moves 10 abar_0 per step, so the factor falls by 1/10 per step
+    abar = np.array([1.0, 4.0])
+    limits = pathstop.Limits.from_per_step(abar, abar / 5.0)
+    q = straight_line([1.0, 0.5], 10.0, n_samples=200)
+    trigger = 50
+    result = simulate_baseline(q, trigger, limits, "time-scaling")
+    v, a, j = pathstop.backward_differences(result.q)
+    # the speed along the line is 10 f: 9, 8, ..., 0 (the curve through a line's samples is
+    # the line, at its own timing), then held
+    np.testing.assert_allclose(v[trigger : trigger + 10, 0], 10.0 - np.arange(1, 11), atol=1e-9)
+    assert result.stop_steps == 10
+    assert result.status is pathstop.StopStatus.STOPPED
+    report = result.check()
+    np.testing.assert_allclose(report.limits.acc_ratio[0], 1.0, atol=1e-9)
+    assert report.limits.jerk_ratio[0] == pytest.approx(5.0, abs=1e-9)  # jerk is not looked at
+    assert report.max_path_deviation < 1e-9 and not report.rebound
+
+
+def test_time_scaling_stays_on_the_curve_ali_runs_on_and_matches_offline():
+    q, trigger, limits = blended_corner(), 60, corner_limits()
+    offline = simulate_baseline(q, trigger, limits, "time-scaling")
+    ali = pathstop.simulate_stop(q, trigger, limits, method="ali")
+    assert offline.status is pathstop.StopStatus.STOPPED
+    # on the C2 curve through the samples: no farther from their polyline than ali's commands
+    assert offline.check().max_path_deviation <= 1.01 * max(ali.check().max_path_deviation, 1e-12)
+    online = TimeScaling(limits)
+    rows = [online.update(row) for row in q[:trigger]]
+    online.trigger()
+    for k in range(trigger, q.shape[0]):
+        rows.append(online.update(q[k]))
+        if online.state is pathstop.StopperState.STOPPED:
+            break
+    np.testing.assert_array_equal(np.array(rows), offline.q)
+
+
+def test_time_scaling_keeps_a_bounded_window_of_samples():
+    q, trigger, limits = blended_corner(), 60, corner_limits()
+    stopper = TimeScaling(limits)
+    stopper.follow(q[:trigger])
+    stopper.trigger()
+    for _ in range(5000):
+        stopper.update(q[-1])
+    assert stopper.state is pathstop.StopperState.STOPPED
+    assert len(stopper._path.samples) < 300
+
+
 def test_bad_baseline_name_lists_the_choices():
     with pytest.raises(pathstop.InvalidInputError, match="ruckig-sync"):
         make_baseline("ruckig", corner_limits())
     with pytest.raises(pathstop.InvalidInputError, match="limits"):
         ClassicScaling("limits")
-    assert BASELINES == ("classic", "ruckig-per-axis", "ruckig-sync")
+    assert BASELINES == ("classic", "time-scaling", "ruckig-per-axis", "ruckig-sync")
 
 
 def test_missing_ruckig_names_the_extra(monkeypatch):

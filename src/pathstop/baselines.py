@@ -10,6 +10,11 @@ returns a :class:`~pathstop.StopResult`, so that exactly the same checks apply.
     pose is scaled by one common factor ``alpha`` from the acceleration limit of the most
     critical axis (paper eqs. (1), (2) and (4) without the jerk term (3)); no jerk limit, no final
     stop. On a straight line it stays on the path; on curves it cuts corners like DPI.
+``time-scaling``
+    The program's time scaled by a speed factor that falls from 1 to 0 at a limited rate, as
+    speed-scaling trajectory controllers do: on the path (the C2 curve through the samples that
+    ``ali`` runs on), with the ramp a user would set from the acceleration limits; the jerk
+    limits and the bends of the path are not looked at.
 ``ruckig-per-axis``
     Ruckig's velocity interface with target velocity and acceleration 0 and no synchronisation:
     each axis stops time-optimally on its own (continuous time). Off the path on anything but
@@ -33,8 +38,10 @@ from typing import Any
 import numpy as np
 
 from pathstop._validation import FloatArray, as_trajectory, check_choice, check_index
+from pathstop.curve import SegmentCache
 from pathstop.errors import InvalidInputError, MissingExtraError
 from pathstop.limits import Limits
+from pathstop.path import KEEP_BEHIND, DesiredPath
 from pathstop.simulate import DEFAULT_EXTRA_STEPS, StopResult, StopStatus
 from pathstop.status import StopperState
 from pathstop.stopper import DEFAULT_MARGIN
@@ -43,11 +50,12 @@ __all__ = [
     "BASELINES",
     "ClassicScaling",
     "RuckigStop",
+    "TimeScaling",
     "make_baseline",
     "simulate_baseline",
 ]
 
-BASELINES = ("classic", "ruckig-per-axis", "ruckig-sync")
+BASELINES = ("classic", "time-scaling", "ruckig-per-axis", "ruckig-sync")
 """Names accepted by :func:`make_baseline` and :func:`simulate_baseline`."""
 
 
@@ -172,6 +180,75 @@ class ClassicScaling(_OnlineBaseline):
         return [qc + alpha * (qd - qc) for qd, qc in zip(sample, q1)]  # (1)
 
 
+class TimeScaling(_OnlineBaseline):
+    """The program's time scaled by a rate-limited factor: a stop as speed scaling makes it.
+
+    The command is the program at a time ``tau`` [samples] that advances each cycle by the speed
+    factor ``f``, ``tau(k) = tau(k-1) + f(k)``, on the C2 curve through the samples
+    (:mod:`pathstop.curve`, the curve ``ali`` runs on), so it never leaves the path. At the
+    trigger ``f`` falls from 1 to 0 by ``1 / ramp`` per cycle, with ``ramp = max_i |v_i| /
+    abar_i`` steps for the velocity ``v`` of the commands at the trigger [rad/step] and the
+    acceleration limits [rad/step^2]: the ramp a user would set so that a straight line at
+    constant speed decelerates every axis within its limit. The jerk limits are not looked at
+    (the deceleration jumps at both ends of the ramp), nor are the bends of the path or the
+    program's own changes of speed during the ramp: there the limits may be exceeded.
+
+    Parameters
+    ----------
+    limits
+        Acceleration limits set the ramp; jerk limits are ignored by design.
+    """
+
+    def __init__(self, limits: Limits) -> None:
+        self._abar = [float(x) for x in _checked_limits(limits).abar]
+        super().__init__(limits)
+
+    def reset(self) -> None:
+        """Forget every sample and return to following."""
+        super().reset()
+        self._path = DesiredPath(self._n)
+        self._cache = SegmentCache()
+        self._factor = 1.0
+        self._rate = 1.0
+        self._tau = 0.0
+
+    def follow(self, q_desired: Any) -> None:
+        """Feed many samples while following, as :meth:`update` on each would, in one call."""
+        super().follow(q_desired)
+        rows = as_trajectory(q_desired, "q_desired", self._n)
+        self._path.extend_tail(rows[-(KEEP_BEHIND + 1) :].tolist(), rows.shape[0])
+
+    def update(self, q_d_k: Any) -> FloatArray:
+        """Take the desired sample ``q_d(k)`` [rad], shape ``(n_axes,)``; return ``q_c(k)``."""
+        sample = [float(x) for x in q_d_k]
+        if len(sample) == self._n and all(math.isfinite(x) for x in sample):
+            self._path.append(sample)  # a bad sample raises in the base class
+        q = super().update(q_d_k)
+        if self._state is not StopperState.BRAKING:  # only a stop reads the samples behind
+            self._path.forget_before(self._path.newest - KEEP_BEHIND)
+        return q
+
+    def _start_braking(self) -> None:
+        q1, q2 = self._history[-1], self._history[-2]
+        ramp = max((abs(a - b) / abar for a, b, abar in zip(q1, q2, self._abar)), default=0.0)
+        self._rate = 1.0 / max(ramp, 1.0)
+        self._factor = 1.0
+        self._tau = float(self._k - 1)  # the command before was the sample before
+
+    def _brake(self, sample: list[float]) -> list[float]:
+        path = self._path
+        self._factor = max(self._factor - self._rate, 0.0)
+        self._tau = min(self._tau + self._factor, float(path.newest))
+        m = min(math.floor(self._tau), path.newest - 1)
+        t = self._tau - m
+        c0, c1, c2, c3, c4, c5 = self._cache.get(path, m)
+        path.forget_before(m - KEEP_BEHIND)
+        return [
+            a + t * (b + t * (c + t * (d + t * (e + t * f))))
+            for a, b, c, d, e, f in zip(c0, c1, c2, c3, c4, c5)
+        ]
+
+
 class RuckigStop(_OnlineBaseline):
     """Ruckig's velocity interface, target velocity 0: a stop that ignores the path.
 
@@ -260,11 +337,13 @@ class RuckigStop(_OnlineBaseline):
         return q
 
 
-def make_baseline(name: str, limits: Limits) -> ClassicScaling | RuckigStop:
+def make_baseline(name: str, limits: Limits) -> ClassicScaling | TimeScaling | RuckigStop:
     """A new online baseline object by name, one of :data:`BASELINES`."""
     check_choice(name, "baseline", BASELINES)
     if name == "classic":
         return ClassicScaling(limits)
+    if name == "time-scaling":
+        return TimeScaling(limits)
     return RuckigStop(limits, "none" if name == "ruckig-per-axis" else "time")
 
 
