@@ -108,6 +108,7 @@ class _OnlineBaseline:
         for row in rows[-4:].tolist():
             self._remember(row)
         self._k += rows.shape[0]
+        self._took(rows[-(KEEP_BEHIND + 1) :].tolist(), rows.shape[0])
 
     def update(self, q_d_k: Any) -> FloatArray:
         """Take the desired sample ``q_d(k)`` [rad], shape ``(n_axes,)``; return ``q_c(k)``.
@@ -119,6 +120,7 @@ class _OnlineBaseline:
         if len(sample) != self._n or not all(math.isfinite(x) for x in sample):
             raise InvalidInputError(f"q_d_k must be finite with shape ({self._n},), got {q_d_k!r}")
         self._k += 1
+        self._took([sample], 1)
         if self._trigger_pending:
             self._trigger_pending = False
             self._state = StopperState.BRAKING
@@ -138,6 +140,9 @@ class _OnlineBaseline:
         if not self._history:
             self._history = [q, q, q]  # samples before the first equal it
         self._history = [*self._history[-3:], q]
+
+    def _took(self, tail: list[list[float]], count: int) -> None:
+        """Hook called with the desired samples taken: ``count`` of them, the last ``tail``."""
 
     def _start_braking(self) -> None:
         """Hook called before the first braking step."""
@@ -212,21 +217,11 @@ class TimeScaling(_OnlineBaseline):
         self._rate = 1.0
         self._tau = 0.0
 
-    def follow(self, q_desired: Any) -> None:
-        """Feed many samples while following, as :meth:`update` on each would, in one call."""
-        super().follow(q_desired)
-        rows = as_trajectory(q_desired, "q_desired", self._n)
-        self._path.extend_tail(rows[-(KEEP_BEHIND + 1) :].tolist(), rows.shape[0])
-
-    def update(self, q_d_k: Any) -> FloatArray:
-        """Take the desired sample ``q_d(k)`` [rad], shape ``(n_axes,)``; return ``q_c(k)``."""
-        sample = [float(x) for x in q_d_k]
-        if len(sample) == self._n and all(math.isfinite(x) for x in sample):
-            self._path.append(sample)  # a bad sample raises in the base class
-        q = super().update(q_d_k)
+    def _took(self, tail: list[list[float]], count: int) -> None:
+        path = self._path
+        path.extend_tail(tail, count)
         if self._state is not StopperState.BRAKING:  # only a stop reads the samples behind
-            self._path.forget_before(self._path.newest - KEEP_BEHIND)
-        return q
+            path.forget_before(path.newest - KEEP_BEHIND)
 
     def _start_braking(self) -> None:
         q1, q2 = self._history[-1], self._history[-2]
