@@ -27,14 +27,22 @@ def corpus_cases():
 # classic scaling
 
 
+_LINE_ABAR = np.array([1.0, 4.0])  # per step: axis 0 is the critical one on the line below
+_LINE_TRIGGER = 50
+
+
+def _line_stop(baseline: str, speed: float):
+    """A baseline's stop on a line moving ``speed`` abar_0 per step on axis 0, and its velocity."""
+    limits = pathstop.Limits.from_per_step(_LINE_ABAR, _LINE_ABAR / 5.0)
+    q = straight_line([1.0, 0.5], speed, n_samples=200)
+    result = simulate_baseline(q, _LINE_TRIGGER, limits, baseline)
+    return result, pathstop.backward_differences(result.q)[0]
+
+
 def test_classic_on_a_line_brakes_at_the_acceleration_limit_of_the_critical_axis():
     # per-step units: axis 0 moves 10.5 abar_0 per step and is the critical one
-    abar = np.array([1.0, 4.0])
-    limits = pathstop.Limits.from_per_step(abar, abar / 5.0)
-    q = straight_line([1.0, 0.5], 10.5, n_samples=200)
-    trigger = 50
-    result = simulate_baseline(q, trigger, limits, "classic")
-    v, a, _ = pathstop.backward_differences(result.q)
+    abar, trigger = _LINE_ABAR, _LINE_TRIGGER
+    result, v = _line_stop("classic", 10.5)
     # by hand: v = 9.5, 8.5, ..., 0.5 (ten steps at -abar, less the relative margin), then 0
     # (|v| < abar: alpha = 0), then standstill one step later: stop steps 11
     braking = abar[0] * (1.0 - DEFAULT_MARGIN)
@@ -94,12 +102,8 @@ def test_classic_is_causal_and_offline_equals_online():
 
 def test_time_scaling_on_a_line_ramps_its_factor_down_at_the_acceleration_limit():
     # per-step units: axis 0 moves 10 abar_0 per step, so the factor falls by 1/10 per step
-    abar = np.array([1.0, 4.0])
-    limits = pathstop.Limits.from_per_step(abar, abar / 5.0)
-    q = straight_line([1.0, 0.5], 10.0, n_samples=200)
-    trigger = 50
-    result = simulate_baseline(q, trigger, limits, "time-scaling")
-    v, a, j = pathstop.backward_differences(result.q)
+    trigger = _LINE_TRIGGER
+    result, v = _line_stop("time-scaling", 10.0)
     # the speed along the line is 10 f: 9, 8, ..., 0 (the curve through a line's samples is
     # the line, at its own timing), then held
     np.testing.assert_allclose(v[trigger : trigger + 10, 0], 10.0 - np.arange(1, 11), atol=1e-9)
