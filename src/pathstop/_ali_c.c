@@ -3519,6 +3519,30 @@ AliCore_reset(AliCore *self, PyObject *Py_UNUSED(ignored))
     Py_RETURN_NONE;
 }
 
+/* AliCore.start_from(s1, s2, s3): the stop starts from a command that moved along the path
+   at its own speed; s of the last three commands, newest first */
+static PyObject *
+AliCore_start_from(AliCore *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    double s[3];
+    Py_ssize_t i;
+    if (nargs != 3) {
+        PyErr_SetString(PyExc_TypeError, "start_from() takes s1, s2, s3");
+        return NULL;
+    }
+    for (i = 0; i < 3; i++) {
+        s[i] = PyFloat_AsDouble(args[i]);
+        if (s[i] == -1.0 && PyErr_Occurred()) {
+            return NULL;
+        }
+    }
+    self->has_hist = 1;
+    self->s_hist[0] = s[0];
+    self->s_hist[1] = s[1];
+    self->s_hist[2] = s[2];
+    Py_RETURN_NONE;
+}
+
 /* AliCore.before_revision(path): keep the path as it is before a revision, to blend from it
    onto the corrected one */
 static PyObject *
@@ -3987,6 +4011,8 @@ static PyMethodDef AliCore_methods[] = {
      METH_FASTCALL | METH_KEYWORDS,
      "step_from_history(path, q1, q2, q3, s_prev, limits) -> StepOutcome\n\n"
      "step() with v1 = q1 - q2 and a1 = v1 - (q2 - q3) computed here."},
+    {"start_from", (PyCFunction)(void (*)(void))AliCore_start_from, METH_FASTCALL,
+     "Start the stop from s of the last three commands, newest first."},
     {"reset", (PyCFunction)AliCore_reset, METH_NOARGS,
      "Forget the path parameter history, the look-ahead plan and cached segments."},
     {"before_revision", (PyCFunction)AliCore_before_revision, METH_O,

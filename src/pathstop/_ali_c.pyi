@@ -78,6 +78,8 @@ class AliCore:
         """:meth:`step` with ``v1 = q1 - q2`` and ``a1 = v1 - (q2 - q3)`` computed in C."""
     def reset(self) -> None:
         """Forget the path parameter history, the look-ahead plan and cached segments."""
+    def start_from(self, s1: float, s2: float, s3: float) -> None:
+        """Start the stop from ``s`` of the last three commands, newest first [samples]."""
     def before_revision(self, path: DesiredPath) -> None:
         """Keep the path as it is before a revision, to blend from it onto the corrected one."""
 

@@ -142,6 +142,7 @@ if COMPILED_AVAILABLE:
                     step=reference.step,
                     step_from_history=reference.step_from_history,
                     reset=reference.reset,
+                    start_from=reference.start_from,
                     before_revision=reference.before_revision,
                 )
             else:

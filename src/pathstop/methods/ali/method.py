@@ -155,6 +155,14 @@ class Ali(BrakingMethod):
         self._bent_ahead = False
         self._line_end = None
 
+    def start_from(self, s1: float, s2: float, s3: float) -> None:
+        """Start the stop from ``s`` of the last three commands, newest first [samples].
+
+        Without it the first step takes the command to have followed the desired samples
+        (``s(k-m) = k-m``); after a change of speed along the path it did not.
+        """
+        self._s_hist = [s1, s2, s3]
+
     def _line_jerk_share(self) -> float:
         """Share of the jerk limits the exact line stop plans with."""
         return self._tuning.rest_line_share if self._rest_start else self._tuning.line_share
