@@ -93,6 +93,10 @@ class Lockstep(BrakingMethod):
         self.reference.before_revision(path)
         self.compiled.before_revision(path)
 
+    def start_from(self, s1, s2, s3):
+        self.reference.start_from(s1, s2, s3)
+        self.compiled.start_from(s1, s2, s3)
+
     def step(self, path, q1, v1, a1, s_prev, limits):
         try:
             expected = self.reference.step(path, q1, v1, a1, s_prev, limits)
@@ -625,6 +629,18 @@ def test_a_stopper_reused_across_stops_and_resets(lockstep):
                 break
         assert stopper.state is pathstop.StopperState.STOPPED
     assert lockstep.steps > 100
+
+
+def test_stops_from_changes_of_speed_step_for_step(lockstep):
+    rng = np.random.default_rng(4)
+    for case in corpus.generate(30, seed=4):
+        n = case.q_desired.shape[0]
+        t = int(rng.integers(1, n))
+        events = [(t, float(rng.uniform(0.1, 0.9))), (t + int(rng.integers(5, 80)), 0.0)]
+        events.append((events[-1][0] + 40, 1.0))
+        events.append((events[-1][0] + int(rng.integers(5, 80)), 0.0))
+        pathstop.simulate_speed(case.q_desired, events, case.limits, extra_steps=2000)
+    assert lockstep.steps > 300
 
 
 # ------------------------------------------------------------------------------------------------

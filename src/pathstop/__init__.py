@@ -27,6 +27,7 @@ from pathstop.methods import METHODS, AliOptions
 from pathstop.resample import resample_in_time, resample_program
 from pathstop.scenarios import Scenario, blended_lin, sine_overlay
 from pathstop.simulate import StopReport, StopResult, StopStatus, simulate_stop
+from pathstop.simulate_speed import SpeedReport, SpeedResult, simulate_speed
 from pathstop.status import (
     ActiveConstraint,
     ConstraintKind,
@@ -81,6 +82,9 @@ __all__ = [
     "resample_program",
     "robots",
     "simulate_stop",
+    "simulate_speed",
+    "SpeedReport",
+    "SpeedResult",
     "sine_overlay",
     "standstill_index",
     "stop_map",

@@ -26,6 +26,8 @@ Coefficients are plain floats, per axis: ``q(m + t) = c0 + c1 t + ... + c5 t^5``
 
 from __future__ import annotations
 
+import math
+
 from pathstop.path import DesiredPath
 
 __all__ = ["Segment", "curvature", "segment", "SegmentCache", "tangent"]
@@ -95,6 +97,19 @@ class SegmentCache:
                 for old in sorted(self._segments)[:32]:
                     del self._segments[old]
         return seg
+
+    def point(self, path: DesiredPath, s: float) -> list[float]:
+        """Position on the curve at ``s`` [samples]: the newest sample at and beyond it."""
+        k = path.newest
+        m = math.floor(s)
+        if m >= k:
+            return list(path.samples[k - path.offset])
+        c0, c1, c2, c3, c4, c5 = self.get(path, m)
+        t = s - m
+        return [
+            a + t * (b + t * (c + t * (d + t * (e + t * f))))
+            for a, b, c, d, e, f in zip(c0, c1, c2, c3, c4, c5)
+        ]
 
     def forget(self, m: int) -> None:
         """Forget segment ``m`` (computed from a sample that was only predicted)."""

@@ -24,7 +24,10 @@ class StopperState(Enum):
     BRAKING = "braking"
     """A stop was triggered and standstill is not reached yet."""
     STOPPED = "stopped"
-    """Standstill: ``v = a = 0``; the command is held from here on."""
+    """Standstill: ``v = a = 0``; the command is held there until a resume."""
+    OVERRIDE = "override"
+    """Moving along the path at the speed :meth:`~pathstop.Stopper.set_speed` asked for (or on
+    the way to it), behind the newest sample."""
 
 
 class StepStatus(Enum):
@@ -42,6 +45,9 @@ class StepStatus(Enum):
     ``path_tolerance``)."""
     STOPPED = "stopped"
     """Standstill reached or held."""
+    OVERRIDE = "override"
+    """A step at the speed :meth:`~pathstop.Stopper.set_speed` asked for, or on the way to it,
+    within every limit, on the path."""
     INFEASIBLE = "infeasible"
     """No path parameter satisfied every limit; see the method's docstring for what it did."""
     OFF_PATH = "off_path"

@@ -17,6 +17,7 @@ from pathstop.methods.ali.compiled import COMPILED_AVAILABLE, PURE_PYTHON
 from pathstop.methods.axis_stop import axis_stop_velocities, stop_keeps_range
 from pathstop.methods.base import StepLimits, velocity_and_acceleration, violates
 from pathstop.path import KEEP_BEHIND, DesiredPath, point_to_segments
+from pathstop.speed_change import SpeedChange
 from pathstop.status import StepFlags, StepInfo, StepStatus, StopperState, flags_of
 
 __all__ = [
@@ -26,6 +27,7 @@ __all__ = [
     "DESIRED_POLICIES",
     "MAX_BRIDGED_SAMPLES",
     "MAX_ROUNDING_MARGIN",
+    "SAMPLES_AHEAD",
     "ROUNDING_ULPS",
     "rounding_margins",
 ]
@@ -52,6 +54,11 @@ next one the stream counts as ended (:meth:`Stopper.end_path` at the last sample
 
 OVER_LIMIT = 1.0 + 1e-6
 """A ratio of a difference to its limit above this exceeds the limit (``docs/definitions.md``)."""
+
+SAMPLES_AHEAD = 256
+"""Received samples ahead of the command beyond which :attr:`Stopper.needs_sample` is False:
+more than a change of speed reads ahead (:mod:`pathstop.speed_change`) and a stop's plan
+needs."""
 
 MAX_ROUNDING_MARGIN = 1e-2
 """Largest share of a limit the rounding of the positions may take: a per-step limit that
@@ -205,6 +212,7 @@ _S_INVALID_SAMPLE = StepStatus.INVALID_SAMPLE
 _S_OFF_PATH = StepStatus.OFF_PATH
 _S_PATH_END = StepStatus.PATH_END
 _S_STOPPED = StepStatus.STOPPED
+_S_OVERRIDE = StepStatus.OVERRIDE
 _F_INFEASIBLE = StepFlags.INFEASIBLE.value
 _F_OFF_PATH = StepFlags.OFF_PATH.value
 _F_PAST_PATH_END = StepFlags.PAST_PATH_END.value
@@ -221,6 +229,7 @@ _FLAGS = tuple(flags_of(bits) for bits in range(256))  # flags_of without its ca
 _BRAKING = StopperState.BRAKING
 _FOLLOWING = StopperState.FOLLOWING
 _STOPPED = StopperState.STOPPED
+_OVERRIDE = StopperState.OVERRIDE
 
 
 class Stopper:
@@ -326,6 +335,7 @@ class Stopper:
         self.margin = float(margin)
         self.options = check_options(options, method)
         self._method = make_method(method, self.options)
+        self._resumable = method == "ali"  # set_speed and resume()
         # the method computes its step from the last three commands (its own final stop, or none)
         self._from_history = not (self.final_stop and not self._method.own_final_stop)
         n = limits.n_axes
@@ -408,20 +418,24 @@ class Stopper:
 
         The change of :attr:`s` over the last cycle: 1 while following (the command is the
         desired sample of each cycle), falling to 0 while braking, 0 once stopped and before
-        the first update; ``nan`` for DPI while braking (no path parameter).
+        the first update; ``nan`` for DPI while braking (no path parameter). Under
+        :meth:`set_speed` it moves to the fraction asked for and holds it.
         """
         if self._state is _FOLLOWING:
             return 1.0 if self._last is not None else 0.0
         if self._state is _STOPPED:
             return 0.0
+        if self._state is _OVERRIDE and self._change is not None:
+            return self._change.speed
         return self._s - self._s_before
 
     @property
     def lag(self) -> float:
         """Samples the command is behind the newest received sample, ``k - s`` [samples].
 
-        0 while following; it grows while the robot brakes and the stream goes on. ``nan`` for
-        DPI while braking (no path parameter); 0 before the first update.
+        0 while following; it grows while the robot brakes or runs slower than the program and
+        the stream goes on, and stays constant once a resume has reached the program's speed.
+        ``nan`` for DPI while braking (no path parameter); 0 before the first update.
         """
         if self._last is None:
             return 0.0
@@ -460,12 +474,73 @@ class Stopper:
         self._received: list[float] = []  # the last sample received and taken
         self._range_stop = False
         self._near = 0  # nearest segment of a method without path parameter
+        self._speed_target = 1.0  # set_speed's fraction of the program's speed
+        self._change: SpeedChange | None = None  # the change of speed under way (OVERRIDE)
+        self._change_pending = False  # the next update starts or redirects a change of speed
+        self._s_history = (math.nan, math.nan, math.nan)  # s of the last three commands
         self._method.reset()
 
     def trigger(self) -> None:
-        """Request a stop: the next :meth:`update` is the first braking step."""
-        if self._state is _FOLLOWING:
+        """Request a stop: the next :meth:`update` is the first braking step.
+
+        While following or under :meth:`set_speed`; a stop under way or reached stays one (a
+        resume asked for in the same cycle is withdrawn). The fastest stop: the same commands as
+        ``set_speed(0)``.
+        """
+        self._speed_target = 0.0
+        self._change_pending = False
+        if self._state is _FOLLOWING or self._state is _OVERRIDE:
             self._trigger_pending = True
+
+    def set_speed(self, fraction: float) -> None:
+        """Change the speed along the path to ``fraction`` of the program's, from the next update.
+
+        Parameters
+        ----------
+        fraction
+            Target speed as a fraction of the program's [-], ``0 <= fraction <= 1``. The
+            command changes its speed along the path as fast as the limits allow, within them
+            and on the path (:mod:`pathstop.speed_change`), and then holds it; ``0`` is
+            :meth:`trigger`. Any sequence of calls is allowed, at any cycle: following, during a
+            change of speed, during a stop and at standstill (a resume).
+
+        Notes
+        -----
+        Under a speed other than the program's the command falls behind the newest sample
+        (:attr:`lag`); after :meth:`resume` it runs at the program's timing, :attr:`lag` samples
+        behind, and ends at the program's last sample. The samples ahead of the command are
+        kept while it is behind (``docs/speed-override.md``). Needs ``method="ali"``; raises
+        :class:`InvalidInputError` for another method or a fraction outside ``[0, 1]``.
+        """
+        if not self._resumable:
+            raise InvalidInputError(
+                f"set_speed needs method='ali' (a path parameter with a planned stop), "
+                f"this stopper uses method={self.method!r}"
+            )
+        if (
+            isinstance(fraction, bool)
+            or not isinstance(fraction, (int, float, np.floating, np.integer))
+            or not 0.0 <= float(fraction) <= 1.0
+        ):
+            raise InvalidInputError(f"fraction must be a number in [0, 1], got {fraction!r}")
+        target = float(fraction)
+        if target == 0.0:
+            self.trigger()
+            return
+        self._speed_target = target
+        state = self._state
+        if state is _FOLLOWING:
+            self._trigger_pending = False
+            self._change_pending = target < 1.0
+        elif state is _OVERRIDE:
+            self._trigger_pending = False
+            self._change_pending = True
+        else:  # braking or stopped: from the state the stop reached
+            self._change_pending = True
+
+    def resume(self) -> None:
+        """Return to the program's speed: :meth:`set_speed` ``(1)``."""
+        self.set_speed(1.0)
 
     def end_path(self) -> None:
         """Declare the end of the stream: the last sample received is the last point of the path.
@@ -496,7 +571,8 @@ class Stopper:
             elif d < 0.0 and low > -math.inf:
                 reach = min(reach, max(math.floor((low - x) / d), 0))
         self._path_end = (self._path.newest, list(last), direction, reach)
-        if self._state is _FOLLOWING:
+        if self._state is _FOLLOWING or (self._state is _OVERRIDE and self._moving()):
+            # (behind a desired that came to rest, a change of speed runs on to its end)
             self._trigger_pending = True
 
     def revise_path(self, start_index: int, samples: Any) -> None:
@@ -627,7 +703,7 @@ class Stopper:
             else:
                 sample = path.predicted()
                 self._predicted_newest = True
-            if self._state is _FOLLOWING:
+            if self._state is _FOLLOWING or self._state is _OVERRIDE:
                 self._trigger_pending = True
         else:
             self._ignored = 0
@@ -649,6 +725,47 @@ class Stopper:
             path.count_shares(share, jerk_share)
         if ratio > OVER_LIMIT:
             bits |= _F_DESIRED_OVER_LIMITS
+        return self._cycle(k, sample, bits, ratio)
+
+    @property
+    def needs_sample(self) -> bool:
+        """False while the stopper holds enough samples ahead of the command to skip one.
+
+        While braking, stopped or under :meth:`set_speed`, with at least
+        :data:`SAMPLES_AHEAD` received samples ahead of the command (:attr:`lag`): an
+        application that pauses its own interpolator then calls :meth:`advance` instead of
+        :meth:`update`, and the samples kept stay bounded however long the robot is slow or at
+        rest. Always True while following.
+        """
+        state = self._state
+        if state is _FOLLOWING or self._trigger_pending:
+            return True
+        if state is _STOPPED and self._path_end is not None:
+            return False  # at rest on a path that ended: nothing more will come
+        lag = self._path.newest - self._s
+        return not lag >= SAMPLES_AHEAD  # (nan without a path parameter: a sample each cycle)
+
+    def advance(self) -> FloatArray:
+        """A control cycle without a new desired sample: the command of this cycle.
+
+        For an application that pauses its own interpolator while :attr:`needs_sample` is
+        False: the path does not grow, the command goes on along the samples received (a
+        stop, a change of speed, or standstill held), and :attr:`k` stays the index of the
+        newest sample. Raises :class:`InvalidInputError` while :attr:`needs_sample` is True.
+        """
+        if self.needs_sample:
+            raise InvalidInputError(
+                f"advance() needs {SAMPLES_AHEAD} samples ahead of the command, the stopper "
+                f"has lag {self.lag:.6g} while {self._state.value}: call update() with the "
+                f"next sample"
+            )
+        self._s_before = self._s
+        path = self._path
+        return self._cycle(path.newest, path.samples[-1], 0, 0.0)
+
+    def _cycle(self, k: int, sample: list[float], bits: int, ratio: float) -> FloatArray:
+        """The command of cycle ``k`` once its sample (or none, :meth:`advance`) is taken."""
+        path = self._path
         if self._state is _FOLLOWING and not self._trigger_pending:
             if (self._stop_on_over and ratio > OVER_LIMIT) or (
                 self._range and not self._range_ok(sample, self._targets_at(sample))
@@ -656,28 +773,44 @@ class Stopper:
                 self._trigger_pending = True
         if self._trigger_pending:
             self._trigger_pending = False
-            if max(map(abs, self._q1)) > self._plain_reach:
-                self._set_margins(self._q1)
-                self._margins_raised = True
-            elif self._margins_raised:
-                self._static_limits, self._acc_check_factor = self._plain_limits
-                self._margins_raised = False
-            self._state = _BRAKING
-            self._s = float(k - 1) if k > 0 else 0.0
-            self._stop_start = k
-            self._range_stop = False
-            self._near = max(k - 1, 0)
-            self._method.reset()
+            self._change_pending = False
+            self._set_stop_margins()
+            if self._state is _OVERRIDE:
+                self._start_stop_from_change(k)
+            else:
+                self._state = _BRAKING
+                self._s = float(k - 1) if k > 0 else 0.0
+                self._stop_start = k
+                self._range_stop = False
+                self._near = max(k - 1, 0)
+                self._method.reset()
+        elif self._change_pending:
+            self._change_pending = False
+            self._start_change(k)
         if self._state is _FOLLOWING:
             q = sample
             self._s = float(k)
+            self._s_history = (float(k), float(k - 1), float(k - 2))
             info = StepInfo(k, float(k), _S_FOLLOWING, None, 0, True, 0.0, ratio, flags_of(bits))
             path.forget_before(k - KEEP_BEHIND)
             self._q3, self._q2, self._q1 = self._q2, self._q1, q
             self._last = info
             return np.array(q)
         held = self._state is _STOPPED
-        if held:
+        override = self._state is _OVERRIDE
+        if override:
+            q, s, feasible, status = self._change_step(k)
+            if self._state is _BRAKING:  # the change could not go on within the limits
+                override = False
+        if override:
+            tolerance = self.path_tolerance
+            last_index = k if self._path_end is None else self._path_end[0]
+            distance, nearest = _path_distance(
+                q, path.samples, path.offset, last_index, s, tolerance, self._near
+            )
+            off_path = distance > tolerance and self._off_path(distance, nearest, last_index)
+            active, iterations = None, 1
+        elif held:
             q = self._q1
             last = self._last
             assert last is not None
@@ -686,10 +819,10 @@ class Stopper:
             # held where the stop ended: past the end of the path or not, off the curve or not
             bits |= last.flags.value & (_F_LEFT_PATH | _F_PAST_PATH_END)
             status = _S_STOPPED
-            # nothing reads the samples ahead of a command at rest: memory stays bounded
-            # however long the stream goes on (the newest ones remain for the shares)
-            path.forget_before(k - KEEP_BEHIND)
-        else:
+            # a resume goes on from the command: the samples ahead of it stay (a method
+            # without resume reads none of them)
+            path.forget_before((min(math.floor(s), k) if self._resumable else k) - KEEP_BEHIND)
+        if not override and not held:
             q, s, active, iterations, feasible, status, on_path = self._brake(k)
             if not on_path:
                 bits |= _F_LEFT_PATH
@@ -729,6 +862,7 @@ class Stopper:
             (k, s, status, active, iterations, feasible, distance, ratio, _FLAGS[bits]),
         )
         self._q3, self._q2, self._q1 = self._q2, self._q1, q
+        self._s_history = (s, self._s_history[0], self._s_history[1])
         self._last = info
         return np.array(q)
 
@@ -821,7 +955,7 @@ class Stopper:
         nearer the prediction of the cycle before than the prediction of this one. It can
         replace that prediction while braking, ahead of the path parameter.
         """
-        if self._state is not _BRAKING:
+        if self._state is not _BRAKING and self._state is not _OVERRIDE:
             return False
         path = self._path
         s = self._s
@@ -999,6 +1133,86 @@ class Stopper:
                         f"(its rounding would take {m:.2g} of the limit, more than "
                         f"{MAX_ROUNDING_MARGIN:g}); use a longer cycle time or larger limits"
                     )
+
+    def _set_stop_margins(self) -> None:
+        """Margins for the positions where a stop or a change of speed starts (rounding)."""
+        if max(map(abs, self._q1)) > self._plain_reach:
+            self._set_margins(self._q1)
+            self._margins_raised = True
+        elif self._margins_raised:
+            self._static_limits, self._acc_check_factor = self._plain_limits
+            self._margins_raised = False
+
+    def _start_stop_from_change(self, k: int) -> None:
+        """The stop starts from the command of a change of speed (its ``s`` history)."""
+        self._state = _BRAKING
+        self._change = None
+        self._stop_start = k
+        self._range_stop = False
+        self._near = max(math.floor(self._s), 0)
+        self._method.reset()
+        self._method.start_from(*self._s_history)  # type: ignore[attr-defined]
+
+    def _start_change(self, k: int) -> None:
+        """Start a change of speed, or redirect the one under way to the new target.
+
+        From following, the command before was the sample before; from a stop, the change
+        starts from the state the stop reached, if that is on the path (a stop that left it, or
+        ran past the end of an ended path, stays a stop), once its braking lies within the
+        change's room (:meth:`SpeedChange.takes_over`; the stop brakes on until then).
+        """
+        target = self._speed_target
+        state = self._state
+        if state is _OVERRIDE:
+            assert self._change is not None
+            self._change.target = target
+            return
+        if state is _FOLLOWING:
+            history = (float(k - 1), float(k - 2), float(k - 3)) if k > 0 else (0.0, 0.0, 0.0)
+        else:
+            last = self._last
+            left = last is not None and bool(
+                last.flags.value & (_F_LEFT_PATH | _F_OFF_PATH | _F_PAST_PATH_END)
+            )
+            ended = self._path_end is not None and self._s >= self._path_end[0]
+            if left or ended or self._range_stop or self._s != self._s:
+                return
+            history = self._s_history
+        change = SpeedChange(target, history)
+        if state is _BRAKING and not change.takes_over(self._path, self._static_limits):
+            self._change_pending = True  # the stop brakes on until the change can take over
+            return
+        self._set_stop_margins()
+        self._s = history[0]
+        self._s_history = history
+        self._change = change
+        self._state = _OVERRIDE
+        self._stop_start = None
+
+    def _change_step(self, k: int) -> tuple[list[float], float, bool, StepStatus]:
+        """One step of the change of speed; a stop starts where it cannot go on (then braking)."""
+        change = self._change
+        assert change is not None
+        q1 = self._q1
+        v1, a1 = velocity_and_acceleration(q1, self._q2, self._q3)
+        limits = self._static_limits
+        end = self._path_end
+        last = k if end is None else min(k, end[0])  # (an ended path came to rest at its end)
+        q, s, feasible = change.step(self._path, q1, v1, a1, limits, float(last))
+        if not feasible:
+            self._start_stop_from_change(k)
+            return q, s, False, _S_BRAKING
+        if self._range and not self._range_ok(q, limits):
+            self._start_stop_from_change(k)
+            self._range_stop = True
+            return q, s, False, _S_BRAKING
+        self._s = s
+        self._path.forget_before(math.floor(s) - KEEP_BEHIND)
+        if end is not None and s >= end[0] and q == q1 and q1 == self._q2:
+            self._state = _STOPPED  # at the end of a path that came to rest
+            self._change = None
+            return q, s, True, _S_STOPPED
+        return q, s, True, _S_OVERRIDE
 
     def _brake(self, k: int) -> tuple[list[float], float, Any, int, bool, StepStatus, bool]:
         q1, q2, q3 = self._q1, self._q2, self._q3

@@ -1,0 +1,292 @@
+"""Offline speed changes: a desired array and speed events in, a checked run out, by the Stopper."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from pathstop._validation import FloatArray, as_trajectory, check_index
+from pathstop.checks import LimitReport, check_limits, has_rebound, path_deviation
+from pathstop.errors import InvalidInputError
+from pathstop.limits import Limits
+from pathstop.methods import AliOptions
+from pathstop.simulate import DEFAULT_EXTRA_STEPS
+from pathstop.status import StepInfo, StepStatus, StopperState
+from pathstop.stopper import DEFAULT_MARGIN, DEFAULT_PATH_TOLERANCE, Stopper
+
+__all__ = ["SpeedEvent", "SpeedReport", "SpeedResult", "simulate_speed"]
+
+SpeedEvent = tuple[int, float]
+"""``(k, fraction)``: :meth:`Stopper.set_speed` ``(fraction)`` before the update of cycle ``k``."""
+
+_STOP_STATUSES = frozenset(
+    (StepStatus.BRAKING, StepStatus.STOPPED, StepStatus.OFF_PATH, StepStatus.INFEASIBLE)
+)
+
+SPEED_TOLERANCE = 1e-9
+"""Slack on the speed along the path [samples/cycle] in :meth:`SpeedResult.check`: rounding."""
+
+
+@dataclass(frozen=True)
+class SpeedReport:
+    """Limits, path and speed report of a run with speed changes (:meth:`SpeedResult.check`).
+
+    Attributes
+    ----------
+    limits
+        The limit report of every command (backward differences, relative tolerance 1e-6).
+    max_path_deviation
+        Largest distance of a command from the polyline through the desired samples [rad].
+    rebound
+        True if a stop (target 0) reversed or moved again at standstill before the next event.
+    overshoot
+        True if the speed along the path passed a target and came back: below a lower target,
+        or above a higher one (by more than :data:`SPEED_TOLERANCE`), from where the change of
+        speed took over (a stop under way brakes on until its braking lies within the room of
+        the change, :meth:`~pathstop.speed_change.SpeedChange.takes_over`).
+    unreached
+        Events whose target was not reached before the next event (or the end of the run), as
+        indices into :attr:`SpeedResult.events`. A stop counts as reached at standstill.
+    """
+
+    limits: LimitReport
+    max_path_deviation: float
+    rebound: bool
+    overshoot: bool
+    unreached: tuple[int, ...]
+
+    @property
+    def ok(self) -> bool:
+        """Within every limit, no rebound, no overshoot, every target reached."""
+        return self.limits.ok and not self.rebound and not self.overshoot and not self.unreached
+
+
+@dataclass(frozen=True)
+class SpeedResult:
+    """Result of :func:`simulate_speed`.
+
+    Attributes
+    ----------
+    q
+        Commanded positions [rad], one row per cycle from sample 0, shape ``(M, n)``.
+    s
+        Path parameter of each command [samples].
+    speed
+        :attr:`Stopper.speed` after each cycle, as a fraction of the program's speed [-].
+    lag
+        :attr:`Stopper.lag` after each cycle [samples].
+    steps
+        :attr:`Stopper.last_step` of each cycle from the first event on.
+    first
+        Row of ``steps[0]`` (the first event's cycle).
+    events
+        The events, as given.
+    end_index
+        The row at which the command came to rest at the end of the program, or ``None`` if it
+        had not within the simulated cycles.
+    """
+
+    q: FloatArray
+    s: FloatArray
+    speed: FloatArray
+    lag: FloatArray
+    steps: tuple[StepInfo, ...] = field(repr=False)
+    first: int
+    events: tuple[SpeedEvent, ...]
+    end_index: int | None
+    q_desired: FloatArray = field(repr=False)
+    limits: Limits = field(repr=False)
+
+    @property
+    def statuses(self) -> tuple[StepStatus, ...]:
+        """:attr:`StepInfo.status` of each step from the first event on."""
+        return tuple(step.status for step in self.steps)
+
+    def _braking(self, row: int) -> bool:
+        """True if the command of ``row`` was a braking step (or standstill of a stop)."""
+        index = row - self.first
+        if not 0 <= index < len(self.steps):
+            return False
+        return self.steps[index].status in _STOP_STATUSES
+
+    def reach_steps(self) -> list[int | None]:
+        """Cycles from each event until its target was reached (``None``: not before the next).
+
+        A target above 0 is reached at the first cycle whose speed is within
+        :data:`SPEED_TOLERANCE` of it; a stop at standstill.
+        """
+        out: list[int | None] = []
+        rows = self.speed.shape[0]
+        for i, (k, fraction) in enumerate(self.events):
+            end = self.events[i + 1][0] if i + 1 < len(self.events) else rows
+            end = min(end, rows)
+            found = None
+            for row in range(k, end):
+                if fraction == 0.0:
+                    if (
+                        row >= 2
+                        and np.array_equal(self.q[row], self.q[row - 1])
+                        and (np.array_equal(self.q[row - 1], self.q[row - 2]))
+                    ):
+                        found = row - k
+                        break
+                elif abs(self.speed[row] - fraction) <= SPEED_TOLERANCE:
+                    found = row - k
+                    break
+            out.append(found)
+        return out
+
+    def check(self) -> SpeedReport:
+        """Limits of every command, deviation from the desired polyline, rebound, overshoot."""
+        limit_report = check_limits(self.q, self.limits)
+        deviation = path_deviation(self.q[self.first :], self.q_desired)
+        rows = self.speed.shape[0]
+        rebound = overshoot = False
+        unreached = []
+        reached = self.reach_steps()
+        at_end = np.flatnonzero(self.s >= self.q_desired.shape[0] - 1)
+        program_end = int(at_end[0]) if at_end.size else rows  # the speed falls to 0 there
+        for i, (k, fraction) in enumerate(self.events):
+            end = min(self.events[i + 1][0] if i + 1 < len(self.events) else rows, rows)
+            steps = reached[i]
+            if steps is None and k < min(rows, program_end):
+                unreached.append(i)
+            if k >= rows:
+                continue
+            if fraction == 0.0:
+                rebound = rebound or has_rebound(self.q[:end], start=k)
+                continue
+            # from where the change takes over (a stop under way brakes on until it can)
+            begin = k
+            while begin < min(end, program_end) and self._braking(begin):
+                begin += 1
+            ahead = self.speed[begin : min(end, program_end)]
+            if steps is not None:
+                ahead = ahead[: max(k + steps + 1 - begin, 0)]
+            start = float(self.speed[begin - 1])
+            if start >= fraction:  # down to the target, or held: never below it
+                overshoot = overshoot or bool(np.any(ahead < fraction - SPEED_TOLERANCE))
+            else:  # up to the target: never above it
+                overshoot = overshoot or bool(np.any(ahead > fraction + SPEED_TOLERANCE))
+        return SpeedReport(
+            limit_report, float(deviation.max()), rebound, overshoot, tuple(unreached)
+        )
+
+
+def simulate_speed(
+    q_desired: Any,
+    events: Sequence[SpeedEvent],
+    limits: Limits,
+    method: str = "ali",
+    margin: float = DEFAULT_MARGIN,
+    path_tolerance: float = DEFAULT_PATH_TOLERANCE,
+    options: AliOptions | None = None,
+    extra_steps: int = DEFAULT_EXTRA_STEPS,
+) -> SpeedResult:
+    """Run a program with speed changes offline by feeding ``q_desired`` to a Stopper.
+
+    Parameters
+    ----------
+    q_desired
+        Desired joint positions [rad], shape ``(N, n_axes)``, one row per cycle; the path ends
+        at the last row (:meth:`Stopper.end_path` after it).
+    events
+        ``(k, fraction)`` pairs, ``k`` non-decreasing and ``k >= 1``: ``set_speed(fraction)``
+        before the update of cycle ``k`` (``fraction`` 0 is :meth:`Stopper.trigger`, 1
+        :meth:`Stopper.resume`). ``k`` may lie beyond ``N`` (the stream has ended).
+    limits
+        Acceleration and jerk limits and the cycle time.
+    method, margin, path_tolerance, options
+        As for :class:`~pathstop.Stopper` (``set_speed`` needs ``method="ali"``).
+    extra_steps
+        Cycles simulated beyond the end of ``q_desired`` and the last event before the run is
+        given up (``end_index`` is then ``None``).
+
+    Returns
+    -------
+    SpeedResult
+        Offline equals online bit for bit: ``q`` is what the online stopper returns.
+    """
+    if not isinstance(limits, Limits):
+        raise InvalidInputError(f"limits must be a pathstop.Limits, got {type(limits).__name__}")
+    q_desired = as_trajectory(q_desired, "q_desired", limits.n_axes)
+    n_samples = q_desired.shape[0]
+    if n_samples < 2:
+        raise InvalidInputError(f"q_desired needs at least 2 samples, got {n_samples}")
+    extra_steps = check_index(extra_steps, "extra_steps", 0, 10**9)
+    checked: list[SpeedEvent] = []
+    for i, event in enumerate(events):
+        try:
+            k, fraction = event
+        except (TypeError, ValueError):
+            raise InvalidInputError(
+                f"events[{i}] must be a pair (k, fraction), got {event!r}"
+            ) from None
+        k = check_index(k, f"events[{i}] cycle", 1, 10**9)
+        if checked and k < checked[-1][0]:
+            raise InvalidInputError(
+                f"events must be in cycle order: events[{i}] at {k} after {checked[-1][0]}"
+            )
+        if (
+            isinstance(fraction, bool)
+            or not isinstance(fraction, (int, float, np.number))
+            or (not 0.0 <= float(fraction) <= 1.0)
+        ):
+            raise InvalidInputError(f"events[{i}] fraction must lie in [0, 1], got {fraction!r}")
+        checked.append((k, float(fraction)))
+    stopper = Stopper(limits, method=method, margin=margin, path_tolerance=path_tolerance,
+                      options=options)  # fmt: skip
+    if method != "ali" and checked:
+        stopper.set_speed(checked[0][1])  # raises the method's error
+    first = min(checked[0][0], n_samples) - 1 if checked else n_samples
+    if first > 0:
+        stopper.follow(q_desired[:first])
+        if stopper.state is not StopperState.FOLLOWING or stopper.stop_start is not None:
+            stopper.reset()  # the stream started a stop by itself: every row through update()
+            first = 0
+    rows: list[FloatArray] = []
+    s_values: list[float] = []
+    speeds: list[float] = []
+    lags: list[float] = []
+    steps: list[StepInfo] = []
+    held = q_desired[-1]
+    last_event = checked[-1][0] if checked else 0
+    horizon = max(n_samples, last_event + 1) + extra_steps
+    next_event = 0
+    end_index = None
+    for k in range(first, horizon):
+        if k == n_samples:
+            stopper.end_path()
+        while next_event < len(checked) and checked[next_event][0] == k:
+            stopper.set_speed(checked[next_event][1])
+            next_event += 1
+        rows.append(stopper.update(q_desired[k] if k < n_samples else held))
+        info = stopper.last_step
+        assert info is not None
+        s_values.append(info.s)
+        speeds.append(stopper.speed)
+        lags.append(stopper.lag)
+        if checked and k >= checked[0][0]:
+            steps.append(info)
+        if (
+            k >= last_event
+            and stopper.state is StopperState.STOPPED
+            and (stopper.path_ended or not checked or checked[-1][1] == 0.0)
+        ):
+            if stopper.path_ended and checked and checked[-1][1] > 0.0:
+                end_index = k
+            break
+    q = np.concatenate([q_desired[:first], np.array(rows)])
+    q.setflags(write=False)
+    before = np.arange(first, dtype=np.float64)
+    s = np.concatenate([before, np.array(s_values)])
+    speed = np.concatenate([np.ones(first), np.array(speeds)])
+    lag = np.concatenate([np.zeros(first), np.array(lags)])
+    for array in (s, speed, lag):
+        array.setflags(write=False)
+    first_event = checked[0][0] if checked else q.shape[0]
+    return SpeedResult(q, s, speed, lag, tuple(steps), first_event, tuple(checked), end_index,
+                       q_desired, limits)  # fmt: skip

@@ -1,0 +1,225 @@
+"""Speed override along the path: set_speed, resume, simulate_speed and the pausing interface."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import pathstop
+from pathstop import corpus
+from pathstop.speed_change import release_gain
+from pathstop.status import StepStatus, StopperState
+
+SPEED_STATES = {StepStatus.OVERRIDE, StepStatus.BRAKING, StepStatus.STOPPED}
+
+
+def _case(name_start: str, seed: int = 3):
+    for case in corpus.generate(60, seed=seed):
+        if case.name.startswith(name_start):
+            return case
+    raise AssertionError(f"no corpus case {name_start}")
+
+
+def _online(case, events, extra=4000):
+    """The loop an application writes: set_speed before the update of its cycle."""
+    stopper = pathstop.Stopper(case.limits)
+    rows = []
+    n = case.q_desired.shape[0]
+    todo = dict(events)
+    for k in range(n + extra):
+        if k == n:
+            stopper.end_path()
+        if k in todo:
+            stopper.set_speed(todo[k])
+        rows.append(stopper.update(case.q_desired[min(k, n - 1)]))
+        if k > max(todo) and stopper.state is StopperState.STOPPED:
+            break
+    return np.array(rows), stopper
+
+
+def test_release_gain_sums_the_release():
+    assert release_gain(0.3, 1.0) == pytest.approx(0.3)
+    assert release_gain(3.0, 1.0) == pytest.approx(3.0 + 2.0 + 1.0)
+    assert release_gain(2.5, 1.0) == pytest.approx(2.5 + 1.5 + 0.5)
+    assert release_gain(-2.5, 1.0) == pytest.approx(-4.5)
+    assert release_gain(0.0, 1.0) == 0.0
+    assert math.isinf(release_gain(1.0, 0.0))
+    gains = [release_gain(a, 0.1) for a in np.linspace(-1.0, 1.0, 201)]
+    assert all(b >= a for a, b in zip(gains, gains[1:]))
+
+
+def test_set_speed_rejects_bad_input():
+    limits = pathstop.Limits([1.0], [10.0], cycle_time=0.004)
+    with pytest.raises(pathstop.InvalidInputError, match="method='ali'"):
+        pathstop.Stopper(limits, method="dpi").set_speed(0.5)
+    stopper = pathstop.Stopper(limits)
+    for bad in (-0.1, 1.5, math.nan, True, "0.5", None):
+        with pytest.raises(pathstop.InvalidInputError, match="fraction"):
+            stopper.set_speed(bad)  # type: ignore[arg-type]
+
+
+def test_trigger_is_set_speed_zero_bit_for_bit():
+    case = _case("corner/")
+    t = case.trigger
+    a, _ = _online(case, [(t, 0.0)])
+    b = pathstop.simulate_stop(case.q_desired, t, case.limits).q
+    assert np.array_equal(a[: b.shape[0]], b)
+    # and during a slow-down: trigger() and set_speed(0) at the same cycle
+    c, _ = _online(case, [(t, 0.4), (t + 40, 0.0)])
+    stopper = pathstop.Stopper(case.limits)
+    rows = []
+    for k in range(c.shape[0]):
+        if k == t:
+            stopper.set_speed(0.4)
+        if k == t + 40:
+            stopper.trigger()
+        rows.append(stopper.update(case.q_desired[min(k, case.q_desired.shape[0] - 1)]))
+    assert np.array_equal(np.array(rows), c)
+
+
+def test_full_speed_while_following_changes_nothing():
+    case = _case("spline/")
+    a, _ = _online(case, [(case.trigger, 1.0)], extra=0)
+    assert np.array_equal(a, case.q_desired[: a.shape[0]])
+
+
+def test_slow_stop_resume_reaches_each_speed_and_ends_at_the_last_sample():
+    case = _case("spline/")
+    n = case.q_desired.shape[0]
+    t = min(case.trigger, n // 3)
+    events = [(t, 0.3), (t + 150, 0.0), (t + 300, 1.0)]
+    result = pathstop.simulate_speed(case.q_desired, events, case.limits)
+    report = result.check()
+    assert report.ok, report
+    assert report.max_path_deviation < 1e-4
+    reach = result.reach_steps()
+    assert None not in reach
+    # held at 0.3 exactly once reached, until the stop
+    held = result.speed[t + reach[0] : t + 150]
+    assert np.all(held == 0.3)
+    # after the resume: the program's speed, a constant lag, to the program's end
+    start = t + 300 + reach[2] + 1  # (reached to rounding, then exactly)
+    ends = np.flatnonzero(result.s >= n - 1)
+    assert ends.size
+    run = slice(start, int(ends[0]))
+    assert np.all(result.speed[run] == 1.0)
+    assert np.ptp(result.lag[run]) <= 1e-9  # (s + 1 rounds where s crosses a power of 2)
+    assert result.end_index is not None
+    assert np.array_equal(result.q[-1], case.q_desired[-1])
+    assert np.array_equal(result.q[-1], result.q[-3])
+    states = {step.status for step in result.steps}
+    assert states <= SPEED_STATES
+
+
+def test_simulate_speed_equals_the_online_loop_bit_for_bit():
+    case = _case("corner/")
+    t = case.trigger
+    events = [(t, 0.5), (t + 60, 0.0), (t + 200, 0.8), (t + 320, 1.0)]
+    online, _ = _online(case, events)
+    offline = pathstop.simulate_speed(case.q_desired, events, case.limits)
+    assert np.array_equal(offline.q, online)
+
+
+def test_a_resume_during_a_stop_brakes_on_until_it_can_take_over():
+    case = _case("corner/")
+    t = case.trigger
+    result = pathstop.simulate_speed(case.q_desired, [(t, 0.0), (t + 3, 1.0)], case.limits)
+    statuses = result.statuses
+    assert statuses[0] is StepStatus.BRAKING
+    assert StepStatus.OVERRIDE in statuses
+    report = result.check()
+    assert report.limits.ok and not report.overshoot and not report.rebound
+    assert result.end_index is not None
+
+
+def test_a_stop_during_a_slow_down_stops_on_the_path_without_rebound():
+    case = _case("spline/")
+    t = case.trigger
+    result = pathstop.simulate_speed(case.q_desired, [(t, 0.5), (t + 10, 0.0)], case.limits)
+    report = result.check()
+    assert report.ok, report
+    assert all(step.status is not StepStatus.OFF_PATH for step in result.steps)
+    assert result.steps[-1].status is StepStatus.STOPPED
+
+
+def test_events_are_validated():
+    case = _case("line/")
+    with pytest.raises(pathstop.InvalidInputError, match="cycle order"):
+        pathstop.simulate_speed(case.q_desired, [(20, 0.5), (10, 1.0)], case.limits)
+    with pytest.raises(pathstop.InvalidInputError, match="fraction"):
+        pathstop.simulate_speed(case.q_desired, [(20, 2.0)], case.limits)
+    with pytest.raises(pathstop.InvalidInputError, match="pair"):
+        pathstop.simulate_speed(case.q_desired, [20], case.limits)  # type: ignore[list-item]
+
+
+def _random_events(rng, n):
+    count = int(rng.integers(1, 5))
+    cycles = np.sort(rng.choice(np.arange(1, n + 200), size=count, replace=False))
+    fractions = [float(rng.choice([0.0, 1.0, rng.uniform(0.05, 1.0)])) for _ in range(count)]
+    return list(zip(cycles.tolist(), fractions))
+
+
+def _fuzz(cases, seed):
+    rng = np.random.default_rng(seed)
+    failures = []
+    for case in cases:
+        events = _random_events(rng, case.q_desired.shape[0])
+        result = pathstop.simulate_speed(case.q_desired, events, case.limits)
+        report = result.check()
+        off = [s.k for s in result.steps if s.flags & pathstop.StepFlags.OFF_PATH]
+        infeasible = [s.k for s in result.steps if not s.feasible]
+        if not report.limits.ok or report.rebound or report.overshoot or off or infeasible:
+            failures.append((case.name, events, report, off[:3], infeasible[:3]))
+    return failures
+
+
+def test_random_speed_events_on_the_corpus_keep_limits_path_and_targets():
+    assert _fuzz(corpus.generate(40, seed=11), seed=11) == []
+
+
+@pytest.mark.sweep
+def test_random_speed_events_sweep():
+    assert _fuzz(corpus.generate(1000, seed=12), seed=12) == []
+
+
+def test_advance_keeps_the_buffer_bounded_at_rest_and_the_resume_exact():
+    case = _case("spline/")
+    limits = case.limits
+    q = case.q_desired
+    n = q.shape[0]
+    t = n // 3
+    stopper = pathstop.Stopper(limits)
+    fed = 0
+    rows = []
+    for k in range(n + 60_000):
+        if k == t:
+            stopper.trigger()
+        if k == t + 50_000:
+            stopper.resume()
+        if fed < n and (stopper.needs_sample or fed >= n):
+            rows.append(stopper.update(q[fed]))
+            fed += 1
+            if fed == n:
+                stopper.end_path()
+        elif fed >= n and stopper.needs_sample:
+            rows.append(stopper.update(q[-1]))
+        else:
+            rows.append(stopper.advance())
+        assert len(stopper.path.samples) <= pathstop.stopper.SAMPLES_AHEAD + 300
+        if k > t + 50_000 and stopper.state is StopperState.STOPPED:
+            break
+    assert fed == n
+    assert np.array_equal(rows[-1], q[-1])
+    report = pathstop.check_limits(np.array(rows), limits)
+    assert report.ok
+
+
+def test_advance_needs_samples_ahead():
+    limits = pathstop.Limits([1.0], [10.0], cycle_time=0.004)
+    stopper = pathstop.Stopper(limits)
+    stopper.update(np.array([0.0]))
+    assert stopper.needs_sample
+    with pytest.raises(pathstop.InvalidInputError, match="advance"):
+        stopper.advance()
