@@ -132,15 +132,38 @@ def test_time_scaling_stays_on_the_curve_ali_runs_on_and_matches_offline():
     np.testing.assert_array_equal(np.array(rows), offline.q)
 
 
-def test_time_scaling_keeps_a_bounded_window_of_samples():
+def test_time_scaling_keeps_the_samples_from_the_command_on():
     q, trigger, limits = blended_corner(), 60, corner_limits()
     stopper = TimeScaling(limits)
     stopper.follow(q[:trigger])
+    for k in range(trigger, q.shape[0]):
+        stopper.update(q[k])  # following: a bounded window
+    assert len(stopper._path.samples) < 300
     stopper.trigger()
     for _ in range(5000):
         stopper.update(q[-1])
     assert stopper.state is pathstop.StopperState.STOPPED
-    assert len(stopper._path.samples) < 300
+    ahead = stopper._path.newest - int(stopper._tau)
+    assert ahead <= len(stopper._path.samples) <= ahead + 300  # what a resume runs over
+
+
+def test_time_scaling_changes_speed_and_resumes_at_the_ramp_rate():
+    q, trigger, limits = blended_corner(), 60, corner_limits()
+    stopper = TimeScaling(limits)
+    stopper.follow(q[:trigger])
+    stopper.set_speed(0.5)
+    speeds = []
+    for k in range(trigger, trigger + 400):
+        if k == trigger + 150:
+            stopper.set_speed(0.0)
+        if k == trigger + 250:
+            stopper.set_speed(1.0)
+        stopper.update(q[min(k, q.shape[0] - 1)])
+        speeds.append(stopper.speed)
+    rate = stopper._rate
+    steps = np.abs(np.diff(speeds))
+    assert steps.max() <= rate + 1e-15
+    assert speeds[140] == 0.5 and speeds[240] == 0.0 and speeds[-1] == 1.0
 
 
 def test_bad_baseline_name_lists_the_choices():

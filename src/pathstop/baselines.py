@@ -197,6 +197,8 @@ class TimeScaling(_OnlineBaseline):
     constant speed decelerates every axis within its limit. The jerk limits are not looked at
     (the deceleration jumps at both ends of the ramp), nor are the bends of the path or the
     program's own changes of speed during the ramp: there the limits may be exceeded.
+    :meth:`set_speed` moves the factor to any fraction at the same rate, and back up from
+    standstill (the speed override of speed-scaling controllers).
 
     Parameters
     ----------
@@ -216,11 +218,43 @@ class TimeScaling(_OnlineBaseline):
         self._factor = 1.0
         self._rate = 1.0
         self._tau = 0.0
+        self._target = 0.0
+
+    @property
+    def speed(self) -> float:
+        """The speed factor ``f`` of the last cycle [-]: 1 while following, 0 stopped."""
+        if self._state is StopperState.FOLLOWING:
+            return 1.0
+        return 0.0 if self._state is StopperState.STOPPED else self._factor
+
+    def trigger(self) -> None:
+        """Request a stop: the factor falls to 0 (``set_speed(0)``)."""
+        self.set_speed(0.0)
+
+    def set_speed(self, fraction: float) -> None:
+        """Move the factor to ``fraction`` of the program's speed, ``0 <= fraction <= 1``.
+
+        At the ramp's rate (set at the first change from the speed of the commands then), from
+        the next :meth:`update`; from standstill too (a resume).
+        """
+        if isinstance(fraction, bool) or not (
+            isinstance(fraction, (int, float)) and 0.0 <= fraction <= 1.0
+        ):
+            raise InvalidInputError(f"fraction must be a number in [0, 1], got {fraction!r}")
+        self._target = float(fraction)
+        state = self._state
+        if state is StopperState.FOLLOWING:
+            self._trigger_pending = self._target < 1.0
+        elif state is StopperState.STOPPED:
+            if self._target > 0.0:
+                self._state = StopperState.OVERRIDE
+        else:
+            self._state = StopperState.OVERRIDE if self._target > 0.0 else StopperState.BRAKING
 
     def _took(self, tail: list[list[float]], count: int) -> None:
         path = self._path
         path.extend_tail(tail, count)
-        if self._state is not StopperState.BRAKING:  # only a stop reads the samples behind
+        if self._state is StopperState.FOLLOWING:  # only a scaled command reads those behind
             path.forget_before(path.newest - KEEP_BEHIND)
 
     def _start_braking(self) -> None:
@@ -229,10 +263,15 @@ class TimeScaling(_OnlineBaseline):
         self._rate = 1.0 / max(ramp, 1.0)
         self._factor = 1.0
         self._tau = float(self._k - 1)  # the command before was the sample before
+        if self._target > 0.0:
+            self._state = StopperState.OVERRIDE
 
     def _brake(self, sample: list[float]) -> list[float]:
         path = self._path
-        self._factor = max(self._factor - self._rate, 0.0)
+        if self._factor > self._target:
+            self._factor = max(self._factor - self._rate, self._target)
+        else:
+            self._factor = min(self._factor + self._rate, self._target)
         self._tau = min(self._tau + self._factor, float(path.newest))
         m = min(math.floor(self._tau), path.newest - 1)
         t = self._tau - m
