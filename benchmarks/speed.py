@@ -91,7 +91,11 @@ def _time_scaling(
 def _reach(speed: np.ndarray, q: np.ndarray, k: int, end: int, fraction: float) -> int | None:
     for row in range(k, min(end, speed.shape[0])):
         if fraction == 0.0:
-            if row >= 2 and np.array_equal(q[row], q[row - 1]) and np.array_equal(q[row], q[row - 2]):
+            if (
+                row >= 2
+                and np.array_equal(q[row], q[row - 1])
+                and (np.array_equal(q[row], q[row - 2]))
+            ):
                 return row - k
         elif abs(speed[row] - fraction) <= SPEED_TOLERANCE:
             return row - k
@@ -130,7 +134,7 @@ def run_case(job: Job) -> dict[str, Any]:
     out["time-scaling"] = {
         "over_limit": not ts_limits.ok,
         "worst_ratio": float(ts_limits.worst_ratio),
-        "deviation": float(path_deviation(ts["q"][events[0][0]:], q_d).max()),
+        "deviation": float(path_deviation(ts["q"][events[0][0] :], q_d).max()),
         "rebound": ts_rebound,
     }
     changes = []
