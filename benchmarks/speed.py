@@ -105,6 +105,24 @@ def _reach(speed: np.ndarray, q: np.ndarray, k: int, end: int, fraction: float) 
 Job = tuple[str, np.ndarray, pathstop.Limits, list[tuple[int, float]]]
 
 
+def _unasked_stops(result: pathstop.SpeedResult) -> int:
+    """Changes of speed that could not go on within the limits, so that a stop took over."""
+    count = 0
+    targets = dict(result.events)
+    target = 1.0
+    before = None
+    for i, step in enumerate(result.steps):
+        target = targets.get(result.first + i, target)
+        if (
+            before is pathstop.StepStatus.OVERRIDE
+            and step.status is pathstop.StepStatus.BRAKING
+            and target > 0.0
+        ):
+            count += 1
+        before = step.status
+    return count
+
+
 def run_case(job: Job) -> dict[str, Any]:
     """Both methods on one case (name, desired, limits) and one event sequence."""
     name, q_d, limits, events = job
@@ -124,6 +142,7 @@ def run_case(job: Job) -> dict[str, Any]:
         "overshoot": report.overshoot,
         "unreached": len(report.unreached),
         "ended": result.end_index is not None or events[-1][1] == 0.0,
+        "unasked_stops": _unasked_stops(result),
     }
     ts_limits = check_limits(ts["q"], limits)
     ts_rebound = False
@@ -171,7 +190,7 @@ def summarize(rows: list[dict[str, Any]]) -> dict[str, Any]:
     """Counts per method and the time to reach a speed against the lower bound."""
     summary: dict[str, Any] = {"sequences": len(rows)}
     for method, keys in (
-        ("ali", ("over_limit", "off_path", "rebound", "overshoot", "ended")),
+        ("ali", ("over_limit", "off_path", "rebound", "overshoot", "ended", "unasked_stops")),
         ("time-scaling", ("over_limit", "rebound")),
     ):
         part = {key: sum(bool(r[method][key]) for r in rows) for key in keys}
@@ -215,6 +234,8 @@ def report_text(summary: dict[str, Any], command: str, seconds: float) -> str:
         f"| runs with a rebound at a stop | {ali['rebound']} | {ts['rebound']} |",
         f"| runs whose speed passed a target | {ali['overshoot']} | - |",
         f"| events not reached before the next | {ali['unreached_events']} | - |",
+        f"| runs where a change could not go on and a stop took over | "
+        f"{ali['unasked_stops']} | - |",
         f"| runs that reached the program's end (or ended stopped) | {ali['ended']} | - |",
         "",
         "Time to reach a new speed, cycles / lower bound (the same change on a straight line, "

@@ -40,7 +40,7 @@ from __future__ import annotations
 import math
 
 from pathstop.curve import SegmentCache
-from pathstop.methods.ali.recoverable import SegmentBounds
+from pathstop.methods.ali.recoverable import Bounds, SegmentBounds
 from pathstop.methods.base import StepLimits, violates
 from pathstop.path import DesiredPath
 
@@ -109,10 +109,12 @@ class SpeedChange:
         A stop under way brakes on until they do (or to standstill): a change of speed takes
         over a braking that uses more of the limits than its room only to fall behind it.
         """
-        room = _Room(*self._derivative_bounds(path, self._s, _REACH_STEPS, limits), limits)
+        room = _Room(self._derivative_bounds(path, self._s, _REACH_STEPS, limits), limits)
         sigma, alpha = self._sigma, self._alpha
-        rate = room.jerk(sigma, abs(alpha))
-        if not (abs(alpha) <= room.acceleration(sigma) and rate > 0.0):
+        if alpha == 0.0:
+            return True
+        rate = room.release_rate(sigma, alpha)
+        if not (abs(alpha) <= room.acceleration(sigma, math.copysign(1.0, alpha)) and rate > 0.0):
             return False
         return sigma + release_gain(alpha, rate) >= 0.0  # released before the speed is 0
 
@@ -147,11 +149,13 @@ class SpeedChange:
         q = self.point(path, s)
         if violates(q, q1, v1, a1, limits):
             found = None
-            # the room's alpha, then keep alpha, then keep sigma; never past the target
+            # the room's alpha, then keep alpha, then keep sigma: short of the target first,
+            # past it only where nothing short of it keeps the limits
             low, high = s1 + min(sigma1, self.target), s1 + max(sigma1, self.target)
-            for keep in (s1 + sigma1 + within, s1 + sigma1 + alpha1, s1 + sigma1):
-                keep = min(max(keep, low), high, last)
-                found = self._nearest_feasible(path, s, keep, q1, v1, a1, limits)
+            candidates = (s1 + sigma1 + within, s1 + sigma1 + alpha1, s1 + sigma1)
+            for keep in [min(max(x, low), high) for x in candidates] + list(candidates):
+                found = self._nearest_feasible(path, s, min(max(keep, s1), last), q1, v1, a1,
+                                               limits)  # fmt: skip
                 if found is not None:
                     break
             if found is None:
@@ -199,32 +203,37 @@ class SpeedChange:
         """
         target = self.target
         top = max(sigma1, target)
-        room = _Room(*self._derivative_bounds(path, s1, _REACH_STEPS, limits), limits)
+        room = _Room(self._derivative_bounds(path, s1, _REACH_STEPS, limits), limits)
         # the change's reach: the rest of it at its highest speed (bounded again each cycle)
-        alpha_top = room.acceleration(top)
-        zeta_top = room.jerk(top, alpha_top)
+        alpha_top = min(room.acceleration(top, 1.0), room.acceleration(top, -1.0))
+        zeta_top = min(room.jerk(top, -alpha_top, alpha_top, 1.0),
+                       room.jerk(top, -alpha_top, alpha_top, -1.0))  # fmt: skip
         if alpha_top > 0.0 and zeta_top > 0.0:
             steps = abs(target - sigma1) / alpha_top + (abs(alpha1) + alpha_top) / zeta_top + 2.0
             reach = math.ceil(steps * top) + 1
             if reach < _REACH_STEPS:
-                room = _Room(*self._derivative_bounds(path, s1, reach, limits), limits)
+                room = _Room(self._derivative_bounds(path, s1, reach, limits), limits)
         gap = target - sigma1
         up = gap > 0.0 or (gap == 0.0 and alpha1 < 0.0)
         sign = 1.0 if up else -1.0
         # the change of alpha this cycle: the room at the largest speed and alpha it can reach
-        first = room.jerk(sigma1, abs(alpha1))
-        jump = room.jerk(sigma1 + max(alpha1, 0.0) + first, abs(alpha1) + first)
+        low = alpha1 - room.jerk(sigma1, alpha1, alpha1, -1.0)
+        high = alpha1 + room.jerk(sigma1, alpha1, alpha1, 1.0)
+        fastest = sigma1 + max(high, 0.0)
+        jump_up = room.jerk(fastest, low, high, 1.0)
+        jump_down = room.jerk(fastest, low, high, -1.0)
 
         def release(alpha: float) -> tuple[float, bool]:
             """Speed change of ``alpha`` and its release; whether it keeps the room and v >= 0."""
-            magnitude = abs(alpha)
+            if alpha == 0.0:
+                return 0.0, True
             highest = sigma1
             if alpha > 0.0:  # the speed rises while the release lasts
-                highest = min(sigma1 + release_gain(alpha, room.jerk(top, magnitude)), top)
-            rate = room.jerk(highest, magnitude)
+                highest = min(sigma1 + release_gain(alpha, room.release_rate(top, alpha)), top)
+            rate = room.release_rate(highest, alpha)
             gain = release_gain(alpha, rate)
-            fits = magnitude <= room.acceleration(highest) and rate > 0.0
-            return gain, fits and sigma1 + gain >= 0.0
+            fits = abs(alpha) <= room.acceleration(highest, math.copysign(1.0, alpha))
+            return gain, fits and rate > 0.0 and sigma1 + gain >= 0.0
 
         # along t = sign * alpha (towards the target), the alphas that keep the room and the
         # speed >= 0 form an interval; the step takes the one nearest the target whose release
@@ -236,8 +245,15 @@ class SpeedChange:
             gain = release(sign * t)[0]
             return gain <= gap if up else gain >= gap
 
-        t_back, t_ahead = sign * alpha1 - jump, sign * alpha1 + jump
-        if abs(gap - alpha1) <= jump and keeps(sign * gap) and release(gap)[0] == gap:
+        if up:
+            t_back, t_ahead = alpha1 - jump_down, alpha1 + jump_up
+        else:
+            t_back, t_ahead = -(alpha1 + jump_up), -(alpha1 - jump_down)
+        if (
+            alpha1 - jump_down <= gap <= alpha1 + jump_up
+            and keeps(sign * gap)
+            and (release(gap)[0] == gap)
+        ):
             return gap, gap  # the target this cycle, and alpha back to 0 the next
         if keeps(t_back):
             t_in = t_back
@@ -270,7 +286,7 @@ class SpeedChange:
     @staticmethod
     def _landing(near: float, gap: float, room: _Room, top: float, up: bool) -> float:
         """The ``alpha`` beyond ``near`` whose release at the room's rate ends at the target."""
-        rate = room.jerk(top, abs(near))
+        rate = room.release_rate(top, near)
         if rate <= 0.0:
             return 0.0  # no room to change the speed: hold it, as nearly as the limits allow
         low, high = (min(gap, 0.0), near) if up else (near, max(gap, 0.0))
@@ -284,21 +300,23 @@ class SpeedChange:
 
     def _derivative_bounds(
         self, path: DesiredPath, s1: float, reach: int, limits: StepLimits
-    ) -> tuple[list[float], list[float], list[float]]:
-        """Largest ``|c'|``, ``|c''|``, ``|c'''|`` per axis over ``reach`` segments from ``s1``."""
+    ) -> Bounds:
+        """Signed bounds on the first three derivatives, ``reach`` segments from ``s1``."""
         n = path.n_axes
-        slopes, bends, thirds = [0.0] * n, [0.0] * n, [0.0] * n
+        lo1, lo2, lo3 = [math.inf] * n, [math.inf] * n, [math.inf] * n
+        hi1, hi2, hi3 = [-math.inf] * n, [-math.inf] * n, [-math.inf] * n
         newest, offset = path.newest, path.offset
         first = max(math.floor(s1), offset + 3)
         end = math.floor(s1) + reach
         for m in range(first, min(end, newest)):
-            lo1, hi1, lo2, hi2, lo3, _ = self._bounds.at(self._cache, path, m)
+            a1, b1, a2, b2, a3, _ = self._bounds.at(self._cache, path, m)
             for i in range(n):
-                slopes[i] = max(slopes[i], -lo1[i], hi1[i])
-                bends[i] = max(bends[i], -lo2[i], hi2[i])
-                thirds[i] = max(thirds[i], abs(lo3[i]))
+                lo1[i], hi1[i] = min(lo1[i], a1[i]), max(hi1[i], b1[i])
+                lo2[i], hi2[i] = min(lo2[i], a2[i]), max(hi2[i], b2[i])
+                lo3[i], hi3[i] = min(lo3[i], a3[i]), max(hi3[i], a3[i])
         if end >= newest and newest - 2 >= offset:
-            # beyond the newest sample: a desired that uses no more of the limits than so far
+            # beyond the newest sample: a desired that uses no more of the limits than so far,
+            # from the slope and bend of its newest samples
             samples = path.samples
             q0, q1, q2 = samples[newest - 2 - offset], samples[newest - 1 - offset], samples[-1]
             d = float(end - newest + 1)
@@ -307,45 +325,91 @@ class SpeedChange:
             for i in range(n):
                 acc = share * limits.acc_check[i]
                 jerk = jerk_share * limits.jerk_check[i]
-                slope, bend = abs(q2[i] - q1[i]), abs(q2[i] - 2.0 * q1[i] + q0[i])
-                slopes[i] = max(slopes[i], slope + min(bend * d + 0.5 * jerk * d * d, acc * d))
-                bends[i] = max(bends[i], min(acc, bend + jerk * d))
-                thirds[i] = max(thirds[i], jerk)
-        return slopes, bends, thirds
+                slope, bend = q2[i] - q1[i], q2[i] - 2.0 * q1[i] + q0[i]
+                grown = 0.5 * jerk * d * d
+                lo1[i] = min(lo1[i], slope, slope + max(bend * d - grown, -acc * d))
+                hi1[i] = max(hi1[i], slope, slope + min(bend * d + grown, acc * d))
+                lo2[i] = min(lo2[i], max(-acc, bend - jerk * d))
+                hi2[i] = max(hi2[i], min(acc, bend + jerk * d))
+                lo3[i], hi3[i] = min(lo3[i], -jerk), max(hi3[i], jerk)
+        for bounds in (lo1, lo2, lo3):  # no segment in reach: the path does not move
+            for i, x in enumerate(bounds):
+                if x == math.inf:
+                    bounds[i] = 0.0
+        for bounds in (hi1, hi2, hi3):
+            for i, x in enumerate(bounds):
+                if x == -math.inf:
+                    bounds[i] = 0.0
+        return lo1, hi1, lo2, hi2, lo3, hi3
 
 
 class _Room:
-    """The room a change of speed has (module docstring), from the path's derivative bounds."""
+    """The room a change of speed has (module docstring), from signed bounds on the path.
+
+    Per axis ``c'`` in ``[l1, h1]``, ``c''`` in ``[l2, h2]``, ``c'''`` in ``[l3, h3]`` over the
+    stretch the change can reach, at speeds ``0 <= sigma <= u``: the terms take the signs they
+    have there, so braking on an axis the program accelerates (or driving on one it brakes)
+    gets the room the program leaves on that side.
+    """
 
     __slots__ = ("_axes",)
 
-    def __init__(
-        self, slopes: list[float], bends: list[float], thirds: list[float], limits: StepLimits
-    ) -> None:
+    def __init__(self, bounds: Bounds, limits: StepLimits) -> None:
+        lo1, hi1, lo2, hi2, lo3, hi3 = bounds
         self._axes = [
-            (c1, c2, c3, a, j)
-            for c1, c2, c3, a, j in zip(
-                slopes, bends, thirds, limits.acc_target, limits.jerk_target
-            )
-            if c1 > 0.0 or c2 > 0.0 or c3 > 0.0
+            axis
+            for axis in zip(lo1, hi1, lo2, hi2, lo3, hi3, limits.acc_target, limits.jerk_target)
+            if any(axis[:6])
         ]
 
-    def acceleration(self, u: float) -> float:
-        """Largest ``|alpha|`` at speeds up to ``u``: acceleration room, half the jerk room."""
+    def acceleration(self, u: float, sign: float) -> float:
+        """Largest ``|alpha|`` of the sign ``sign`` at speeds up to ``u``.
+
+        Within the acceleration room, and using at most half of the jerk room for
+        ``3 c'' sigma alpha``.
+        """
         best = _FREE
         u2 = u * u
-        for c1, c2, c3, a, j in self._axes:
-            if c1 > 0.0:
-                best = min(best, max(a - c2 * u2, 0.0) / c1)
-            if c2 > 0.0 and u > 0.0:
-                best = min(best, max(j - c3 * u2 * u, 0.0) / (6.0 * c2 * u))
+        for l1, h1, l2, h2, l3, h3, a, j in self._axes:
+            low, high = min(l2, 0.0) * u2, max(h2, 0.0) * u2  # c'' sigma^2
+            if sign > 0.0:  # c' alpha within [l1 alpha, h1 alpha]
+                if h1 > 0.0:
+                    best = min(best, max(a - high, 0.0) / h1)
+                if l1 < 0.0:
+                    best = min(best, max(a + low, 0.0) / -l1)
+            else:
+                if l1 < 0.0:
+                    best = min(best, max(a - high, 0.0) / -l1)
+                if h1 > 0.0:
+                    best = min(best, max(a + low, 0.0) / h1)
+            bend = max(-l2, h2)
+            if bend > 0.0 and u > 0.0:
+                third = max(-l3, h3)
+                best = min(best, max(j - third * u2 * u, 0.0) / (6.0 * bend * u))
         return best
 
-    def jerk(self, u: float, alpha: float) -> float:
-        """Largest ``|zeta|`` at speeds up to ``u`` with ``|alpha|`` up to ``alpha``."""
+    def jerk(self, u: float, alpha_low: float, alpha_high: float, sign: float) -> float:
+        """Largest ``|zeta|`` of the sign ``sign`` at speeds up to ``u``, ``alpha`` in between."""
         best = _FREE
         u3 = u * u * u
-        for c1, c2, c3, _, j in self._axes:
-            if c1 > 0.0:
-                best = min(best, max(j - c3 * u3 - 3.0 * c2 * u * alpha, 0.0) / c1)
+        for l1, h1, l2, h2, l3, h3, _, j in self._axes:
+            corners = (l2 * alpha_low, l2 * alpha_high, h2 * alpha_low, h2 * alpha_high)
+            low = min(l3, 0.0) * u3 + 3.0 * u * min(min(corners), 0.0)  # c''' s^3 + 3 c'' s a
+            high = max(h3, 0.0) * u3 + 3.0 * u * max(max(corners), 0.0)
+            if sign > 0.0:  # c' zeta within [l1 zeta, h1 zeta]
+                if h1 > 0.0:
+                    best = min(best, max(j - high, 0.0) / h1)
+                if l1 < 0.0:
+                    best = min(best, max(j + low, 0.0) / -l1)
+            else:
+                if l1 < 0.0:
+                    best = min(best, max(j - high, 0.0) / -l1)
+                if h1 > 0.0:
+                    best = min(best, max(j + low, 0.0) / h1)
         return best
+
+    def release_rate(self, u: float, alpha: float) -> float:
+        """Largest change per cycle that takes ``alpha`` back towards 0 at speeds up to ``u``."""
+        if alpha > 0.0:
+            return self.jerk(u, 0.0, alpha, -1.0)
+        return self.jerk(u, alpha, 0.0, 1.0)
