@@ -49,6 +49,14 @@ __all__ = ["SpeedChange", "release_gain"]
 _REACH_STEPS = 64
 """Most segments ahead of the command over which the path's derivatives bound a change of
 speed: the bounds cover the rest of the change up to this far, and are taken again each cycle."""
+_STEP_REACH = 3
+"""Segments from the command's over which the path bounds the change of ``alpha`` in one cycle
+(a step travels at most one sample, and the jerk of a step spans three)."""
+_SPEED_LEVELS = 4
+"""Speeds (equal parts of the highest) at which the room of each segment is taken: a release
+is checked at the lowest level at or above the speed it has there."""
+_RELEASE_STEPS = 400
+"""Most cycles a release is followed; one that takes longer counts as leaving the room."""
 _BISECTIONS = 30
 """Halvings in the search for ``alpha`` and for the nearest feasible ``s``."""
 _FREE = 1.0
@@ -82,7 +90,8 @@ class SpeedChange:
         ``s`` of the last three commands, newest first [samples].
     """
 
-    __slots__ = ("target", "_s", "_sigma", "_alpha", "_cache", "_bounds")
+    __slots__ = ("target", "_s", "_sigma", "_alpha", "_cache", "_bounds", "_rooms",
+                 "_rooms_revision")  # fmt: skip
 
     def __init__(self, target: float, s_history: tuple[float, float, float]) -> None:
         self.target = target
@@ -92,6 +101,8 @@ class SpeedChange:
         self._alpha = self._sigma - (s2 - s3)
         self._cache = SegmentCache()
         self._bounds = SegmentBounds()
+        self._rooms: dict[int, Bounds] = {}  # bounds of received segments, by index
+        self._rooms_revision = -1
 
     @property
     def speed(self) -> float:
@@ -216,24 +227,66 @@ class SpeedChange:
         gap = target - sigma1
         up = gap > 0.0 or (gap == 0.0 and alpha1 < 0.0)
         sign = 1.0 if up else -1.0
-        # the change of alpha this cycle: the room at the largest speed and alpha it can reach
-        low = alpha1 - room.jerk(sigma1, alpha1, alpha1, -1.0)
-        high = alpha1 + room.jerk(sigma1, alpha1, alpha1, 1.0)
+        # the change of alpha this cycle: the room where this step lands (the segments it can
+        # reach), at the largest speed and alpha it can reach
+        here = _Room(self._derivative_bounds(path, s1, _STEP_REACH, limits), limits)
+        low = alpha1 - here.jerk(sigma1, alpha1, alpha1, -1.0)
+        high = alpha1 + here.jerk(sigma1, alpha1, alpha1, 1.0)
         fastest = sigma1 + max(high, 0.0)
-        jump_up = room.jerk(fastest, low, high, 1.0)
-        jump_down = room.jerk(fastest, low, high, -1.0)
+        jump_up = here.jerk(fastest, low, high, 1.0)
+        jump_down = here.jerk(fastest, low, high, -1.0)
+
+        # the release of each alpha, followed segment by segment over the stretch it reaches:
+        # the room of each segment (with its neighbours: a step's jerk spans three samples) at
+        # the highest speed of the change and the alphas this step can take
+        # at _SPEED_LEVELS speeds up to the change's highest, the alphas this step can take
+        box_low, box_high = min(low, 0.0), max(high, 0.0)
+        first_m = math.floor(s1)
+        rooms = self._segment_rooms(path, first_m, limits)
+        speeds = [top * (level + 1) / _SPEED_LEVELS for level in range(_SPEED_LEVELS)]
+        known: dict[tuple[int, int, bool], tuple[float, float]] = {}
+
+        def room_at(level: int, j: int, positive: bool) -> tuple[float, float]:
+            """Largest |alpha| and release rate of the sign, at segment ``j`` and a level."""
+            key = (level, j, positive)
+            found = known.get(key)
+            if found is None:
+                room, u = rooms[j], speeds[level]
+                if positive:  # alpha > 0, released by zeta < 0
+                    found = room.acceleration(u, 1.0), room.jerk(u, box_low, box_high, -1.0)
+                else:
+                    found = room.acceleration(u, -1.0), room.jerk(u, box_low, box_high, 1.0)
+                known[key] = found
+            return found
+
+        far = len(rooms) - 1
+        last_level = _SPEED_LEVELS - 1
+        per_level = _SPEED_LEVELS / top if top > 0.0 else 0.0
 
         def release(alpha: float) -> tuple[float, bool]:
             """Speed change of ``alpha`` and its release; whether it keeps the room and v >= 0."""
             if alpha == 0.0:
                 return 0.0, True
-            highest = sigma1
-            if alpha > 0.0:  # the speed rises while the release lasts
-                highest = min(sigma1 + release_gain(alpha, room.release_rate(top, alpha)), top)
-            rate = room.release_rate(highest, alpha)
-            gain = release_gain(alpha, rate)
-            fits = abs(alpha) <= room.acceleration(highest, math.copysign(1.0, alpha))
-            return gain, fits and rate > 0.0 and sigma1 + gain >= 0.0
+            positive = alpha > 0.0
+            a, sigma, s, gain = alpha, sigma1, s1, 0.0
+            for _ in range(_RELEASE_STEPS):
+                # the speed of this step and of the step before bound the step's terms
+                level = min(max(math.ceil(max(sigma, sigma + a) * per_level) - 1, 0), last_level)
+                sigma += a
+                gain += a
+                s += sigma
+                if sigma < 0.0:
+                    return gain, False
+                j = min(math.floor(s) - first_m, far)
+                most, rate = room_at(level, j, positive)
+                if abs(a) > most:
+                    return gain, False
+                if a == 0.0:
+                    return gain, True
+                if rate <= 0.0:
+                    return gain, False
+                a = a - rate if a > rate else (a + rate if a < -rate else 0.0)
+            return gain, False
 
         # along t = sign * alpha (towards the target), the alphas that keep the room and the
         # speed >= 0 form an interval; the step takes the one nearest the target whose release
@@ -298,6 +351,46 @@ class SpeedChange:
                 high = mid
         return low if up else high
 
+    def _segment_rooms(self, path: DesiredPath, first: int, limits: StepLimits) -> list[_Room]:
+        """The room of each of ``_REACH_STEPS`` segments from ``first``, with its neighbours.
+
+        The last one also covers everything beyond: the room of the whole stretch. A room
+        whose three segments are received is kept until the path is revised.
+        """
+        if path.revision != self._rooms_revision:
+            self._rooms.clear()
+            self._rooms_revision = path.revision
+        kept = self._rooms
+        newest = path.newest
+        beyond = _Beyond(path, limits)
+        rows = [kept.get(m) or self._row(path, m, limits, beyond)
+                for m in range(first - 1, first + _REACH_STEPS)]  # fmt: skip
+        for m, row in zip(range(first - 1, first + _REACH_STEPS), rows):
+            if m + 1 < newest and m not in kept:
+                kept[m] = row  # received: it stays as it is until a revision
+        for m in [m for m in kept if m < first - 1]:
+            del kept[m]
+        rooms = []
+        for j in range(1, _REACH_STEPS):
+            a, b, c = rows[j - 1], rows[j], rows[j + 1]
+            merged = tuple(
+                list(map(min, a[n], b[n], c[n])) if n % 2 == 0 else list(map(max, a[n], b[n], c[n]))
+                for n in range(6)
+            )
+            rooms.append(_Room(merged, limits))  # type: ignore[arg-type]
+        whole = self._derivative_bounds(path, float(first), _REACH_STEPS, limits)
+        rooms.append(_Room(whole, limits))
+        return rooms
+
+    def _row(self, path: DesiredPath, m: int, limits: StepLimits, beyond: _Beyond) -> Bounds:
+        """Signed bounds over segment ``m`` alone (beyond the newest sample: up to its end)."""
+        if path.offset + 3 <= m < path.newest:
+            lo1, hi1, lo2, hi2, lo3, _ = self._bounds.at(self._cache, path, m)
+            return lo1, hi1, lo2, hi2, lo3, lo3
+        if m >= path.newest and beyond.ready:
+            return beyond.at(float(m - path.newest + 1))
+        return self._derivative_bounds(path, float(m), 1, limits)
+
     def _derivative_bounds(
         self, path: DesiredPath, s1: float, reach: int, limits: StepLimits
     ) -> Bounds:
@@ -314,24 +407,11 @@ class SpeedChange:
                 lo1[i], hi1[i] = min(lo1[i], a1[i]), max(hi1[i], b1[i])
                 lo2[i], hi2[i] = min(lo2[i], a2[i]), max(hi2[i], b2[i])
                 lo3[i], hi3[i] = min(lo3[i], a3[i]), max(hi3[i], a3[i])
-        if end >= newest and newest - 2 >= offset:
-            # beyond the newest sample: a desired that uses no more of the limits than so far,
-            # from the slope and bend of its newest samples
-            samples = path.samples
-            q0, q1, q2 = samples[newest - 2 - offset], samples[newest - 1 - offset], samples[-1]
-            d = float(end - newest + 1)
-            share = min(path.share, _MOST_SHARE)
-            jerk_share = min(path.jerk_share, _MOST_SHARE)
-            for i in range(n):
-                acc = share * limits.acc_check[i]
-                jerk = jerk_share * limits.jerk_check[i]
-                slope, bend = q2[i] - q1[i], q2[i] - 2.0 * q1[i] + q0[i]
-                grown = 0.5 * jerk * d * d
-                lo1[i] = min(lo1[i], slope, slope + max(bend * d - grown, -acc * d))
-                hi1[i] = max(hi1[i], slope, slope + min(bend * d + grown, acc * d))
-                lo2[i] = min(lo2[i], max(-acc, bend - jerk * d))
-                hi2[i] = max(hi2[i], min(acc, bend + jerk * d))
-                lo3[i], hi3[i] = min(lo3[i], -jerk), max(hi3[i], jerk)
+        beyond = _Beyond(path, limits)
+        if end >= newest and beyond.ready:
+            far = beyond.at(float(end - newest + 1))
+            for bounds, other, pick in zip((lo1, hi1, lo2, hi2, lo3, hi3), far, (min, max) * 3):
+                bounds[:] = list(map(pick, bounds, other))
         for bounds in (lo1, lo2, lo3):  # no segment in reach: the path does not move
             for i, x in enumerate(bounds):
                 if x == math.inf:
@@ -340,6 +420,43 @@ class SpeedChange:
             for i, x in enumerate(bounds):
                 if x == -math.inf:
                     bounds[i] = 0.0
+        return lo1, hi1, lo2, hi2, lo3, hi3
+
+
+class _Beyond:
+    """Bounds on the path beyond the newest sample, by distance from it.
+
+    A desired that uses no more of the limits than the samples so far did, from the slope and
+    bend of its newest samples.
+    """
+
+    __slots__ = ("ready", "_axes")
+
+    def __init__(self, path: DesiredPath, limits: StepLimits) -> None:
+        newest, offset = path.newest, path.offset
+        self.ready = newest - 2 >= offset
+        self._axes: list[tuple[float, float, float, float]] = []
+        if self.ready:
+            samples = path.samples
+            q0, q1, q2 = samples[newest - 2 - offset], samples[newest - 1 - offset], samples[-1]
+            share = min(path.share, _MOST_SHARE)
+            jerk_share = min(path.jerk_share, _MOST_SHARE)
+            self._axes = [
+                (c - b, c - 2.0 * b + a, share * acc, jerk_share * jerk)
+                for a, b, c, acc, jerk in zip(q0, q1, q2, limits.acc_check, limits.jerk_check)
+            ]
+
+    def at(self, d: float) -> Bounds:
+        """Bounds from the newest sample to ``d`` samples beyond it."""
+        lo1, hi1, lo2, hi2, lo3, hi3 = [], [], [], [], [], []
+        for slope, bend, acc, jerk in self._axes:
+            grown = 0.5 * jerk * d * d
+            lo1.append(min(slope, slope + max(bend * d - grown, -acc * d)))
+            hi1.append(max(slope, slope + min(bend * d + grown, acc * d)))
+            lo2.append(max(-acc, bend - jerk * d))
+            hi2.append(min(acc, bend + jerk * d))
+            lo3.append(-jerk)
+            hi3.append(jerk)
         return lo1, hi1, lo2, hi2, lo3, hi3
 
 
