@@ -116,3 +116,22 @@ def test_plotting_without_matplotlib_names_the_extra(monkeypatch, tmp_path):
     monkeypatch.setitem(sys.modules, "matplotlib", None)
     with pytest.raises(pathstop.MissingExtraError, match=r"pathstop\[plot\]"):
         plotting.plot_tcp_stop(scenario, {"dpi": result}, tmp_path / "x.png", "title")
+
+
+def test_speed_and_separation_stays_on_the_path_within_the_limits():
+    from pathstop.speed_demo import run_separation, separation_metrics
+
+    run = run_separation()
+    metrics = separation_metrics(run)
+    ali = metrics["ali"]
+    assert ali["max_acc_ratio"] <= 1.0 + 1e-6 and ali["max_jerk_ratio"] <= 1.0 + 1e-6
+    assert ali["max_tcp_deviation_mm"] < 0.05  # the curve through the samples vs the polyline
+    assert None not in ali["cycles_to_targets"]  # 30 %, standstill, full speed: each reached
+    assert ali["ends_at_program_end"]
+    speed = run.speed["ali"]
+    slow, stop, resume = (k for k, _ in run.events)
+    reached = slow + ali["cycles_to_targets"][0]
+    assert np.all(speed[reached:stop] == 0.3)
+    assert np.all(np.diff(speed[slow : reached + 1]) <= 0.0)  # down to 30 % without undershoot
+    if "ruckig-sync" in metrics:
+        assert metrics["ruckig-sync"]["max_tcp_deviation_mm"] > 10 * ali["max_tcp_deviation_mm"]

@@ -20,6 +20,7 @@ from pathstop.kinematics import tcp_deviation
 from pathstop.methods import METHODS
 from pathstop.scenarios import Scenario, blended_lin, sine_overlay
 from pathstop.simulate import StopResult, simulate_stop
+from pathstop.speed_demo import run_separation, separation_metrics
 
 __all__ = [
     "DEMO_METHODS",
@@ -40,6 +41,7 @@ FIGURES = {
     "fig6": "fig6_sine_tcp_path.png",
     "fig7": "fig7_sine_ali_limits.png",
     "fig8": "fig8_sine_without_final_stop.png",
+    "speed": "speed_and_separation.png",
 }
 """File names of the figures written by :func:`run_demo`."""
 
@@ -213,8 +215,10 @@ def run_demo(
     -------
     dict
         ``{"experiments": {name: {method: metrics}}, "without_final_stop": {...},
-        "scenarios": {name: {...}}, "limits": {...}, "figures": {...}, "runtime_s": ...}``
-        with the metrics of :func:`stop_metrics`.
+        "scenarios": {name: {...}}, "limits": {...}, "speed_and_separation": {...},
+        "figures": {...}, "runtime_s": ...}`` with the metrics of :func:`stop_metrics` and,
+        for the speed-and-separation scenario of :mod:`pathstop.speed_demo`, those of
+        :func:`~pathstop.speed_demo.separation_metrics`.
     """
     started = time.perf_counter()
     factories = scenarios if scenarios is not None else {"blend": blended_lin, "sine": sine_overlay}
@@ -238,11 +242,21 @@ def run_demo(
             "max_jerk_rad_s3": limits.max_jerk.tolist(),
             "cycle_time_s": limits.cycle_time,
         }
+    separation = run_separation()
+    summary["speed_and_separation"] = {
+        "events": [list(event) for event in separation.events],
+        "methods": separation_metrics(separation),
+    }
     summary["figures"] = {}
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
         if figures:
             summary["figures"] = _write_figures(experiments, out)
+            from pathstop.plotting import plot_speed_override
+
+            summary["figures"]["speed"] = plot_speed_override(
+                separation, out / FIGURES["speed"]
+            ).name
     summary["runtime_s"] = time.perf_counter() - started
     if out is not None:
         (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
@@ -271,6 +285,21 @@ def format_table(summary: Mapping[str, Any]) -> str:
                     f"{row['max_tcp_deviation_mm']:>9.4f} {row['final_tcp_deviation_mm']:>9.4f} "
                     f"{row['rebound']!s:>7}"
                 )
+    separation = summary.get("speed_and_separation")
+    if separation is not None:
+        events = ", ".join(f"{fraction:.0%} at {k}" for k, fraction in separation["events"])
+        lines.append(f"speed and separation (blend, {events}):")
+        lines.append(
+            f"  {'method':<13} {'acc/abar':>9} {'jerk/jbar':>10} {'TCP max':>9} "
+            f"{'cycles to each target':>22} {'program end':>11}"
+        )
+        for method, row in separation["methods"].items():
+            cycles = " ".join("-" if c is None else str(c) for c in row["cycles_to_targets"])
+            lines.append(
+                f"  {method:<13} {row['max_acc_ratio']:>9.3g} {row['max_jerk_ratio']:>10.3g} "
+                f"{row['max_tcp_deviation_mm']:>7.4f}mm {cycles:>22} "
+                f"{'yes' if row['ends_at_program_end'] else 'no':>11}"
+            )
     for name, info in summary.get("scenarios", {}).items():
         lines.append(
             f"{name}: {info['description']}; desired trajectory uses at most "

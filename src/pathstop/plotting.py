@@ -10,17 +10,20 @@ from __future__ import annotations
 from collections import Counter
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from pathstop._validation import FloatArray
 from pathstop.checks import backward_differences
 from pathstop.errors import MissingExtraError
-from pathstop.kinematics import Kinematics
+from pathstop.kinematics import Kinematics, tcp_deviation
 from pathstop.scenarios import Scenario
 from pathstop.simulate import StopResult
 from pathstop.status import ConstraintKind
+
+if TYPE_CHECKING:
+    from pathstop.speed_demo import SeparationRun
 
 __all__ = [
     "METHOD_STYLES",
@@ -28,12 +31,15 @@ __all__ = [
     "plot_normalised_limits",
     "most_restricted_axes",
     "jerk_limited_continuation",
+    "plot_speed_override",
 ]
 
 METHOD_STYLES: dict[str, dict[str, Any]] = {
     "dpi": {"color": "tab:red", "linestyle": "-", "label": "DPI"},
     "ali-paper": {"color": "tab:orange", "linestyle": "-", "label": "ALI (as printed)"},
     "ali": {"color": "tab:blue", "linestyle": "--", "label": "ALI (pathstop)"},
+    "time-scaling": {"color": "tab:green", "linestyle": "-", "label": "time scaling"},
+    "ruckig-sync": {"color": "tab:purple", "linestyle": ":", "label": "Ruckig (sync)"},
 }
 """Colour, line style and legend label per method."""
 
@@ -375,4 +381,51 @@ def plot_normalised_limits(
             axes.legend(loc="upper right", fontsize=7)
         grid[rows - 1, column].set_xlabel(f"steps since the trigger (sample {result.trigger}) [-]")
     figure.suptitle(title)
+    return _save(figure, path)
+
+
+def plot_speed_override(run: SeparationRun, path: Path | str) -> Path:
+    """Speed along the path, the largest limit use and the TCP deviation of each method.
+
+    Parameters
+    ----------
+    run
+        :func:`pathstop.speed_demo.run_separation`'s commands.
+    path
+        PNG file to write.
+    """
+    scenario = run.scenario
+    dt = scenario.cycle_time
+    figure = _figure(9.0, 8.0)
+    axes = figure.subplots(3, 1, sharex=True)
+    start = run.events[0][0]
+    for method, q in run.q.items():
+        time = np.arange(q.shape[0]) * dt
+        style = _style(method)
+        axes[0].plot(time, run.speed[method], **style)
+        v = np.diff(q, axis=0, prepend=q[:1])
+        a = np.diff(v, axis=0, prepend=v[:1])
+        j = np.diff(a, axis=0, prepend=a[:1])
+        use = np.maximum(
+            np.max(np.abs(a) / scenario.limits.abar, axis=1),
+            np.max(np.abs(j) / scenario.limits.jbar, axis=1),
+        )
+        axes[1].plot(time[start:], use[start:], **style)
+        tcp = tcp_deviation(scenario.robot, q[start:], scenario.q) * 1e3
+        axes[2].plot(time[start:], tcp, **style)
+    for k, fraction in run.events:
+        for ax in axes:
+            ax.axvline(k * dt, color="0.7", lw=0.8, ls=":")
+        axes[0].annotate(f"{fraction:.0%}", (k * dt, 1.02), fontsize=8)
+    axes[0].set_ylabel("speed along the path [-]")
+    axes[1].set_ylabel("largest |a|/abar, |j|/jbar [-]")
+    axes[1].set_yscale("log")
+    axes[1].axhline(1.0, color="k", lw=0.8)
+    axes[2].set_ylabel("TCP off the path [mm]")
+    axes[2].set_xlabel("time [s]")
+    axes[0].legend(loc="lower left", fontsize=8)
+    axes[0].set_title(
+        "Speed and separation on the KR 16-2: 30 %, stop, resume (blended LIN, 1 m/s, 250 Hz)\n"
+        "Ruckig: the stop only (it leaves the path and has none to resume on)"
+    )
     return _save(figure, path)

@@ -15,7 +15,6 @@ program runs to its end. The program is the paper's blended LIN move
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -56,24 +55,28 @@ class SeparationRun:
 
 
 def separation_events(scenario: Scenario) -> tuple[SpeedEvent, ...]:
-    """30 % at the trigger, a stop 0.24 s later, a resume 0.6 s after the stop."""
-    cycles = round(0.24 / scenario.cycle_time)
-    t = scenario.trigger
-    return ((t, SLOW_SPEED), (t + cycles, 0.0), (t + cycles + round(0.6 / scenario.cycle_time), 1.0))
+    """30 % at the trigger, a stop 0.4 s later, a resume 0.6 s after the stop."""
+    slow = scenario.trigger
+    stop = slow + round(0.4 / scenario.cycle_time)
+    return ((slow, SLOW_SPEED), (stop, 0.0), (stop + round(0.6 / scenario.cycle_time), 1.0))
 
 
 def _time_scaling(scenario: Scenario, events: tuple[SpeedEvent, ...], rows: int) -> Any:
+    """The events through TimeScaling, to its standstill at the program's end."""
     from pathstop.baselines import TimeScaling
+    from pathstop.status import StopperState
 
     baseline = TimeScaling(scenario.limits)
     todo = dict(events)
     q, speed = [], []
     n = scenario.q.shape[0]
-    for k in range(rows):
+    for k in range(rows + 10 * n):
         if k in todo:
             baseline.set_speed(todo[k])
         q.append(baseline.update(scenario.q[min(k, n - 1)]))
         speed.append(baseline.speed)
+        if k >= max(rows, n) and baseline.state is StopperState.STOPPED:
+            break
     return np.array(q), np.array(speed)
 
 
@@ -88,7 +91,10 @@ def _ruckig_stop(scenario: Scenario, stop: int, rows: int) -> FloatArray:
 
 
 def run_separation(scenario: Scenario | None = None, ruckig: bool = True) -> SeparationRun:
-    """Run the events with ``ali`` and time scaling (and Ruckig's stop, if installed)."""
+    """Run the events with ``ali`` and time scaling (and Ruckig's stop, if installed).
+
+    ``scenario`` defaults to :func:`pathstop.scenarios.blended_lin` with its defaults.
+    """
     scenario = blended_lin() if scenario is None else scenario
     events = separation_events(scenario)
     result = simulate_speed(scenario.q, events, scenario.limits)
@@ -100,7 +106,7 @@ def run_separation(scenario: Scenario | None = None, ruckig: bool = True) -> Sep
         try:
             stop = events[1][0]
             tail = _ruckig_stop(scenario, stop, rows)
-        except ImportError:
+        except ImportError:  # MissingExtraError too: Ruckig is the bench extra
             pass
         else:
             q["ruckig-sync"] = np.concatenate([scenario.q[:stop], tail])
@@ -130,43 +136,3 @@ def separation_metrics(run: SeparationRun) -> dict[str, dict[str, Any]]:
             "ends_at_program_end": bool(np.allclose(q[-1], scenario.q[-1], atol=1e-12)),
         }
     return out
-
-
-def plot_separation(run: SeparationRun, path: Path | str) -> Path:
-    """Speed along the path, the largest limit use and the TCP deviation over time."""
-    from pathstop.plotting import _figure, _save, _style
-
-    scenario = run.scenario
-    dt = scenario.cycle_time
-    figure = _figure(9.0, 8.0)
-    axes = figure.subplots(3, 1, sharex=True)
-    start = run.events[0][0]
-    for method, q in run.q.items():
-        time = np.arange(q.shape[0]) * dt
-        style = _style(method)
-        axes[0].plot(time, run.speed[method], label=method, **style)
-        v = np.diff(q, axis=0, prepend=q[:1])
-        a = np.diff(v, axis=0, prepend=v[:1])
-        j = np.diff(a, axis=0, prepend=a[:1])
-        use = np.maximum(
-            np.max(np.abs(a) / scenario.limits.abar, axis=1),
-            np.max(np.abs(j) / scenario.limits.jbar, axis=1),
-        )
-        axes[1].plot(time[start:], use[start:], label=method, **style)
-        tcp = tcp_deviation(scenario.robot, q[start:], scenario.q) * 1e3
-        axes[2].plot(time[start:], tcp, label=method, **style)
-    for k, fraction in run.events:
-        for ax in axes:
-            ax.axvline(k * dt, color="0.7", lw=0.8, ls=":")
-        axes[0].annotate(f"{fraction:.0%}", (k * dt, 1.02), fontsize=8)
-    axes[0].set_ylabel("speed along the path [-]")
-    axes[1].set_ylabel("largest |a|/abar, |j|/jbar [-]")
-    axes[1].set_yscale("log")
-    axes[1].axhline(1.0, color="k", lw=0.8)
-    axes[2].set_ylabel("TCP off the path [mm]")
-    axes[2].set_xlabel("time [s]")
-    axes[0].legend(loc="lower left", fontsize=8)
-    axes[0].set_title(
-        "Speed and separation on the KR 16-2: 30 %, stop, resume (blended LIN, 1 m/s, 250 Hz)"
-    )
-    return _save(figure, path)
