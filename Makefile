@@ -6,7 +6,7 @@ N ?= 2000
 PROGRAMS ?= 500
 OUT ?= demo-out
 
-.PHONY: test lint typecheck pytest docs demo bench bench-quick fuzz space clean mutate
+.PHONY: test lint typecheck pytest docs demo bench bench-speed bench-quick fuzz space clean mutate
 
 $(STAMP): pyproject.toml setup.py src/pathstop/_ali_c.c
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -36,6 +36,9 @@ demo: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) -m benchmarks.run
+
+bench-speed: $(STAMP)
+	$(PY) -m benchmarks.speed  # 10,000 speed-event sequences on the corpus, about 30 min
 
 bench-quick: $(STAMP)
 	$(PY) -m benchmarks.run --quick

@@ -71,6 +71,7 @@ nav:
   - Robots and programs: robots-and-programs.md
   - URDF robots and ROS 2 bags: robots-and-bags.md
   - The stream contract: stream-contract.md
+  - Speed override along the path: speed-override.md
   - The paper's experiments: experiments.md
   - Benchmark:
       - Corpus, baselines and benchmark: benchmark.md
@@ -81,6 +82,7 @@ nav:
       - "Results: ablation": results/ablation.md
       - "Results: stop-map benchmark": results/stop_map.md
       - "Results: mutation testing": results/mutation.md
+      - "Results: speed override": results/speed.md
   - Guarantees and testing:
       - What is guaranteed and how it is tested: guarantees.md
       - The fuzz sweep: fuzz.md

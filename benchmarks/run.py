@@ -240,6 +240,22 @@ def ali_targets(
 
 FUZZ_SWEEP = Path(__file__).resolve().parent / "results" / "fuzz-100k.json"
 """Summary of the recorded fuzz sweep of the current code (``python -m benchmarks.fuzz --json``)."""
+SPEED_REPORT = Path(__file__).resolve().parent / "results" / "speed.md"
+"""Report of the recorded speed-override sweep (``python -m benchmarks.speed``)."""
+
+
+def speed_section(report_path: Path = SPEED_REPORT) -> list[str]:
+    """Markdown lines on the recorded speed-override sweep; it is not re-run by the benchmark."""
+    lines = ["", "## Speed override", ""]
+    if not report_path.is_file():
+        return lines + [f"No recorded sweep ({report_path.name} is missing)."]
+    body = report_path.read_text().split("\n", 1)[1].strip()  # without its title
+    return lines + [
+        "Recorded by `make bench-speed` (`benchmarks/results/speed.md`, `docs/speed-override.md`);"
+        " not re-run by `make bench`.",
+        "",
+        body,
+    ]
 
 
 def fuzz_section(summary_path: Path = FUZZ_SWEEP) -> list[str]:
@@ -418,6 +434,7 @@ def write_markdown(path: Path, data: dict[str, Any], methods: Sequence[str]) -> 
     ]
     lines += report.timing_table(data["timing"]["per_method"])
     lines += fuzz_section()
+    lines += speed_section()
     lines += [
         "",
         "## Plots",

@@ -22,6 +22,7 @@ REPORTS = {
     "ablation.md": "Ablation of ali",
     "stop_map.md": "Stop-map benchmark",
     "mutation.md": "Mutation testing of the verdict modules",
+    "speed.md": "Speed override on the corpus",
 }
 
 

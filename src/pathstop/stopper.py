@@ -608,6 +608,8 @@ class Stopper:
                 if self._state is _FOLLOWING
                 else "once stopped"
                 if self._state is _STOPPED
+                else "at an overridden speed (set_speed)"
+                if self._state is _OVERRIDE
                 else "with DPI"
             )
             raise InvalidInputError(
