@@ -41,10 +41,9 @@ from pathstop import corpus
 from pathstop.baselines import TimeScaling
 from pathstop.bounds import axis_stop_steps
 from pathstop.checks import check_limits, has_rebound, path_deviation
+from pathstop.simulate_speed import cycles_to_target
 
 RESULTS = Path(__file__).resolve().parent / "results"
-SPEED_TOLERANCE = 1e-9
-"""A target counts as reached at the first cycle whose speed is this close to it."""
 
 
 def random_events(rng: np.random.Generator, n_samples: int) -> list[tuple[int, float]]:
@@ -86,20 +85,6 @@ def _time_scaling(
         if not todo and k >= n and baseline.state is pathstop.StopperState.STOPPED:
             break
     return {"q": np.array(rows), "speed": np.array(speeds)}
-
-
-def _reach(speed: np.ndarray, q: np.ndarray, k: int, end: int, fraction: float) -> int | None:
-    for row in range(k, min(end, speed.shape[0])):
-        if fraction == 0.0:
-            if (
-                row >= 2
-                and np.array_equal(q[row], q[row - 1])
-                and (np.array_equal(q[row], q[row - 2]))
-            ):
-                return row - k
-        elif abs(speed[row] - fraction) <= SPEED_TOLERANCE:
-            return row - k
-    return None
 
 
 Job = tuple[str, np.ndarray, pathstop.Limits, list[tuple[int, float]]]
@@ -165,10 +150,10 @@ def run_case(job: Job) -> dict[str, Any]:
         if before == fraction:
             continue
         bound = lower_bound(np.asarray(result.q), float(result.s[k - 1]), q_d, k, fraction, limits)
-        ali_steps = _reach(result.speed, result.q, k, end, fraction)
+        ali_steps = cycles_to_target(result.speed, result.q, k, end, fraction)
         ts_before = float(ts["speed"][k - 1]) if k - 1 < ts["speed"].shape[0] else math.nan
         ts_end = events[i + 1][0] if i + 1 < len(events) else ts["q"].shape[0]
-        ts_steps = _reach(ts["speed"], ts["q"], k, ts_end, fraction)
+        ts_steps = cycles_to_target(ts["speed"], ts["q"], k, ts_end, fraction)
         changes.append({
             "kind": "down" if fraction < before else "up",
             "interval": end - k,

@@ -92,3 +92,14 @@ def check_index(value: Any, field: str, low: int, high: int) -> int:
     if not low <= int(value) <= high:
         raise InvalidInputError(f"{field} must lie in [{low}, {high}], got {int(value)}")
     return int(value)
+
+
+def check_fraction(value: Any, field: str) -> float:
+    """Return ``value`` as a float in ``[0, 1]`` or raise naming ``field`` and the value."""
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, (int, float, np.integer, np.floating))
+        or not 0.0 <= float(value) <= 1.0
+    ):
+        raise InvalidInputError(f"{field} must be a number in [0, 1], got {value!r}")
+    return float(value)

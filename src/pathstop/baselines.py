@@ -37,7 +37,13 @@ from typing import Any
 
 import numpy as np
 
-from pathstop._validation import FloatArray, as_trajectory, check_choice, check_index
+from pathstop._validation import (
+    FloatArray,
+    as_trajectory,
+    check_choice,
+    check_fraction,
+    check_index,
+)
 from pathstop.curve import SegmentCache
 from pathstop.errors import InvalidInputError, MissingExtraError
 from pathstop.limits import Limits
@@ -237,11 +243,7 @@ class TimeScaling(_OnlineBaseline):
         At the ramp's rate (set at the first change from the speed of the commands then), from
         the next :meth:`update`; from standstill too (a resume).
         """
-        if isinstance(fraction, bool) or not (
-            isinstance(fraction, (int, float)) and 0.0 <= fraction <= 1.0
-        ):
-            raise InvalidInputError(f"fraction must be a number in [0, 1], got {fraction!r}")
-        self._target = float(fraction)
+        self._target = check_fraction(fraction, "fraction")
         state = self._state
         if state is StopperState.FOLLOWING:
             self._trigger_pending = self._target < 1.0

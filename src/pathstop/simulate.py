@@ -182,13 +182,9 @@ def simulate_stop(
     StopResult
         Offline equals online bit for bit: ``q`` is what the online stopper returns.
     """
-    if not isinstance(limits, Limits):
-        raise InvalidInputError(f"limits must be a pathstop.Limits, got {type(limits).__name__}")
+    q_desired = _checked_program(q_desired, limits)
     check_choice(method, "method", tuple(METHODS))
-    q_desired = as_trajectory(q_desired, "q_desired", limits.n_axes)
     n_samples = q_desired.shape[0]
-    if n_samples < 2:
-        raise InvalidInputError(f"q_desired needs at least 2 samples, got {n_samples}")
     trigger = check_index(trigger, "trigger", 1, n_samples - 1)
     extra_steps = check_index(extra_steps, "extra_steps", 0, 10**9)
     stopper = Stopper(
@@ -200,16 +196,8 @@ def simulate_stop(
         path_tolerance=path_tolerance,
         options=options,
     )
-    first = trigger - 1
-    ratio = 0.0
-    if first > 0:
-        stopper.follow(q_desired[:first])
-        if stopper.state is not StopperState.FOLLOWING or stopper.stop_start is not None:
-            # the stop started before the trigger: run every row through update()
-            stopper.reset()
-            first = 0
-        else:
-            ratio = _largest_ratio(q_desired[: first + 1], limits)
+    first = _follow_before(stopper, q_desired, trigger - 1)
+    ratio = _largest_ratio(q_desired[: first + 1], limits) if first > 0 else 0.0
     rows: list[FloatArray] = []
     s_values: list[float] = []
     steps: list[StepInfo] = []
@@ -252,6 +240,31 @@ def simulate_stop(
     s = np.concatenate([np.arange(first, dtype=np.float64), np.array(s_values)])
     s.setflags(write=False)
     return StopResult(q, s, start, q.shape[0] - 1, status, q_desired, limits, tuple(steps), ratio)
+
+
+def _checked_program(q_desired: Any, limits: Limits) -> FloatArray:
+    """``q_desired`` as a finite ``(N, n_axes)`` array with ``N >= 2``, or InvalidInputError."""
+    if not isinstance(limits, Limits):
+        raise InvalidInputError(f"limits must be a pathstop.Limits, got {type(limits).__name__}")
+    rows = as_trajectory(q_desired, "q_desired", limits.n_axes)
+    if rows.shape[0] < 2:
+        raise InvalidInputError(f"q_desired needs at least 2 samples, got {rows.shape[0]}")
+    return rows
+
+
+def _follow_before(stopper: Stopper, q_desired: FloatArray, first: int) -> int:
+    """Feed the rows before ``first`` in bulk; return the first row ``update`` has to take.
+
+    That is ``first``, or 0 where a row before it started a stop by itself (the stopper is then
+    reset, and every row goes through ``update``).
+    """
+    if first <= 0:
+        return max(first, 0)
+    stopper.follow(q_desired[:first])
+    if stopper.state is not StopperState.FOLLOWING or stopper.stop_start is not None:
+        stopper.reset()
+        return 0
+    return first
 
 
 def _largest_ratio(q: FloatArray, limits: Limits) -> float:

@@ -8,16 +8,16 @@ from typing import Any
 
 import numpy as np
 
-from pathstop._validation import FloatArray, as_trajectory, check_index
+from pathstop._validation import FloatArray, check_fraction, check_index
 from pathstop.checks import LimitReport, check_limits, has_rebound, path_deviation
 from pathstop.errors import InvalidInputError
 from pathstop.limits import Limits
 from pathstop.methods import AliOptions
-from pathstop.simulate import DEFAULT_EXTRA_STEPS
+from pathstop.simulate import DEFAULT_EXTRA_STEPS, _checked_program, _follow_before
 from pathstop.status import StepInfo, StepStatus, StopperState
 from pathstop.stopper import DEFAULT_MARGIN, DEFAULT_PATH_TOLERANCE, Stopper
 
-__all__ = ["SpeedEvent", "SpeedReport", "SpeedResult", "simulate_speed"]
+__all__ = ["SpeedEvent", "SpeedReport", "SpeedResult", "cycles_to_target", "simulate_speed"]
 
 SpeedEvent = tuple[int, float]
 """``(k, fraction)``: :meth:`Stopper.set_speed` ``(fraction)`` before the update of cycle ``k``."""
@@ -28,6 +28,28 @@ _STOP_STATUSES = frozenset(
 
 SPEED_TOLERANCE = 1e-9
 """Slack on the speed along the path [samples/cycle] in :meth:`SpeedResult.check`: rounding."""
+
+
+def cycles_to_target(
+    speed: FloatArray, q: FloatArray, k: int, end: int, fraction: float
+) -> int | None:
+    """Cycles from row ``k`` until ``fraction`` is reached, before row ``end`` (else ``None``).
+
+    ``speed`` is the speed along the path per row and ``q`` the commands. A target above 0 is
+    reached at the first row whose speed is within :data:`SPEED_TOLERANCE` of it; a stop at
+    standstill (``q(k) == q(k-1) == q(k-2)``).
+    """
+    for row in range(k, min(end, speed.shape[0])):
+        if fraction == 0.0:
+            if (
+                row >= 2
+                and np.array_equal(q[row], q[row - 1])
+                and (np.array_equal(q[row - 1], q[row - 2]))
+            ):
+                return row - k
+        elif abs(speed[row] - fraction) <= SPEED_TOLERANCE:
+            return row - k
+    return None
 
 
 @dataclass(frozen=True)
@@ -118,26 +140,17 @@ class SpeedResult:
         A target above 0 is reached at the first cycle whose speed is within
         :data:`SPEED_TOLERANCE` of it; a stop at standstill.
         """
-        out: list[int | None] = []
         rows = self.speed.shape[0]
-        for i, (k, fraction) in enumerate(self.events):
-            end = self.events[i + 1][0] if i + 1 < len(self.events) else rows
-            end = min(end, rows)
-            found = None
-            for row in range(k, end):
-                if fraction == 0.0:
-                    if (
-                        row >= 2
-                        and np.array_equal(self.q[row], self.q[row - 1])
-                        and (np.array_equal(self.q[row - 1], self.q[row - 2]))
-                    ):
-                        found = row - k
-                        break
-                elif abs(self.speed[row] - fraction) <= SPEED_TOLERANCE:
-                    found = row - k
-                    break
-            out.append(found)
-        return out
+        return [
+            cycles_to_target(
+                self.speed,
+                self.q,
+                k,
+                self.events[i + 1][0] if i + 1 < len(self.events) else rows,
+                fraction,
+            )
+            for i, (k, fraction) in enumerate(self.events)
+        ]
 
     def check(self) -> SpeedReport:
         """Limits of every command, deviation from the desired polyline, rebound, overshoot."""
@@ -210,12 +223,8 @@ def simulate_speed(
     SpeedResult
         Offline equals online bit for bit: ``q`` is what the online stopper returns.
     """
-    if not isinstance(limits, Limits):
-        raise InvalidInputError(f"limits must be a pathstop.Limits, got {type(limits).__name__}")
-    q_desired = as_trajectory(q_desired, "q_desired", limits.n_axes)
+    q_desired = _checked_program(q_desired, limits)
     n_samples = q_desired.shape[0]
-    if n_samples < 2:
-        raise InvalidInputError(f"q_desired needs at least 2 samples, got {n_samples}")
     extra_steps = check_index(extra_steps, "extra_steps", 0, 10**9)
     checked: list[SpeedEvent] = []
     for i, event in enumerate(events):
@@ -230,23 +239,13 @@ def simulate_speed(
             raise InvalidInputError(
                 f"events must be in cycle order: events[{i}] at {k} after {checked[-1][0]}"
             )
-        if (
-            isinstance(fraction, bool)
-            or not isinstance(fraction, (int, float, np.number))
-            or (not 0.0 <= float(fraction) <= 1.0)
-        ):
-            raise InvalidInputError(f"events[{i}] fraction must lie in [0, 1], got {fraction!r}")
-        checked.append((k, float(fraction)))
+        checked.append((k, check_fraction(fraction, f"events[{i}] fraction")))
     stopper = Stopper(limits, method=method, margin=margin, path_tolerance=path_tolerance,
                       options=options)  # fmt: skip
     if method != "ali" and checked:
         stopper.set_speed(checked[0][1])  # raises the method's error
     first = min(checked[0][0], n_samples) - 1 if checked else n_samples
-    if first > 0:
-        stopper.follow(q_desired[:first])
-        if stopper.state is not StopperState.FOLLOWING or stopper.stop_start is not None:
-            stopper.reset()  # the stream started a stop by itself: every row through update()
-            first = 0
+    first = _follow_before(stopper, q_desired, first)
     rows: list[FloatArray] = []
     s_values: list[float] = []
     speeds: list[float] = []
