@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from pathstop._validation import FloatArray, as_trajectory, check_choice
+from pathstop._validation import FloatArray, as_trajectory, check_choice, check_fraction
 from pathstop.checks import backward_differences
 from pathstop.errors import InvalidInputError
 from pathstop.final_stop import reduced_acceleration_limits
@@ -517,13 +517,7 @@ class Stopper:
                 f"set_speed needs method='ali' (a path parameter with a planned stop), "
                 f"this stopper uses method={self.method!r}"
             )
-        if (
-            isinstance(fraction, bool)
-            or not isinstance(fraction, (int, float, np.floating, np.integer))
-            or not 0.0 <= float(fraction) <= 1.0
-        ):
-            raise InvalidInputError(f"fraction must be a number in [0, 1], got {fraction!r}")
-        target = float(fraction)
+        target = check_fraction(fraction, "fraction")
         if target == 0.0:
             self.trigger()
             return
@@ -799,20 +793,12 @@ class Stopper:
             self._last = info
             return np.array(q)
         held = self._state is _STOPPED
-        override = self._state is _OVERRIDE
-        if override:
+        changed = False  # the command of a change of speed that went on
+        if self._state is _OVERRIDE:
             q, s, feasible, status = self._change_step(k)
-            if self._state is _BRAKING:  # the change could not go on within the limits
-                override = False
-        if override:
-            tolerance = self.path_tolerance
-            last_index = k if self._path_end is None else self._path_end[0]
-            distance, nearest = _path_distance(
-                q, path.samples, path.offset, last_index, s, tolerance, self._near
-            )
-            off_path = distance > tolerance and self._off_path(distance, nearest, last_index)
             active, iterations = None, 1
-        elif held:
+            changed = self._state is not _BRAKING  # (else it could not go on within the limits)
+        if held:
             q = self._q1
             last = self._last
             assert last is not None
@@ -824,10 +810,11 @@ class Stopper:
             # a resume goes on from the command: the samples ahead of it stay (a method
             # without resume reads none of them)
             path.forget_before((min(math.floor(s), k) if self._resumable else k) - KEEP_BEHIND)
-        if not override and not held:
-            q, s, active, iterations, feasible, status, on_path = self._brake(k)
-            if not on_path:
-                bits |= _F_LEFT_PATH
+        else:
+            if not changed:
+                q, s, active, iterations, feasible, status, on_path = self._brake(k)
+                if not on_path:
+                    bits |= _F_LEFT_PATH
             # the estimated distance from the path (past the end of an ended path, from its
             # last sample); off the path only beyond the tolerance and the samples' bend
             tolerance = self.path_tolerance
