@@ -214,7 +214,8 @@ class SpeedChange:
         """
         target = self.target
         top = max(sigma1, target)
-        room = _Room(self._derivative_bounds(path, s1, _REACH_STEPS, limits), limits)
+        whole = _Room(self._derivative_bounds(path, s1, _REACH_STEPS, limits), limits)
+        room = whole
         # the change's reach: the rest of it at its highest speed (bounded again each cycle)
         alpha_top = min(room.acceleration(top, 1.0), room.acceleration(top, -1.0))
         zeta_top = min(room.jerk(top, -alpha_top, alpha_top, 1.0),
@@ -238,11 +239,10 @@ class SpeedChange:
 
         # the release of each alpha, followed segment by segment over the stretch it reaches:
         # the room of each segment (with its neighbours: a step's jerk spans three samples) at
-        # the highest speed of the change and the alphas this step can take
-        # at _SPEED_LEVELS speeds up to the change's highest, the alphas this step can take
+        # _SPEED_LEVELS speeds up to the change's highest, for the alphas this step can take
         box_low, box_high = min(low, 0.0), max(high, 0.0)
         first_m = math.floor(s1)
-        rooms = self._segment_rooms(path, first_m, limits)
+        rooms = self._segment_rooms(path, first_m, limits, whole)
         speeds = [top * (level + 1) / _SPEED_LEVELS for level in range(_SPEED_LEVELS)]
         known: dict[tuple[int, int, bool], tuple[float, float]] = {}
 
@@ -351,11 +351,13 @@ class SpeedChange:
                 high = mid
         return low if up else high
 
-    def _segment_rooms(self, path: DesiredPath, first: int, limits: StepLimits) -> list[_Room]:
+    def _segment_rooms(
+        self, path: DesiredPath, first: int, limits: StepLimits, whole: _Room
+    ) -> list[_Room]:
         """The room of each of ``_REACH_STEPS`` segments from ``first``, with its neighbours.
 
-        The last one also covers everything beyond: the room of the whole stretch. A room
-        whose three segments are received is kept until the path is revised.
+        The last one is ``whole``, the room of the whole stretch, which also covers everything
+        beyond it. Bounds of a received segment are kept until the path is revised.
         """
         if path.revision != self._rooms_revision:
             self._rooms.clear()
@@ -378,8 +380,7 @@ class SpeedChange:
                 for n in range(6)
             )
             rooms.append(_Room(merged, limits))  # type: ignore[arg-type]
-        whole = self._derivative_bounds(path, float(first), _REACH_STEPS, limits)
-        rooms.append(_Room(whole, limits))
+        rooms.append(whole)
         return rooms
 
     def _row(self, path: DesiredPath, m: int, limits: StepLimits, beyond: _Beyond) -> Bounds:
@@ -421,6 +422,26 @@ class SpeedChange:
                 if x == -math.inf:
                     bounds[i] = 0.0
         return lo1, hi1, lo2, hi2, lo3, hi3
+
+
+def _slope_room(l1: float, h1: float, above: float, below: float, sign: float) -> float:
+    """Largest ``x >= 0`` with ``c' sign x`` within ``[-below, above]`` for ``c'`` in ``[l1, h1]``.
+
+    ``above`` and ``below`` are the room the rest of the term leaves up to the limit and down to
+    minus it (less than 0 counts as none); a slope of one sign bounds one side only.
+    """
+    best = _FREE
+    if sign > 0.0:
+        if h1 > 0.0:
+            best = min(best, max(above, 0.0) / h1)
+        if l1 < 0.0:
+            best = min(best, max(below, 0.0) / -l1)
+    else:
+        if l1 < 0.0:
+            best = min(best, max(above, 0.0) / -l1)
+        if h1 > 0.0:
+            best = min(best, max(below, 0.0) / h1)
+    return best
 
 
 class _Beyond:
@@ -488,17 +509,9 @@ class _Room:
         best = _FREE
         u2 = u * u
         for l1, h1, l2, h2, l3, h3, a, j in self._axes:
-            low, high = min(l2, 0.0) * u2, max(h2, 0.0) * u2  # c'' sigma^2
-            if sign > 0.0:  # c' alpha within [l1 alpha, h1 alpha]
-                if h1 > 0.0:
-                    best = min(best, max(a - high, 0.0) / h1)
-                if l1 < 0.0:
-                    best = min(best, max(a + low, 0.0) / -l1)
-            else:
-                if l1 < 0.0:
-                    best = min(best, max(a - high, 0.0) / -l1)
-                if h1 > 0.0:
-                    best = min(best, max(a + low, 0.0) / h1)
+            # c'' sigma^2 within [low, high], c' alpha within [l1 alpha, h1 alpha]
+            low, high = min(l2, 0.0) * u2, max(h2, 0.0) * u2
+            best = min(best, _slope_room(l1, h1, a - high, a + low, sign))
             bend = max(-l2, h2)
             if bend > 0.0 and u > 0.0:
                 third = max(-l3, h3)
@@ -513,16 +526,7 @@ class _Room:
             corners = (l2 * alpha_low, l2 * alpha_high, h2 * alpha_low, h2 * alpha_high)
             low = min(l3, 0.0) * u3 + 3.0 * u * min(min(corners), 0.0)  # c''' s^3 + 3 c'' s a
             high = max(h3, 0.0) * u3 + 3.0 * u * max(max(corners), 0.0)
-            if sign > 0.0:  # c' zeta within [l1 zeta, h1 zeta]
-                if h1 > 0.0:
-                    best = min(best, max(j - high, 0.0) / h1)
-                if l1 < 0.0:
-                    best = min(best, max(j + low, 0.0) / -l1)
-            else:
-                if l1 < 0.0:
-                    best = min(best, max(j - high, 0.0) / -l1)
-                if h1 > 0.0:
-                    best = min(best, max(j + low, 0.0) / h1)
+            best = min(best, _slope_room(l1, h1, j - high, j + low, sign))  # c' zeta
         return best
 
     def release_rate(self, u: float, alpha: float) -> float:
