@@ -23,7 +23,7 @@ from pathstop._validation import FloatArray
 from pathstop.checks import check_limits
 from pathstop.kinematics import tcp_deviation
 from pathstop.scenarios import Scenario, blended_lin
-from pathstop.simulate_speed import SpeedEvent, simulate_speed
+from pathstop.simulate_speed import SpeedEvent, cycles_to_target, simulate_speed
 
 __all__ = ["SeparationRun", "separation_events", "run_separation", "separation_metrics"]
 
@@ -122,12 +122,16 @@ def separation_metrics(run: SeparationRun) -> dict[str, dict[str, Any]]:
     for method, q in run.q.items():
         report = check_limits(q, scenario.limits)
         tcp = tcp_deviation(scenario.robot, q[start:], scenario.q)
-        reached = []
-        speed = run.speed[method]
-        for i, (k, fraction) in enumerate(run.events):
-            end = run.events[i + 1][0] if i + 1 < len(run.events) else q.shape[0]
-            hits = np.flatnonzero(np.abs(speed[k:end] - fraction) <= 1e-9)
-            reached.append(int(hits[0]) if hits.size else None)
+        reached = [
+            cycles_to_target(
+                run.speed[method],
+                q,
+                k,
+                run.events[i + 1][0] if i + 1 < len(run.events) else q.shape[0],
+                fraction,
+            )
+            for i, (k, fraction) in enumerate(run.events)
+        ]
         out[method] = {
             "max_acc_ratio": float(report.max_acc_ratio),
             "max_jerk_ratio": float(report.max_jerk_ratio),
