@@ -29,15 +29,19 @@ each cycle takes the ``alpha`` whose fastest release (``alpha - zeta``, ``alpha 
 0) ends exactly at ``f``. The speed never passes ``f``: it never falls below a lower target and
 comes back, nor rises above a higher one.
 
-The first-order terms leave out the discrete remainder, so every command is checked against the
-limits on its backward differences; where the planned one fails, the step takes the feasible
-``s`` nearest to it on the way to the step that keeps ``alpha`` (then to the one that keeps
-``sigma``). A step with neither reports itself infeasible, and the stopper brakes instead.
+The first-order terms leave out the discrete remainder: the ``alpha`` a cycle takes is one
+whose release, followed with every command checked exactly, stays short of the target, and
+every command is checked against the limits on its backward differences; where the planned one
+fails, the step takes the feasible ``s`` nearest to it on the way to the step that keeps
+``alpha`` (then to the one that keeps ``sigma``). A step with neither reports itself
+infeasible, and the stopper brakes instead. A target set while the speed moves towards it
+faster than the limits let it stop changing is passed, as little as they allow.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 from pathstop.curve import SegmentCache
 from pathstop.methods.ali.recoverable import Bounds, SegmentBounds
@@ -59,6 +63,9 @@ _RELEASE_STEPS = 400
 """Most cycles a release is followed; one that takes longer counts as leaving the room."""
 _BISECTIONS = 30
 """Halvings in the search for ``alpha`` and for the nearest feasible ``s``."""
+_EXACT_BISECTIONS = 12
+"""Halvings in the exactly checked release: its nearest feasible steps and the ``alpha`` whose
+release keeps the limits (within ``2**-12`` of the step's range)."""
 _FREE = 1.0
 """Change of ``alpha`` or ``zeta`` per cycle where the path does not move [samples/cycle^n]."""
 _MOST_SHARE = 0.999
@@ -152,7 +159,7 @@ class SpeedChange:
         if self.settled:
             alpha = within = 0.0
         else:
-            alpha, within = self._alpha_toward_target(path, sigma1, alpha1, s1, limits)
+            alpha, within = self._alpha_toward_target(path, (q1, v1, a1), s1, limits, last)
         sigma = self.target if alpha == self.target - sigma1 else max(sigma1 + alpha, 0.0)
         s = s1 + sigma
         if s > last:
@@ -187,13 +194,14 @@ class SpeedChange:
         v1: list[float],
         a1: list[float],
         limits: StepLimits,
+        bisections: int = _BISECTIONS,
     ) -> tuple[float, list[float]] | None:
         """The feasible ``s`` nearest to ``planned`` between it and ``keep``, if ``keep`` is one."""
         q = self.point(path, keep)
         if violates(q, q1, v1, a1, limits):
             return None
         good, good_q, bad = keep, q, planned
-        for _ in range(_BISECTIONS):
+        for _ in range(bisections):
             mid = 0.5 * (good + bad)
             q = self.point(path, mid)
             if violates(q, q1, v1, a1, limits):
@@ -205,14 +213,21 @@ class SpeedChange:
     # ----------------------------------------------------------------------------------------
 
     def _alpha_toward_target(
-        self, path: DesiredPath, sigma1: float, alpha1: float, s1: float, limits: StepLimits
+        self,
+        path: DesiredPath,
+        command: tuple[list[float], list[float], list[float]],
+        s1: float,
+        limits: StepLimits,
+        last: float,
     ) -> tuple[float, float]:
         """``alpha`` of this cycle, and the nearest one within the room if that is not.
 
         The first is the one whose fastest release ends at the target; it lies outside the room
         only where the room narrowed since the cycle before (the exact check then decides).
+        ``command`` is the last command's ``(q, v, a)``; ``last`` the farthest ``s`` received.
         """
         target = self.target
+        sigma1, alpha1 = self._sigma, self._alpha
         top = max(sigma1, target)
         whole = _Room(self._derivative_bounds(path, s1, _REACH_STEPS, limits), limits)
         room = whole
@@ -228,14 +243,7 @@ class SpeedChange:
         gap = target - sigma1
         up = gap > 0.0 or (gap == 0.0 and alpha1 < 0.0)
         sign = 1.0 if up else -1.0
-        # the change of alpha this cycle: the room where this step lands (the segments it can
-        # reach), at the largest speed and alpha it can reach
-        here = _Room(self._derivative_bounds(path, s1, _STEP_REACH, limits), limits)
-        low = alpha1 - here.jerk(sigma1, alpha1, alpha1, -1.0)
-        high = alpha1 + here.jerk(sigma1, alpha1, alpha1, 1.0)
-        fastest = sigma1 + max(high, 0.0)
-        jump_up = here.jerk(fastest, low, high, 1.0)
-        jump_down = here.jerk(fastest, low, high, -1.0)
+        low, high, jump_down, jump_up = self._jumps(path, s1, sigma1, alpha1, limits)
 
         # the release of each alpha, followed segment by segment over the stretch it reaches:
         # the room of each segment (with its neighbours: a step's jerk spans three samples) at
@@ -326,15 +334,115 @@ class SpeedChange:
         if not short(t_in):
             return self._landing(sign * t_in, gap, room, top, up), sign * t_in
         if keeps(t_ahead) and short(t_ahead):
-            return sign * t_ahead, sign * t_ahead
-        low, high = t_in, t_ahead
-        for _ in range(_BISECTIONS):
-            mid = 0.5 * (low + high)
-            if keeps(mid) and short(mid):
-                low = mid
-            else:
-                high = mid
-        return sign * low, sign * low
+            chosen = t_ahead
+        else:
+            low, high = t_in, t_ahead
+            for _ in range(_BISECTIONS):
+                mid = 0.5 * (low + high)
+                if keeps(mid) and short(mid):
+                    low = mid
+                else:
+                    high = mid
+            chosen = low
+
+        def exact(t: float) -> bool:
+            """True if the release of ``sign * t``, every command checked exactly, stays short.
+
+            The room's terms are first order: where the path bends hard the exact jerk of a
+            step is larger, and a release planned to the room's edge would pass the target.
+            """
+            return self._exact_release(path, command, s1, sign * t, sign, limits, last, rates)
+
+        def rates(s: float, sigma: float, a: float) -> float:
+            """The release rate the cycle at ``s`` allows: its segment's, and the step's own."""
+            level = min(max(math.ceil(max(sigma, sigma + a) * per_level) - 1, 0), last_level)
+            planned = room_at(level, min(math.floor(s) - first_m, far), a > 0.0)[1]
+            _, _, down, up = self._jumps(path, s, sigma, a, limits)
+            return min(planned, down if a > 0.0 else up)
+
+        if chosen != t_in and not exact(chosen) and exact(t_in):
+            low, high = t_in, chosen
+            for _ in range(_EXACT_BISECTIONS):
+                mid = 0.5 * (low + high)
+                if exact(mid):
+                    low = mid
+                else:
+                    high = mid
+            chosen = low
+        return sign * chosen, sign * chosen
+
+    def _exact_release(
+        self,
+        path: DesiredPath,
+        command: tuple[list[float], list[float], list[float]],
+        s1: float,
+        alpha: float,
+        sign: float,
+        limits: StepLimits,
+        last: float,
+        rate: Callable[[float, float, float], float],
+    ) -> bool:
+        """True if ``alpha`` and its release keep the limits exactly and end short of the target.
+
+        ``sign`` is the direction of the change (+1 up to the target, -1 down to it).
+
+        The release lets ``alpha`` go at the room's rate ``rate(s, sigma, alpha)`` each cycle,
+        or, where that command exceeds a limit, at the nearest rate that does not, as the step
+        does; it lands on the target where a slower release reaches it. Beyond ``last`` (the
+        newest sample) the room's bounds alone decide; so does a first command that is not
+        feasible (the step's own check handles it).
+        """
+        target = self.target
+        q1, v1, a1 = command
+        sigma, s, a = self._sigma, s1, alpha
+        for count in range(_RELEASE_STEPS):
+            held = a
+            if count:
+                if a == 0.0:
+                    return True  # released, short of the target or on it
+                r = rate(s, sigma, a)
+                a = a - r if a > r else (a + r if a < -r else 0.0)
+                if (sigma + a - target) * sign > 0.0:
+                    return False  # past the target at the fastest release
+                if (sigma + held - target) * sign >= 0.0 and abs(target - sigma) <= r:
+                    a = target - sigma  # a slower release lands on it, and lets go the next
+            planned = s + sigma + a
+            if planned > last:
+                return True
+            q = self.point(path, planned)
+            if violates(q, q1, v1, a1, limits):
+                if count == 0:
+                    return True
+                keep = s + sigma + (held if (sigma + held - target) * sign <= 0.0
+                                    else target - sigma)  # fmt: skip
+                found = self._nearest_feasible(path, planned, keep, q1, v1, a1, limits,
+                                               _EXACT_BISECTIONS)  # fmt: skip
+                if found is None:
+                    return False
+                planned, q = found
+                a = planned - s - sigma
+            v = [x - y for x, y in zip(q, q1)]
+            q1, v1, a1 = q, v, [x - y for x, y in zip(v, v1)]
+            sigma += a
+            s = planned
+            if sigma < 0.0:
+                return False
+        return False
+
+    def _jumps(
+        self, path: DesiredPath, s1: float, sigma1: float, alpha1: float, limits: StepLimits
+    ) -> tuple[float, float, float, float]:
+        """The change of ``alpha`` this cycle allows: ``(low, high, down, up)``.
+
+        From the room where the step lands (the segments it can reach), at the largest speed
+        and ``alpha`` it can reach: ``alpha`` may fall by ``down`` and rise by ``up``; ``low``
+        and ``high`` bound it first, at the last command's speed and ``alpha``.
+        """
+        here = _Room(self._derivative_bounds(path, s1, _STEP_REACH, limits), limits)
+        low = alpha1 - here.jerk(sigma1, alpha1, alpha1, -1.0)
+        high = alpha1 + here.jerk(sigma1, alpha1, alpha1, 1.0)
+        fastest = sigma1 + max(high, 0.0)
+        return low, high, here.jerk(fastest, low, high, -1.0), here.jerk(fastest, low, high, 1.0)
 
     @staticmethod
     def _landing(near: float, gap: float, room: _Room, top: float, up: bool) -> float:
