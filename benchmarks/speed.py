@@ -12,11 +12,14 @@ sequence runs through
 
 Per run: over a limit (backward differences, relative tolerance 1e-6), the largest distance
 from the desired polyline, off the path (a step ``OFF_PATH``; ali only), a rebound at a stop, a
-speed that passed its target, and every target reached before the next event. Per event with a
-target above 0 that was reached: the cycles it took against a lower bound, the same change of
-speed on a straight line (the path's direction at the event), every axis alone time-optimal from
-the command's velocity and acceleration at the event (:func:`pathstop.bounds.axis_stop_steps`
-for the change of velocity). Slow-downs and speed-ups are reported apart.
+speed that passed its target where it could have stayed short of it, one that passed it
+because it could not (:func:`pathstop.simulate_speed.forced_past`: the target was set while the
+speed moved towards it faster than the jerk limits let it stop changing), and every target
+reached before the next event. Per event with a target above 0 that was reached: the cycles it
+took against a lower bound, the same change of speed on a straight line (the path's direction
+at the event), every axis alone time-optimal from the command's velocity and acceleration at the
+event (:func:`pathstop.bounds.axis_stop_steps` for the change of velocity). Slow-downs and
+speed-ups are reported apart.
 
 Run: ``python -m benchmarks.speed [--sequences N] [--seed S] [--workers W] [--out PATH]``
 (defaults: 10,000 sequences, seed 0, 2 workers, ``benchmarks/results/speed.md`` and ``.json``
@@ -44,6 +47,7 @@ from pathstop.checks import check_limits, has_rebound, path_deviation
 from pathstop.simulate_speed import cycles_to_target
 
 RESULTS = Path(__file__).resolve().parent / "results"
+ALI_COUNTS = ("over_limit", "off_path", "rebound", "overshoot", "forced", "ended", "unasked_stops")
 
 
 def random_events(rng: np.random.Generator, n_samples: int) -> list[tuple[int, float]]:
@@ -125,6 +129,7 @@ def run_case(job: Job) -> dict[str, Any]:
         "off_path": any(step.flags & pathstop.StepFlags.OFF_PATH for step in result.steps),
         "rebound": report.rebound,
         "overshoot": report.overshoot,
+        "forced": len(report.forced),
         "unreached": len(report.unreached),
         "ended": result.end_index is not None or events[-1][1] == 0.0,
         "unasked_stops": _unasked_stops(result),
@@ -175,7 +180,7 @@ def summarize(rows: list[dict[str, Any]]) -> dict[str, Any]:
     """Counts per method and the time to reach a speed against the lower bound."""
     summary: dict[str, Any] = {"sequences": len(rows)}
     for method, keys in (
-        ("ali", ("over_limit", "off_path", "rebound", "overshoot", "ended", "unasked_stops")),
+        ("ali", ALI_COUNTS),
         ("time-scaling", ("over_limit", "rebound")),
     ):
         part = {key: sum(bool(r[method][key]) for r in rows) for key in keys}
@@ -217,7 +222,10 @@ def report_text(summary: dict[str, Any], command: str, seconds: float) -> str:
         f"| largest distance from the polyline [rad] | {ali['deviation_max']:.2e} "
         f"| {ts['deviation_max']:.2e} |",
         f"| runs with a rebound at a stop | {ali['rebound']} | {ts['rebound']} |",
-        f"| runs whose speed passed a target | {ali['overshoot']} | - |",
+        f"| runs whose speed passed a target it could have stayed short of | "
+        f"{ali['overshoot']} | - |",
+        f"| runs whose speed passed a target it could not stay short of (set while the "
+        f"speed moved towards it too fast, `forced_past`) | {ali['forced']} | - |",
         f"| events not reached before the next | {ali['unreached_events']} | - |",
         f"| runs where a change could not go on and a stop took over | "
         f"{ali['unasked_stops']} | - |",

@@ -9,6 +9,7 @@ import pytest
 
 import pathstop
 from pathstop import corpus
+from pathstop.simulate_speed import forced_past
 from pathstop.speed_change import release_gain
 from pathstop.status import StepStatus, StopperState
 
@@ -152,6 +153,63 @@ def test_events_are_validated():
         pathstop.simulate_speed(case.q_desired, [(20, 2.0)], case.limits)
     with pytest.raises(pathstop.InvalidInputError, match="pair"):
         pathstop.simulate_speed(case.q_desired, [20], case.limits)  # type: ignore[list-item]
+
+
+def _traced(name: str):
+    """A corpus case whose speed changes were traced cycle by cycle."""
+    return next(case for case in corpus.generate(1000, seed=7) if case.name == name)
+
+
+@pytest.mark.parametrize(
+    ("name", "events"),
+    [
+        # each release planned to the edge of the room (first order) and then checked exactly
+        # fell short of the plan where the path bends hard, and the speed passed the target
+        # by 1e-6 to 1e-4 of the program's speed
+        ("corner/2800225969/blend-middle@275", [(70, 0.729747902320437), (605, 0.0), (670, 1.0)]),
+        ("corner/2324128861/blend-entry@365", [(132, 0.0), (609, 0.0), (1020, 1.0)]),
+        (
+            "corner/3733486450/blend-entry@129",
+            [(30, 0.1488160055055629), (221, 0.26017956909418344), (413, 0.5234157657469459)],
+        ),
+        (
+            "reversal/216119441/just-before-reversal@456",
+            [(234, 1.0), (389, 0.8613708616881502), (509, 1.0), (603, 0.0)],
+        ),
+    ],
+)
+def test_a_release_checked_exactly_stays_short_of_the_target(name, events):
+    case = _traced(name)
+    report = pathstop.simulate_speed(case.q_desired, events, case.limits).check()
+    assert report.limits.ok and not report.rebound
+    assert not report.overshoot and report.forced == ()
+
+
+def test_a_target_the_speed_is_already_moving_past_too_fast_is_passed_and_then_reached():
+    # slowing down to 0.44 at the jerk limit, the target becomes 0.59 with the speed at 0.62
+    # and falling by 0.013 per cycle: on this line no jerk within the limits stops it before
+    case = _traced("line/939634300/cruise@466")
+    events = [(116, 0.43696411249115524), (148, 0.59180729878714), (474, 0.6758597967394641)]
+    result = pathstop.simulate_speed(case.q_desired, events, case.limits)
+    report = result.check()
+    assert report.limits.ok and not report.overshoot
+    assert report.forced == (1,)
+    assert result.speed[148:474].min() < events[1][1] - 0.01  # passed it
+    assert result.reach_steps()[1] is not None  # and came back to it
+
+
+def test_forced_past_bounds_the_release_by_the_jerk_limits_on_a_line():
+    direction = np.array([0.01, 0.005])
+    q = np.arange(40)[:, None] * direction
+    limits = pathstop.Limits.from_per_step([1.0, 1.0], [1e-5, 1e-5])
+    # alpha = -0.01 let go at most at J / |c'| = 1e-3 per cycle: the speed falls 0.045 more
+    assert forced_past(q, 20.0, 0.6, -0.01, 0.59, limits)
+    assert forced_past(q, 20.0, 0.6, -0.01, 0.556, limits)
+    assert not forced_past(q, 20.0, 0.6, -0.01, 0.554, limits)
+    assert not forced_past(q, 20.0, 0.6, 0.0, 0.59, limits)  # not moving towards it
+    assert not forced_past(q, 20.0, 0.6, 0.01, 0.59, limits)  # moving away from it
+    assert not forced_past(q, 20.0, 0.6, -0.01, 0.59, pathstop.Limits.from_per_step(
+        [1.0, 1.0], [1e-3, 1e-3]))  # fmt: skip
 
 
 def _random_events(rng, n):

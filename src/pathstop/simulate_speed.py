@@ -14,10 +14,18 @@ from pathstop.errors import InvalidInputError
 from pathstop.limits import Limits
 from pathstop.methods import AliOptions
 from pathstop.simulate import DEFAULT_EXTRA_STEPS, _checked_program, _follow_before
+from pathstop.speed_change import release_gain
 from pathstop.status import StepInfo, StepStatus, StopperState
 from pathstop.stopper import DEFAULT_MARGIN, DEFAULT_PATH_TOLERANCE, Stopper
 
-__all__ = ["SpeedEvent", "SpeedReport", "SpeedResult", "cycles_to_target", "simulate_speed"]
+__all__ = [
+    "SpeedEvent",
+    "SpeedReport",
+    "SpeedResult",
+    "cycles_to_target",
+    "forced_past",
+    "simulate_speed",
+]
 
 SpeedEvent = tuple[int, float]
 """``(k, fraction)``: :meth:`Stopper.set_speed` ``(fraction)`` before the update of cycle ``k``."""
@@ -28,6 +36,40 @@ _STOP_STATUSES = frozenset(
 
 SPEED_TOLERANCE = 1e-9
 """Slack on the speed along the path [samples/cycle] in :meth:`SpeedResult.check`: rounding."""
+
+
+def forced_past(
+    q_desired: FloatArray, s: float, speed: float, alpha: float, target: float, limits: Limits
+) -> bool:
+    """True if a speed ``speed`` changing by ``alpha`` per cycle at ``s`` must pass ``target``.
+
+    With ``c1``, ``c2``, ``c3`` the first three derivatives of the path in ``s``, axis ``i``
+    has the jerk ``c3_i sigma^3 + 3 c2_i sigma alpha + c1_i zeta`` on the path
+    (:mod:`pathstop.speed_change`), so no command within the jerk limits ``J_i`` changes
+    ``alpha`` by more than ``zeta_max = min_i (J_i + |c3_i| sigma^3 + 3 |c2_i| sigma |alpha|)
+    / |c1_i|`` per cycle (the smallest slope and the largest bends of the desired's differences
+    near ``s``: the most the path there allows). If letting ``alpha`` go at ``zeta_max`` still
+    takes the speed past ``target``, no command stays short of it. Independent of the method;
+    first order, as the identity is.
+    """
+    toward = target - speed
+    if alpha == 0.0 or alpha * toward < 0.0 and abs(toward) > SPEED_TOLERANCE:
+        return False  # not moving towards the target, or moving away from it
+    q = np.asarray(q_desired, dtype=float)
+    m = min(max(int(np.floor(s)), 3), q.shape[0] - 4)
+    if m < 3:
+        return False
+    window = q[m - 3 : m + 5]
+    slope = np.abs(np.diff(window, axis=0)).min(axis=0)
+    bend = np.abs(np.diff(window, 2, axis=0)).max(axis=0)
+    third = np.abs(np.diff(window, 3, axis=0)).max(axis=0)
+    moving = slope > 0.0
+    if not np.any(moving):
+        return False
+    room = np.asarray(limits.jbar) + third * speed**3 + 3.0 * bend * speed * abs(alpha)
+    zeta = float(np.min(room[moving] / slope[moving]))
+    after = release_gain(alpha, zeta) - alpha  # the speed still gained after this cycle
+    return abs(after) > abs(toward) + SPEED_TOLERANCE
 
 
 def cycles_to_target(
@@ -68,7 +110,12 @@ class SpeedReport:
         True if the speed along the path passed a target and came back: below a lower target,
         or above a higher one (by more than :data:`SPEED_TOLERANCE`), from where the change of
         speed took over (a stop under way brakes on until its braking lies within the room of
-        the change, :meth:`~pathstop.speed_change.SpeedChange.takes_over`).
+        the change, :meth:`~pathstop.speed_change.SpeedChange.takes_over`), where it could
+        have stayed short of it (see ``forced``).
+    forced
+        Events whose target the speed passed because it could not stay short of it: the target
+        was set while the speed moved towards it faster than any jerk within the limits lets it
+        stop changing (:func:`forced_past`). Indices into :attr:`SpeedResult.events`.
     unreached
         Events whose target was not reached before the next event (or the end of the run), as
         indices into :attr:`SpeedResult.events`. A stop counts as reached at standstill.
@@ -79,6 +126,7 @@ class SpeedReport:
     rebound: bool
     overshoot: bool
     unreached: tuple[int, ...]
+    forced: tuple[int, ...] = ()
 
     @property
     def ok(self) -> bool:
@@ -158,7 +206,7 @@ class SpeedResult:
         deviation = path_deviation(self.q[self.first :], self.q_desired)
         rows = self.speed.shape[0]
         rebound = overshoot = False
-        unreached = []
+        unreached, forced = [], []
         reached = self.reach_steps()
         at_end = np.flatnonzero(self.s >= self.q_desired.shape[0] - 1)
         program_end = int(at_end[0]) if at_end.size else rows  # the speed falls to 0 there
@@ -181,11 +229,23 @@ class SpeedResult:
                 ahead = ahead[: max(k + steps + 1 - begin, 0)]
             start = float(self.speed[begin - 1])
             if start >= fraction:  # down to the target, or held: never below it
-                overshoot = overshoot or bool(np.any(ahead < fraction - SPEED_TOLERANCE))
+                passed = bool(np.any(ahead < fraction - SPEED_TOLERANCE))
             else:  # up to the target: never above it
-                overshoot = overshoot or bool(np.any(ahead > fraction + SPEED_TOLERANCE))
+                passed = bool(np.any(ahead > fraction + SPEED_TOLERANCE))
+            if passed and begin >= 2:
+                alpha = float(self.speed[begin - 1] - self.speed[begin - 2])
+                s = float(self.s[begin - 1])
+                if forced_past(self.q_desired, s, start, alpha, fraction, self.limits):
+                    forced.append(i)
+                    passed = False
+            overshoot = overshoot or passed
         return SpeedReport(
-            limit_report, float(deviation.max()), rebound, overshoot, tuple(unreached)
+            limit_report,
+            float(deviation.max()),
+            rebound,
+            overshoot,
+            tuple(unreached),
+            tuple(forced),
         )
 
 
