@@ -168,10 +168,14 @@ class SpeedChange:
         if violates(q, q1, v1, a1, limits):
             found = None
             # the room's alpha, then keep alpha, then keep sigma: short of the target first,
-            # past it only where nothing short of it keeps the limits
+            # past it only where nothing short of it keeps the limits; last, the slowest and
+            # the fastest step the room allows (between the samples the curve can take more of
+            # a limit than the samples do where they use all of it, at any speed)
             low, high = s1 + min(sigma1, self.target), s1 + max(sigma1, self.target)
             candidates = (s1 + sigma1 + within, s1 + sigma1 + alpha1, s1 + sigma1)
-            for keep in [min(max(x, low), high) for x in candidates] + list(candidates):
+            least, most, _, _ = self._jumps(path, s1, sigma1, alpha1, limits)
+            ends = (s1 + sigma1 + least, s1 + sigma1 + most)
+            for keep in [min(max(x, low), high) for x in candidates] + [*candidates, *ends]:
                 found = self._nearest_feasible(path, s, min(max(keep, s1), last), q1, v1, a1,
                                                limits)  # fmt: skip
                 if found is not None:
@@ -310,10 +314,27 @@ class SpeedChange:
             t_back, t_ahead = alpha1 - jump_down, alpha1 + jump_up
         else:
             t_back, t_ahead = -(alpha1 + jump_up), -(alpha1 - jump_down)
+
+        def exact(t: float) -> bool:
+            """True if the release of ``sign * t``, every command checked exactly, stays short.
+
+            The room's terms are first order: where the path bends hard the exact jerk of a
+            step is larger, and a release planned to the room's edge would pass the target.
+            """
+            return self._exact_release(path, command, s1, sign * t, sign, limits, last, rates)
+
+        def rates(s: float, sigma: float, a: float) -> float:
+            """The release rate the cycle at ``s`` allows: its segment's, and the step's own."""
+            level = min(max(math.ceil(max(sigma, sigma + a) * per_level) - 1, 0), last_level)
+            planned = room_at(level, min(math.floor(s) - first_m, far), a > 0.0)[1]
+            _, _, fall, rise = self._jumps(path, s, sigma, a, limits)
+            return min(planned, fall if a > 0.0 else rise)
+
         if (
             alpha1 - jump_down <= gap <= alpha1 + jump_up
             and keeps(sign * gap)
             and (release(gap)[0] == gap)
+            and exact(sign * gap)
         ):
             return gap, gap  # the target this cycle, and alpha back to 0 the next
         if keeps(t_back):
@@ -344,21 +365,6 @@ class SpeedChange:
                 else:
                     high = mid
             chosen = low
-
-        def exact(t: float) -> bool:
-            """True if the release of ``sign * t``, every command checked exactly, stays short.
-
-            The room's terms are first order: where the path bends hard the exact jerk of a
-            step is larger, and a release planned to the room's edge would pass the target.
-            """
-            return self._exact_release(path, command, s1, sign * t, sign, limits, last, rates)
-
-        def rates(s: float, sigma: float, a: float) -> float:
-            """The release rate the cycle at ``s`` allows: its segment's, and the step's own."""
-            level = min(max(math.ceil(max(sigma, sigma + a) * per_level) - 1, 0), last_level)
-            planned = room_at(level, min(math.floor(s) - first_m, far), a > 0.0)[1]
-            _, _, down, up = self._jumps(path, s, sigma, a, limits)
-            return min(planned, down if a > 0.0 else up)
 
         if chosen != t_in and not exact(chosen) and exact(t_in):
             low, high = t_in, chosen
