@@ -15,11 +15,12 @@ from the desired polyline, off the path (a step ``OFF_PATH``; ali only), a rebou
 speed that passed its target where it could have stayed short of it, one that passed it
 because it could not (:func:`pathstop.simulate_speed.forced_past`: the target was set while the
 speed moved towards it faster than the jerk limits let it stop changing), and every target
-reached before the next event. Per event with a target above 0 that was reached: the cycles it
-took against a lower bound, the same change of speed on a straight line (the path's direction
-at the event), every axis alone time-optimal from the command's velocity and acceleration at the
-event (:func:`pathstop.bounds.axis_stop_steps` for the change of velocity). Slow-downs and
-speed-ups are reported apart.
+reached before the next event and held until the next (or the program's end). Per event with
+a target above 0 that was reached: the cycles it took against a lower bound, the same change of
+speed on a straight line (the path's direction at the event), every axis alone time-optimal
+from the command's velocity and acceleration at the event
+(:func:`pathstop.bounds.axis_stop_steps` for the change of velocity). Slow-downs and speed-ups
+are reported apart.
 
 Run: ``python -m benchmarks.speed [--sequences N] [--seed S] [--workers W] [--out PATH]``
 (defaults: 10,000 sequences, seed 0, 2 workers, ``benchmarks/results/speed.md`` and ``.json``
@@ -47,7 +48,16 @@ from pathstop.checks import check_limits, has_rebound, path_deviation
 from pathstop.simulate_speed import cycles_to_target
 
 RESULTS = Path(__file__).resolve().parent / "results"
-ALI_COUNTS = ("over_limit", "off_path", "rebound", "overshoot", "forced", "ended", "unasked_stops")
+ALI_COUNTS = (
+    "over_limit",
+    "off_path",
+    "rebound",
+    "overshoot",
+    "forced",
+    "unheld",
+    "ended",
+    "unasked_stops",
+)
 
 
 def random_events(rng: np.random.Generator, n_samples: int) -> list[tuple[int, float]]:
@@ -130,6 +140,8 @@ def run_case(job: Job) -> dict[str, Any]:
         "rebound": report.rebound,
         "overshoot": report.overshoot,
         "forced": len(report.forced),
+        "unheld": len(report.unheld),
+        "hold_deviation": report.hold_deviation,
         "unreached": len(report.unreached),
         "ended": result.end_index is not None or events[-1][1] == 0.0,
         "unasked_stops": _unasked_stops(result),
@@ -189,6 +201,7 @@ def summarize(rows: list[dict[str, Any]]) -> dict[str, Any]:
         part["deviation_p99"] = float(np.percentile([r[method]["deviation"] for r in rows], 99))
         summary[method] = part
     summary["ali"]["unreached_events"] = sum(r["ali"]["unreached"] for r in rows)
+    summary["ali"]["hold_deviation"] = max(r["ali"]["hold_deviation"] for r in rows)
     for kind in ("down", "up"):
         changes = [c for r in rows for c in r["changes"] if c["kind"] == kind]
         room = [c for c in changes if c["interval"] > 2 * max(c["bound"], 1)]
@@ -227,6 +240,8 @@ def report_text(summary: dict[str, Any], command: str, seconds: float) -> str:
         f"| runs whose speed passed a target it could not stay short of (set while the "
         f"speed moved towards it too fast, `forced_past`) | {ali['forced']} | - |",
         f"| events not reached before the next | {ali['unreached_events']} | - |",
+        f"| runs whose speed left a target it had reached (largest departure "
+        f"{ali['hold_deviation']:.1e}) | {ali['unheld']} | - |",
         f"| runs where a change could not go on and a stop took over | "
         f"{ali['unasked_stops']} | - |",
         f"| runs that reached the program's end (or ended stopped) | {ali['ended']} | - |",

@@ -198,6 +198,29 @@ def test_a_target_the_speed_is_already_moving_past_too_fast_is_passed_and_then_r
     assert result.reach_steps()[1] is not None  # and came back to it
 
 
+@pytest.mark.parametrize(
+    ("name", "events"),
+    [
+        ("corner/1943411472/before-blend@206", [(78, 0.0), (406, 1.0)]),
+        ("spline/2533061052/slowing-down@313", [(65, 0.568746532415924), (285, 1.0)]),
+    ],
+)
+def test_a_resumed_program_runs_to_its_end_where_the_curve_between_samples_exceeds_a_limit(
+    name, events
+):
+    # back at the program's speed with the command half a sample behind, the curve between
+    # two samples that use the whole jerk limit exceeds it; no step at that speed or slower
+    # keeps the limits, a step a little faster does (and the speed returns to 1)
+    case = _traced(name)
+    result = pathstop.simulate_speed(case.q_desired, events, case.limits)
+    report = result.check()
+    assert report.limits.ok and not report.overshoot
+    resumed = result.steps[events[-1][0] - result.first :]
+    assert StepStatus.BRAKING not in {step.status for step in resumed}
+    assert result.end_index is not None
+    assert 0.0 < report.hold_deviation < 1e-3
+
+
 def test_forced_past_bounds_the_release_by_the_jerk_limits_on_a_line():
     direction = np.array([0.01, 0.005])
     q = np.arange(40)[:, None] * direction

@@ -116,6 +116,12 @@ class SpeedReport:
         Events whose target the speed passed because it could not stay short of it: the target
         was set while the speed moved towards it faster than any jerk within the limits lets it
         stop changing (:func:`forced_past`). Indices into :attr:`SpeedResult.events`.
+    unheld
+        Events above 0 whose speed, once it had reached the target, left it by more than
+        :data:`SPEED_TOLERANCE` before the next event or the program's last sample.
+    hold_deviation
+        The largest ``|speed - target|`` of those events after their target was reached
+        [fraction of the program's speed].
     unreached
         Events whose target was not reached before the next event (or the end of the run), as
         indices into :attr:`SpeedResult.events`. A stop counts as reached at standstill.
@@ -127,11 +133,19 @@ class SpeedReport:
     overshoot: bool
     unreached: tuple[int, ...]
     forced: tuple[int, ...] = ()
+    unheld: tuple[int, ...] = ()
+    hold_deviation: float = 0.0
 
     @property
     def ok(self) -> bool:
-        """Within every limit, no rebound, no overshoot, every target reached."""
-        return self.limits.ok and not self.rebound and not self.overshoot and not self.unreached
+        """Within every limit, no rebound, no overshoot, every target reached and held."""
+        return (
+            self.limits.ok
+            and not self.rebound
+            and not self.overshoot
+            and not self.unreached
+            and not self.unheld
+        )
 
 
 @dataclass(frozen=True)
@@ -201,12 +215,13 @@ class SpeedResult:
         ]
 
     def check(self) -> SpeedReport:
-        """Limits of every command, deviation from the desired polyline, rebound, overshoot."""
+        """Limits, deviation from the desired polyline, rebound, targets passed, reached, held."""
         limit_report = check_limits(self.q, self.limits)
         deviation = path_deviation(self.q[self.first :], self.q_desired)
         rows = self.speed.shape[0]
         rebound = overshoot = False
-        unreached, forced = [], []
+        unreached, forced, unheld = [], [], []
+        hold_deviation = 0.0
         reached = self.reach_steps()
         at_end = np.flatnonzero(self.s >= self.q_desired.shape[0] - 1)
         program_end = int(at_end[0]) if at_end.size else rows  # the speed falls to 0 there
@@ -220,6 +235,12 @@ class SpeedResult:
             if fraction == 0.0:
                 rebound = rebound or has_rebound(self.q[:end], start=k)
                 continue
+            if steps is not None:
+                held = self.speed[k + steps : min(end, program_end)]
+                deviation_after = float(np.abs(held - fraction).max()) if held.size else 0.0
+                hold_deviation = max(hold_deviation, deviation_after)
+                if deviation_after > SPEED_TOLERANCE:
+                    unheld.append(i)
             # from where the change takes over (a stop under way brakes on until it can)
             begin = k
             while begin < min(end, program_end) and self._braking(begin):
@@ -246,6 +267,8 @@ class SpeedResult:
             overshoot,
             tuple(unreached),
             tuple(forced),
+            tuple(unheld),
+            hold_deviation,
         )
 
 
