@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -36,6 +37,8 @@ _STOP_STATUSES = frozenset(
 
 SPEED_TOLERANCE = 1e-9
 """Slack on the speed along the path [samples/cycle] in :meth:`SpeedResult.check`: rounding."""
+_FORCED_WIDENINGS = 8
+"""Times :func:`forced_past` widens the stretch it bounds the path over to the release's reach."""
 
 
 def forced_past(
@@ -46,29 +49,38 @@ def forced_past(
     With ``c1``, ``c2``, ``c3`` the first three derivatives of the path in ``s``, axis ``i``
     has the jerk ``c3_i sigma^3 + 3 c2_i sigma alpha + c1_i zeta`` on the path
     (:mod:`pathstop.speed_change`), so no command within the jerk limits ``J_i`` changes
-    ``alpha`` by more than ``zeta_max = min_i (J_i + |c3_i| sigma^3 + 3 |c2_i| sigma |alpha|)
-    / |c1_i|`` per cycle (the smallest slope and the largest bends of the desired's differences
-    near ``s``: the most the path there allows). If letting ``alpha`` go at ``zeta_max`` still
-    takes the speed past ``target``, no command stays short of it. Independent of the method;
-    first order, as the identity is.
+    ``alpha`` by more than ``zeta_max = min_i (J_i + |c3_i| u^3 + 3 |c2_i| u |alpha|) / |c1_i|``
+    per cycle, at speeds up to ``u``: the smallest slope and the largest bends of the desired's
+    differences over the stretch the release travels (the most the path there allows). If
+    letting ``alpha`` go at ``zeta_max`` still takes the speed past ``target``, no command
+    stays short of it. Independent of the method; first order, as the identity is.
     """
     toward = target - speed
     if alpha == 0.0 or alpha * toward < 0.0 and abs(toward) > SPEED_TOLERANCE:
         return False  # not moving towards the target, or moving away from it
     q = np.asarray(q_desired, dtype=float)
-    m = min(max(int(np.floor(s)), 3), q.shape[0] - 4)
-    if m < 3:
+    m = int(np.floor(s))
+    if m < 3 or m + 4 >= q.shape[0]:
         return False
-    window = q[m - 3 : m + 5]
-    slope = np.abs(np.diff(window, axis=0)).min(axis=0)
-    bend = np.abs(np.diff(window, 2, axis=0)).max(axis=0)
-    third = np.abs(np.diff(window, 3, axis=0)).max(axis=0)
-    moving = slope > 0.0
-    if not np.any(moving):
-        return False
-    room = np.asarray(limits.jbar) + third * speed**3 + 3.0 * bend * speed * abs(alpha)
-    zeta = float(np.min(room[moving] / slope[moving]))
-    after = release_gain(alpha, zeta) - alpha  # the speed still gained after this cycle
+    jerk = np.asarray(limits.jbar)
+    reach, after = 4, math.inf
+    for _ in range(_FORCED_WIDENINGS):
+        window = q[m - 3 : m + reach + 1]
+        slope = np.abs(np.diff(window, axis=0)).min(axis=0)
+        bend = np.abs(np.diff(window, 2, axis=0)).max(axis=0)
+        third = np.abs(np.diff(window, 3, axis=0)).max(axis=0)
+        moving = slope > 0.0
+        if not np.any(moving):
+            return False
+        u = max(speed, speed + (after if math.isfinite(after) else 0.0), target)
+        room = jerk + third * u**3 + 3.0 * bend * u * abs(alpha)
+        zeta = float(np.min(room[moving] / slope[moving]))
+        after = release_gain(alpha, zeta) - alpha  # the speed still gained after this cycle
+        u = max(speed, speed + after, target)
+        wanted = math.ceil(math.ceil(abs(alpha) / zeta) * u) + 2  # samples the release travels
+        if wanted <= reach or m + reach + 1 >= q.shape[0]:
+            break
+        reach = wanted
     return abs(after) > abs(toward) + SPEED_TOLERANCE
 
 
