@@ -38,7 +38,8 @@ bench: $(STAMP)
 	$(PY) -m benchmarks.run
 
 bench-speed: $(STAMP)
-	$(PY) -m benchmarks.speed  # 10,000 speed-event sequences on the corpus, about 30 min
+	$(PY) -m benchmarks.speed  # 10,000 speed-event sequences on the corpus, about 80 min
+	$(PY) -m benchmarks.speed_timing  # the cost of a cycle, one process, about a minute
 
 bench-quick: $(STAMP)
 	$(PY) -m benchmarks.run --quick

@@ -83,6 +83,7 @@ nav:
       - "Results: stop-map benchmark": results/stop_map.md
       - "Results: mutation testing": results/mutation.md
       - "Results: speed override": results/speed.md
+      - "Results: cost of a speed-override cycle": results/speed-timing.md
   - Guarantees and testing:
       - What is guaranteed and how it is tested: guarantees.md
       - The fuzz sweep: fuzz.md

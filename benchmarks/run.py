@@ -242,20 +242,25 @@ FUZZ_SWEEP = Path(__file__).resolve().parent / "results" / "fuzz-100k.json"
 """Summary of the recorded fuzz sweep of the current code (``python -m benchmarks.fuzz --json``)."""
 SPEED_REPORT = Path(__file__).resolve().parent / "results" / "speed.md"
 """Report of the recorded speed-override sweep (``python -m benchmarks.speed``)."""
+SPEED_TIMING = SPEED_REPORT.with_name("speed-timing.md")
+"""Report of the recorded cost of a cycle (``python -m benchmarks.speed_timing``)."""
 
 
-def speed_section(report_path: Path = SPEED_REPORT) -> list[str]:
+def speed_section(report_path: Path = SPEED_REPORT, timing_path: Path = SPEED_TIMING) -> list[str]:
     """Markdown lines on the recorded speed-override sweep; it is not re-run by the benchmark."""
     lines = ["", "## Speed override", ""]
     if not report_path.is_file():
         return lines + [f"No recorded sweep ({report_path.name} is missing)."]
     body = report_path.read_text().split("\n", 1)[1].strip()  # without its title
-    return lines + [
+    lines += [
         "Recorded by `make bench-speed` (`benchmarks/results/speed.md`, `docs/speed-override.md`);"
         " not re-run by `make bench`.",
         "",
         body,
     ]
+    if timing_path.is_file():
+        lines += ["", "Cost of a cycle:", "", timing_path.read_text().split("\n", 1)[1].strip()]
+    return lines
 
 
 def fuzz_section(summary_path: Path = FUZZ_SWEEP) -> list[str]:

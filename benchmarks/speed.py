@@ -195,7 +195,7 @@ def summarize(rows: list[dict[str, Any]]) -> dict[str, Any]:
         ("ali", ALI_COUNTS),
         ("time-scaling", ("over_limit", "rebound")),
     ):
-        part = {key: sum(bool(r[method][key]) for r in rows) for key in keys}
+        part: dict[str, Any] = {key: sum(bool(r[method][key]) for r in rows) for key in keys}
         part["worst_ratio"] = max(r[method]["worst_ratio"] for r in rows)
         part["deviation_max"] = max(r[method]["deviation"] for r in rows)
         part["deviation_p99"] = float(np.percentile([r[method]["deviation"] for r in rows], 99))

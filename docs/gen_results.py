@@ -23,6 +23,7 @@ REPORTS = {
     "stop_map.md": "Stop-map benchmark",
     "mutation.md": "Mutation testing of the verdict modules",
     "speed.md": "Speed override on the corpus",
+    "speed-timing.md": "Cost of a cycle under a speed override",
 }
 
 

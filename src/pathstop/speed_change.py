@@ -33,9 +33,11 @@ The first-order terms leave out the discrete remainder: the ``alpha`` a cycle ta
 whose release, followed with every command checked exactly, stays short of the target, and
 every command is checked against the limits on its backward differences; where the planned one
 fails, the step takes the feasible ``s`` nearest to it on the way to the step that keeps
-``alpha`` (then to the one that keeps ``sigma``). A step with neither reports itself
-infeasible, and the stopper brakes instead. A target set while the speed moves towards it
-faster than the limits let it stop changing is passed, as little as they allow.
+``alpha`` (then to the one that keeps ``sigma``, then to the slowest and the fastest step the
+cycle's bound allows: between samples that use the whole jerk limit the curve can exceed it at
+the speed held and below). A step with none of these reports itself infeasible, and the
+stopper brakes instead. A target set while the speed moves towards it faster than the limits
+let it stop changing is passed, as little as they allow.
 """
 
 from __future__ import annotations
@@ -97,8 +99,8 @@ class SpeedChange:
         ``s`` of the last three commands, newest first [samples].
     """
 
-    __slots__ = ("target", "_s", "_sigma", "_alpha", "_cache", "_bounds", "_rooms",
-                 "_rooms_revision")  # fmt: skip
+    __slots__ = ("target", "_s", "_sigma", "_alpha", "_cache", "_bounds", "_rows", "_merged",
+                 "_rows_revision", "_here", "_here_key")  # fmt: skip
 
     def __init__(self, target: float, s_history: tuple[float, float, float]) -> None:
         self.target = target
@@ -108,8 +110,14 @@ class SpeedChange:
         self._alpha = self._sigma - (s2 - s3)
         self._cache = SegmentCache()
         self._bounds = SegmentBounds()
-        self._rooms: dict[int, Bounds] = {}  # bounds of received segments, by index
-        self._rooms_revision = -1
+        # bounds of received segments and their rooms with their neighbours, by index, kept
+        # until a revision (the limits are the stopper's, the same every cycle)
+        self._rows: dict[int, Bounds] = {}
+        self._merged: dict[int, _Room] = {}
+        self._rows_revision = -1
+        # the room of the segments a step from floor(s) lands on, by floor(s), for one path
+        self._here: dict[int, _Room] = {}
+        self._here_key = (-1, -1, -1)
 
     @property
     def speed(self) -> float:
@@ -444,7 +452,15 @@ class SpeedChange:
         and ``alpha`` it can reach: ``alpha`` may fall by ``down`` and rise by ``up``; ``low``
         and ``high`` bound it first, at the last command's speed and ``alpha``.
         """
-        here = _Room(self._derivative_bounds(path, s1, _STEP_REACH, limits), limits)
+        key = (path.revision, path.newest, path.offset)
+        if key != self._here_key:
+            self._here.clear()
+            self._here_key = key
+        m = math.floor(s1)
+        here = self._here.get(m)
+        if here is None:
+            here = _Room(self._derivative_bounds(path, s1, _STEP_REACH, limits), limits)
+            self._here[m] = here
         low = alpha1 - here.jerk(sigma1, alpha1, alpha1, -1.0)
         high = alpha1 + here.jerk(sigma1, alpha1, alpha1, 1.0)
         fastest = sigma1 + max(high, 0.0)
@@ -473,10 +489,11 @@ class SpeedChange:
         The last one is ``whole``, the room of the whole stretch, which also covers everything
         beyond it. Bounds of a received segment are kept until the path is revised.
         """
-        if path.revision != self._rooms_revision:
-            self._rooms.clear()
-            self._rooms_revision = path.revision
-        kept = self._rooms
+        if path.revision != self._rows_revision:
+            self._rows.clear()
+            self._merged.clear()
+            self._rows_revision = path.revision
+        kept, kept_rooms = self._rows, self._merged
         newest = path.newest
         beyond = _Beyond(path, limits)
         rows = [kept.get(m) or self._row(path, m, limits, beyond)
@@ -486,14 +503,23 @@ class SpeedChange:
                 kept[m] = row  # received: it stays as it is until a revision
         for m in [m for m in kept if m < first - 1]:
             del kept[m]
+            kept_rooms.pop(m + 1, None)
         rooms = []
         for j in range(1, _REACH_STEPS):
-            a, b, c = rows[j - 1], rows[j], rows[j + 1]
-            merged = tuple(
-                list(map(min, a[n], b[n], c[n])) if n % 2 == 0 else list(map(max, a[n], b[n], c[n]))
-                for n in range(6)
-            )
-            rooms.append(_Room(merged, limits))  # type: ignore[arg-type]
+            m = first - 1 + j
+            room = kept_rooms.get(m)
+            if room is None:
+                a, b, c = rows[j - 1], rows[j], rows[j + 1]
+                merged = tuple(
+                    list(map(min, a[n], b[n], c[n]))
+                    if n % 2 == 0
+                    else list(map(max, a[n], b[n], c[n]))
+                    for n in range(6)
+                )
+                room = _Room(merged, limits)  # type: ignore[arg-type]
+                if m + 2 < newest:  # its rows and its neighbours' are kept
+                    kept_rooms[m] = room
+            rooms.append(room)
         rooms.append(whole)
         return rooms
 
