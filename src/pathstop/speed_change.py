@@ -100,7 +100,8 @@ class SpeedChange:
     """
 
     __slots__ = ("target", "_s", "_sigma", "_alpha", "_cache", "_bounds", "_rows", "_merged",
-                 "_rows_revision", "_here", "_here_key")  # fmt: skip
+                 "_rows_revision", "_here", "_here_fresh", "_here_key", "_beyond_bounds",
+                 "_beyond_key")  # fmt: skip
 
     def __init__(self, target: float, s_history: tuple[float, float, float]) -> None:
         self.target = target
@@ -115,9 +116,13 @@ class SpeedChange:
         self._rows: dict[int, Bounds] = {}
         self._merged: dict[int, _Room] = {}
         self._rows_revision = -1
-        # the room of the segments a step from floor(s) lands on, by floor(s), for one path
+        # the room of the segments a step from floor(s) lands on, by floor(s): kept until a
+        # revision where they are received, else for the path as it is this cycle
         self._here: dict[int, _Room] = {}
+        self._here_fresh: dict[int, _Room] = {}
         self._here_key = (-1, -1, -1)
+        self._beyond_bounds: _Beyond | None = None
+        self._beyond_key: tuple[int, int, int, float, float] = (-1, -1, -1, 0.0, 0.0)
 
     @property
     def speed(self) -> float:
@@ -271,7 +276,7 @@ class SpeedChange:
             key = (level, j, positive)
             found = known.get(key)
             if found is None:
-                room, u = rooms[j], speeds[level]
+                room, u = rooms(j), speeds[level]
                 if positive:  # alpha > 0, released by zeta < 0
                     found = room.acceleration(u, 1.0), room.jerk(u, box_low, box_high, -1.0)
                 else:
@@ -279,12 +284,20 @@ class SpeedChange:
                 known[key] = found
             return found
 
-        far = len(rooms) - 1
+        far = _REACH_STEPS - 1
         last_level = _SPEED_LEVELS - 1
         per_level = _SPEED_LEVELS / top if top > 0.0 else 0.0
 
+        released: dict[float, tuple[float, bool]] = {}
+
         def release(alpha: float) -> tuple[float, bool]:
             """Speed change of ``alpha`` and its release; whether it keeps the room and v >= 0."""
+            found = released.get(alpha)
+            if found is None:
+                found = released[alpha] = follow(alpha)
+            return found
+
+        def follow(alpha: float) -> tuple[float, bool]:
             if alpha == 0.0:
                 return 0.0, True
             positive = alpha > 0.0
@@ -452,15 +465,20 @@ class SpeedChange:
         and ``alpha`` it can reach: ``alpha`` may fall by ``down`` and rise by ``up``; ``low``
         and ``high`` bound it first, at the last command's speed and ``alpha``.
         """
+        m = math.floor(s1)
         key = (path.revision, path.newest, path.offset)
         if key != self._here_key:
-            self._here.clear()
+            if path.revision != self._here_key[0]:
+                self._here.clear()
+            for behind in [j for j in self._here if j < m - 2]:
+                del self._here[behind]
+            self._here_fresh.clear()
             self._here_key = key
-        m = math.floor(s1)
-        here = self._here.get(m)
+        here = self._here.get(m) or self._here_fresh.get(m)
         if here is None:
             here = _Room(self._derivative_bounds(path, s1, _STEP_REACH, limits), limits)
-            self._here[m] = here
+            received = path.offset + 3 <= m and m + _STEP_REACH < path.newest
+            (self._here if received else self._here_fresh)[m] = here
         low = alpha1 - here.jerk(sigma1, alpha1, alpha1, -1.0)
         high = alpha1 + here.jerk(sigma1, alpha1, alpha1, 1.0)
         fastest = sigma1 + max(high, 0.0)
@@ -483,45 +501,65 @@ class SpeedChange:
 
     def _segment_rooms(
         self, path: DesiredPath, first: int, limits: StepLimits, whole: _Room
-    ) -> list[_Room]:
-        """The room of each of ``_REACH_STEPS`` segments from ``first``, with its neighbours.
+    ) -> Callable[[int], _Room]:
+        """The room of segment ``first + j`` with its neighbours, for ``0 <= j < _REACH_STEPS``.
 
         The last one is ``whole``, the room of the whole stretch, which also covers everything
-        beyond it. Bounds of a received segment are kept until the path is revised.
+        beyond it. Rooms are made when first asked for; the bounds of a received segment, and
+        the room of one whose neighbours are received too, are kept until the path is revised.
         """
         if path.revision != self._rows_revision:
             self._rows.clear()
             self._merged.clear()
             self._rows_revision = path.revision
         kept, kept_rooms = self._rows, self._merged
-        newest = path.newest
-        beyond = _Beyond(path, limits)
-        rows = [kept.get(m) or self._row(path, m, limits, beyond)
-                for m in range(first - 1, first + _REACH_STEPS)]  # fmt: skip
-        for m, row in zip(range(first - 1, first + _REACH_STEPS), rows):
-            if m + 1 < newest and m not in kept:
-                kept[m] = row  # received: it stays as it is until a revision
         for m in [m for m in kept if m < first - 1]:
             del kept[m]
             kept_rooms.pop(m + 1, None)
-        rooms = []
-        for j in range(1, _REACH_STEPS):
-            m = first - 1 + j
-            room = kept_rooms.get(m)
-            if room is None:
-                a, b, c = rows[j - 1], rows[j], rows[j + 1]
+        newest = path.newest
+        beyond = self._beyond(path, limits)
+        fresh: dict[int, Bounds] = {}  # rows that change with the newest sample
+        made: dict[int, _Room] = {}
+
+        def row(m: int) -> Bounds:
+            found = kept.get(m) or fresh.get(m)
+            if found is None:
+                found = self._row(path, m, limits, beyond)
+                if m + 1 < newest:
+                    kept[m] = found  # received: it stays as it is until a revision
+                else:
+                    fresh[m] = found
+            return found
+
+        def room(j: int) -> _Room:
+            if j >= _REACH_STEPS - 1:
+                return whole
+            m = first + j
+            found = kept_rooms.get(m) or made.get(m)
+            if found is None:
+                a, b, c = row(m - 1), row(m), row(m + 1)
                 merged = tuple(
                     list(map(min, a[n], b[n], c[n]))
                     if n % 2 == 0
                     else list(map(max, a[n], b[n], c[n]))
                     for n in range(6)
                 )
-                room = _Room(merged, limits)  # type: ignore[arg-type]
+                found = _Room(merged, limits)  # type: ignore[arg-type]
                 if m + 2 < newest:  # its rows and its neighbours' are kept
-                    kept_rooms[m] = room
-            rooms.append(room)
-        rooms.append(whole)
-        return rooms
+                    kept_rooms[m] = found
+                else:
+                    made[m] = found
+            return found
+
+        return room
+
+    def _beyond(self, path: DesiredPath, limits: StepLimits) -> _Beyond:
+        """The bounds beyond the newest sample, made once for the path as it is."""
+        key = (path.revision, path.newest, path.offset, path.share, path.jerk_share)
+        if key != self._beyond_key or self._beyond_bounds is None:
+            self._beyond_bounds = _Beyond(path, limits)
+            self._beyond_key = key
+        return self._beyond_bounds
 
     def _row(self, path: DesiredPath, m: int, limits: StepLimits, beyond: _Beyond) -> Bounds:
         """Signed bounds over segment ``m`` alone (beyond the newest sample: up to its end)."""
@@ -544,11 +582,10 @@ class SpeedChange:
         end = math.floor(s1) + reach
         for m in range(first, min(end, newest)):
             a1, b1, a2, b2, a3, _ = self._bounds.at(self._cache, path, m)
-            for i in range(n):
-                lo1[i], hi1[i] = min(lo1[i], a1[i]), max(hi1[i], b1[i])
-                lo2[i], hi2[i] = min(lo2[i], a2[i]), max(hi2[i], b2[i])
-                lo3[i], hi3[i] = min(lo3[i], a3[i]), max(hi3[i], a3[i])
-        beyond = _Beyond(path, limits)
+            lo1, hi1 = list(map(min, lo1, a1)), list(map(max, hi1, b1))
+            lo2, hi2 = list(map(min, lo2, a2)), list(map(max, hi2, b2))
+            lo3, hi3 = list(map(min, lo3, a3)), list(map(max, hi3, a3))
+        beyond = self._beyond(path, limits)
         if end >= newest and beyond.ready:
             far = beyond.at(float(end - newest + 1))
             for bounds, other, pick in zip((lo1, hi1, lo2, hi2, lo3, hi3), far, (min, max) * 3):
