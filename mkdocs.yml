@@ -84,6 +84,7 @@ nav:
       - "Results: mutation testing": results/mutation.md
       - "Results: speed override": results/speed.md
       - "Results: cost of a speed-override cycle": results/speed-timing.md
+      - "Results: the compiled-core spike": results/core-spike.md
   - Guarantees and testing:
       - What is guaranteed and how it is tested: guarantees.md
       - The fuzz sweep: fuzz.md

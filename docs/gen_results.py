@@ -24,6 +24,7 @@ REPORTS = {
     "mutation.md": "Mutation testing of the verdict modules",
     "speed.md": "Speed override on the corpus",
     "speed-timing.md": "Cost of a cycle under a speed override",
+    "core-spike.md": "One compiled core from one source: the kernel spike",
 }
 
 
