@@ -85,6 +85,7 @@ nav:
       - "Results: speed override": results/speed.md
       - "Results: cost of a speed-override cycle": results/speed-timing.md
       - "Results: the compiled-core spike": results/core-spike.md
+      - "Results: the curve between the samples": results/curve-between-samples.md
   - Guarantees and testing:
       - What is guaranteed and how it is tested: guarantees.md
       - The fuzz sweep: fuzz.md

@@ -25,6 +25,7 @@ REPORTS = {
     "speed.md": "Speed override on the corpus",
     "speed-timing.md": "Cost of a cycle under a speed override",
     "core-spike.md": "One compiled core from one source: the kernel spike",
+    "curve-between-samples.md": "The C2 curve between the samples",
 }
 
 
