@@ -38,7 +38,7 @@ bench: $(STAMP)
 	$(PY) -m benchmarks.run
 
 bench-speed: $(STAMP)
-	$(PY) -m benchmarks.speed  # 10,000 speed-event sequences on the corpus, about 80 min
+	$(PY) -m benchmarks.speed  # 10,000 speed-event sequences on the corpus, about 52 min
 	$(PY) -m benchmarks.speed_timing  # the cost of a cycle, one process, about a minute
 
 bench-quick: $(STAMP)

@@ -24,7 +24,7 @@ are reported apart.
 
 Run: ``python -m benchmarks.speed [--sequences N] [--seed S] [--workers W] [--out PATH]``
 (defaults: 10,000 sequences, seed 0, 2 workers, ``benchmarks/results/speed.md`` and ``.json``
-beside it). About 20 minutes on two cores for the default.
+beside it). About 52 minutes on two cores for the default.
 """
 
 from __future__ import annotations
