@@ -221,6 +221,19 @@ def test_a_resumed_program_runs_to_its_end_where_the_curve_between_samples_excee
     assert 0.0 < report.hold_deviation < 1e-3
 
 
+def test_a_stated_program_share_bounds_a_change_at_a_program_that_starts_at_rest():
+    # at its first samples the program has used none of its limits: a change asked for there
+    # plans with what the stated share allows beyond the newest sample, and holds its target
+    case = next(c for c in corpus.generate(1000, seed=8) if c.name == "line/1649881890/cruise@299")
+    events = [(1, 0.5364605784099239), (56, 0.0)]
+    options = pathstop.AliOptions(program_share=0.9)
+    result = pathstop.simulate_speed(case.q_desired, events, case.limits, options=options)
+    report = result.check()
+    assert report.limits.ok and not report.overshoot and not report.rebound
+    assert report.unheld == () and result.reach_steps()[0] is not None
+    assert report.max_path_deviation < 1e-6
+
+
 def test_forced_past_bounds_the_release_by_the_jerk_limits_on_a_line():
     direction = np.array([0.01, 0.005])
     q = np.arange(40)[:, None] * direction

@@ -97,14 +97,24 @@ class SpeedChange:
         Speed to reach and hold, as a fraction of the program's, in ``(0, 1]``.
     s_history
         ``s`` of the last three commands, newest first [samples].
+    program_share
+        ``AliOptions.program_share``: the share of each limit the desired may use beyond the
+        newest sample, where that is more than its received samples have used (``None``: what
+        they used). A program that starts at rest has used none at its first samples.
     """
 
     __slots__ = ("target", "_s", "_sigma", "_alpha", "_cache", "_bounds", "_rows", "_merged",
                  "_rows_revision", "_here", "_here_fresh", "_here_key", "_beyond_bounds",
-                 "_beyond_key")  # fmt: skip
+                 "_beyond_key", "_program_share")  # fmt: skip
 
-    def __init__(self, target: float, s_history: tuple[float, float, float]) -> None:
+    def __init__(
+        self,
+        target: float,
+        s_history: tuple[float, float, float],
+        program_share: float | None = None,
+    ) -> None:
         self.target = target
+        self._program_share = program_share
         s1, s2, s3 = s_history
         self._s = s1
         self._sigma = s1 - s2
@@ -557,7 +567,7 @@ class SpeedChange:
         """The bounds beyond the newest sample, made once for the path as it is."""
         key = (path.revision, path.newest, path.offset, path.share, path.jerk_share)
         if key != self._beyond_key or self._beyond_bounds is None:
-            self._beyond_bounds = _Beyond(path, limits)
+            self._beyond_bounds = _Beyond(path, limits, self._program_share)
             self._beyond_key = key
         return self._beyond_bounds
 
@@ -624,21 +634,26 @@ def _slope_room(l1: float, h1: float, above: float, below: float, sign: float) -
 class _Beyond:
     """Bounds on the path beyond the newest sample, by distance from it.
 
-    A desired that uses no more of the limits than the samples so far did, from the slope and
-    bend of its newest samples.
+    A desired that uses no more of the limits than the samples so far did (or ``stated``, the
+    program's share, where that is more), from the slope and bend of its newest samples. With a
+    stated share the bounds hold from the first sample on (at rest before it).
     """
 
     __slots__ = ("ready", "_axes")
 
-    def __init__(self, path: DesiredPath, limits: StepLimits) -> None:
+    def __init__(self, path: DesiredPath, limits: StepLimits, stated: float | None = None) -> None:
         newest, offset = path.newest, path.offset
-        self.ready = newest - 2 >= offset
+        self.ready = newest - 2 >= offset or (stated is not None and newest >= offset)
         self._axes: list[tuple[float, float, float, float]] = []
         if self.ready:
             samples = path.samples
-            q0, q1, q2 = samples[newest - 2 - offset], samples[newest - 1 - offset], samples[-1]
-            share = min(path.share, _MOST_SHARE)
-            jerk_share = min(path.jerk_share, _MOST_SHARE)
+            q2 = samples[-1]
+            q1 = samples[newest - 1 - offset] if newest - 1 >= offset else q2
+            q0 = samples[newest - 2 - offset] if newest - 2 >= offset else q1
+            share, jerk_share = path.share, path.jerk_share
+            if stated is not None:
+                share, jerk_share = max(stated, share), max(stated, jerk_share)
+            share, jerk_share = min(share, _MOST_SHARE), min(jerk_share, _MOST_SHARE)
             self._axes = [
                 (c - b, c - 2.0 * b + a, share * acc, jerk_share * jerk)
                 for a, b, c, acc, jerk in zip(q0, q1, q2, limits.acc_check, limits.jerk_check)

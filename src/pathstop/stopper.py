@@ -1167,7 +1167,8 @@ class Stopper:
             if left or ended or self._range_stop or self._s != self._s:
                 return
             history = self._s_history
-        change = SpeedChange(target, history)
+        stated = self.options.program_share if isinstance(self.options, AliOptions) else None
+        change = SpeedChange(target, history, stated)
         if state is _BRAKING and not change.takes_over(self._path, self._static_limits):
             self._change_pending = True  # the stop brakes on until the change can take over
             return

@@ -79,7 +79,9 @@ class AliOptions:
         their acceleration slowly and whose bends arrive late, and take longer, the more so
         the nearer the share is to 1. A program that starts slowly and later drives its axes
         harder is stopped as its received part allows; its planner's share (0.9 where it
-        scales motions to 90 % of the limits) makes the stop hold for what comes.
+        scales motions to 90 % of the limits) makes the stop hold for what comes. A change of
+        speed (:meth:`~pathstop.Stopper.set_speed`) bounds the path beyond the newest sample
+        by the same share, from the first sample on where it is stated.
     """
 
     final_share: float = 0.9
