@@ -43,7 +43,7 @@ let it stop changing is passed, as little as they allow.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 
 from pathstop.curve import SegmentCache
 from pathstop.methods.ali.recoverable import Bounds, SegmentBounds
@@ -104,8 +104,8 @@ class SpeedChange:
     """
 
     __slots__ = ("target", "_s", "_sigma", "_alpha", "_cache", "_bounds", "_rows", "_merged",
-                 "_rows_revision", "_here", "_here_fresh", "_here_key", "_beyond_bounds",
-                 "_beyond_key", "_program_share")  # fmt: skip
+                 "_here", "_here_fresh", "_beyond_bounds", "_path_key",
+                 "_program_share")  # fmt: skip
 
     def __init__(
         self,
@@ -121,18 +121,17 @@ class SpeedChange:
         self._alpha = self._sigma - (s2 - s3)
         self._cache = SegmentCache()
         self._bounds = SegmentBounds()
-        # bounds of received segments and their rooms with their neighbours, by index, kept
-        # until a revision (the limits are the stopper's, the same every cycle)
+        # what is read again within a cycle and across cycles (_sync keeps it to the path as it
+        # is; the limits are the stopper's, the same every cycle): the bounds of received
+        # segments and their rooms with their neighbours, by index, until a revision; the room
+        # of the segments a step from floor(s) lands on, by floor(s), until a revision where
+        # they are received, else for this cycle; the bounds beyond the newest sample
         self._rows: dict[int, Bounds] = {}
         self._merged: dict[int, _Room] = {}
-        self._rows_revision = -1
-        # the room of the segments a step from floor(s) lands on, by floor(s): kept until a
-        # revision where they are received, else for the path as it is this cycle
         self._here: dict[int, _Room] = {}
         self._here_fresh: dict[int, _Room] = {}
-        self._here_key = (-1, -1, -1)
         self._beyond_bounds: _Beyond | None = None
-        self._beyond_key: tuple[int, int, int, float, float] = (-1, -1, -1, 0.0, 0.0)
+        self._path_key: tuple[int, int, int, float, float] = (-1, -1, -1, 0.0, 0.0)
 
     @property
     def speed(self) -> float:
@@ -150,6 +149,7 @@ class SpeedChange:
         A stop under way brakes on until they do (or to standstill): a change of speed takes
         over a braking that uses more of the limits than its room only to fall behind it.
         """
+        self._sync(path, limits)
         room = _Room(self._derivative_bounds(path, self._s, _REACH_STEPS, limits), limits)
         sigma, alpha = self._sigma, self._alpha
         if alpha == 0.0:
@@ -178,6 +178,7 @@ class SpeedChange:
         differences, per cycle); ``last`` is the farthest ``s`` the command may reach (the newest
         sample, or the last one of a path that ended).
         """
+        self._sync(path, limits)
         s1, sigma1, alpha1 = self._s, self._sigma, self._alpha
         if self.settled:
             alpha = within = 0.0
@@ -196,9 +197,14 @@ class SpeedChange:
             # a limit than the samples do where they use all of it, at any speed)
             low, high = s1 + min(sigma1, self.target), s1 + max(sigma1, self.target)
             candidates = (s1 + sigma1 + within, s1 + sigma1 + alpha1, s1 + sigma1)
-            least, most, _, _ = self._jumps(path, s1, sigma1, alpha1, limits)
-            ends = (s1 + sigma1 + least, s1 + sigma1 + most)
-            for keep in [min(max(x, low), high) for x in candidates] + [*candidates, *ends]:
+
+            def keeps() -> Iterator[float]:
+                yield from (min(max(x, low), high) for x in candidates)
+                yield from candidates
+                least, most, _, _ = self._jumps(path, s1, sigma1, alpha1, limits)  # only here
+                yield from (s1 + sigma1 + least, s1 + sigma1 + most)
+
+            for keep in keeps():
                 found = self._nearest_feasible(path, s, min(max(keep, s1), last), q1, v1, a1,
                                                limits)  # fmt: skip
                 if found is not None:
@@ -298,6 +304,10 @@ class SpeedChange:
         last_level = _SPEED_LEVELS - 1
         per_level = _SPEED_LEVELS / top if top > 0.0 else 0.0
 
+        def level_of(sigma: float, a: float) -> int:
+            """The speed level of a step from ``sigma`` by ``a``: this step's and the last's."""
+            return min(max(math.ceil(max(sigma, sigma + a) * per_level) - 1, 0), last_level)
+
         released: dict[float, tuple[float, bool]] = {}
 
         def release(alpha: float) -> tuple[float, bool]:
@@ -313,8 +323,7 @@ class SpeedChange:
             positive = alpha > 0.0
             a, sigma, s, gain = alpha, sigma1, s1, 0.0
             for _ in range(_RELEASE_STEPS):
-                # the speed of this step and of the step before bound the step's terms
-                level = min(max(math.ceil(max(sigma, sigma + a) * per_level) - 1, 0), last_level)
+                level = level_of(sigma, a)
                 sigma += a
                 gain += a
                 s += sigma
@@ -328,7 +337,7 @@ class SpeedChange:
                     return gain, True
                 if rate <= 0.0:
                     return gain, False
-                a = a - rate if a > rate else (a + rate if a < -rate else 0.0)
+                a = _let_go(a, rate)
             return gain, False
 
         # along t = sign * alpha (towards the target), the alphas that keep the room and the
@@ -356,8 +365,7 @@ class SpeedChange:
 
         def rates(s: float, sigma: float, a: float) -> float:
             """The release rate the cycle at ``s`` allows: its segment's, and the step's own."""
-            level = min(max(math.ceil(max(sigma, sigma + a) * per_level) - 1, 0), last_level)
-            planned = room_at(level, min(math.floor(s) - first_m, far), a > 0.0)[1]
+            planned = room_at(level_of(sigma, a), min(math.floor(s) - first_m, far), a > 0.0)[1]
             _, _, fall, rise = self._jumps(path, s, sigma, a, limits)
             return min(planned, fall if a > 0.0 else rise)
 
@@ -373,39 +381,18 @@ class SpeedChange:
         elif keeps(t_ahead) or keeps(0.5 * (t_back + t_ahead)):
             # keeping the room bounds t from one side or the other: find the edge
             inner = 0.5 * (t_back + t_ahead) if not keeps(t_ahead) else t_ahead
-            outer = t_back
-            for _ in range(_BISECTIONS):
-                mid = 0.5 * (inner + outer)
-                if keeps(mid):
-                    inner = mid
-                else:
-                    outer = mid
-            t_in = inner
+            t_in = _edge(inner, t_back, keeps, _BISECTIONS)
         else:  # beyond the room: alpha back to 0 as fast as the limits allow
             return 0.0, alpha1
         if not short(t_in):
             return self._landing(sign * t_in, gap, room, top, up), sign * t_in
-        if keeps(t_ahead) and short(t_ahead):
-            chosen = t_ahead
-        else:
-            low, high = t_in, t_ahead
-            for _ in range(_BISECTIONS):
-                mid = 0.5 * (low + high)
-                if keeps(mid) and short(mid):
-                    low = mid
-                else:
-                    high = mid
-            chosen = low
 
+        def allowed(t: float) -> bool:
+            return keeps(t) and short(t)
+
+        chosen = t_ahead if allowed(t_ahead) else _edge(t_in, t_ahead, allowed, _BISECTIONS)
         if chosen != t_in and not exact(chosen) and exact(t_in):
-            low, high = t_in, chosen
-            for _ in range(_EXACT_BISECTIONS):
-                mid = 0.5 * (low + high)
-                if exact(mid):
-                    low = mid
-                else:
-                    high = mid
-            chosen = low
+            chosen = _edge(t_in, chosen, exact, _EXACT_BISECTIONS)
         return sign * chosen, sign * chosen
 
     def _exact_release(
@@ -438,7 +425,7 @@ class SpeedChange:
                 if a == 0.0:
                     return True  # released, short of the target or on it
                 r = rate(s, sigma, a)
-                a = a - r if a > r else (a + r if a < -r else 0.0)
+                a = _let_go(a, r)
                 if (sigma + a - target) * sign > 0.0:
                     return False  # past the target at the fastest release
                 if (sigma + held - target) * sign >= 0.0 and abs(target - sigma) <= r:
@@ -476,14 +463,6 @@ class SpeedChange:
         and ``high`` bound it first, at the last command's speed and ``alpha``.
         """
         m = math.floor(s1)
-        key = (path.revision, path.newest, path.offset)
-        if key != self._here_key:
-            if path.revision != self._here_key[0]:
-                self._here.clear()
-            for behind in [j for j in self._here if j < m - 2]:
-                del self._here[behind]
-            self._here_fresh.clear()
-            self._here_key = key
         here = self._here.get(m) or self._here_fresh.get(m)
         if here is None:
             here = _Room(self._derivative_bounds(path, s1, _STEP_REACH, limits), limits)
@@ -500,14 +479,9 @@ class SpeedChange:
         rate = room.release_rate(top, near)
         if rate <= 0.0:
             return 0.0  # no room to change the speed: hold it, as nearly as the limits allow
-        low, high = (min(gap, 0.0), near) if up else (near, max(gap, 0.0))
-        for _ in range(_BISECTIONS):
-            mid = 0.5 * (low + high)
-            if release_gain(mid, rate) <= gap:
-                low = mid
-            else:
-                high = mid
-        return low if up else high
+        if up:  # the largest alpha whose release gains no more than the gap
+            return _edge(min(gap, 0.0), near, lambda x: release_gain(x, rate) <= gap, _BISECTIONS)
+        return _edge(max(gap, 0.0), near, lambda x: release_gain(x, rate) > gap, _BISECTIONS)
 
     def _segment_rooms(
         self, path: DesiredPath, first: int, limits: StepLimits, whole: _Room
@@ -518,16 +492,12 @@ class SpeedChange:
         beyond it. Rooms are made when first asked for; the bounds of a received segment, and
         the room of one whose neighbours are received too, are kept until the path is revised.
         """
-        if path.revision != self._rows_revision:
-            self._rows.clear()
-            self._merged.clear()
-            self._rows_revision = path.revision
         kept, kept_rooms = self._rows, self._merged
         for m in [m for m in kept if m < first - 1]:
             del kept[m]
             kept_rooms.pop(m + 1, None)
         newest = path.newest
-        beyond = self._beyond(path, limits)
+        beyond = self._beyond()
         fresh: dict[int, Bounds] = {}  # rows that change with the newest sample
         made: dict[int, _Room] = {}
 
@@ -563,12 +533,29 @@ class SpeedChange:
 
         return room
 
-    def _beyond(self, path: DesiredPath, limits: StepLimits) -> _Beyond:
-        """The bounds beyond the newest sample, made once for the path as it is."""
+    def _sync(self, path: DesiredPath, limits: StepLimits) -> None:
+        """Keep what is kept to the path as it is.
+
+        A revision forgets it all; a new sample what depends on the newest one (the bounds
+        beyond it, the rooms that reach it).
+        """
         key = (path.revision, path.newest, path.offset, path.share, path.jerk_share)
-        if key != self._beyond_key or self._beyond_bounds is None:
-            self._beyond_bounds = _Beyond(path, limits, self._program_share)
-            self._beyond_key = key
+        if key == self._path_key:
+            return
+        if path.revision != self._path_key[0]:
+            self._rows.clear()
+            self._merged.clear()
+            self._here.clear()
+        m = math.floor(self._s)
+        for behind in [j for j in self._here if j < m - 2]:
+            del self._here[behind]
+        self._here_fresh.clear()
+        self._beyond_bounds = _Beyond(path, limits, self._program_share)
+        self._path_key = key
+
+    def _beyond(self) -> _Beyond:
+        """The bounds beyond the newest sample (made by :meth:`_sync`)."""
+        assert self._beyond_bounds is not None
         return self._beyond_bounds
 
     def _row(self, path: DesiredPath, m: int, limits: StepLimits, beyond: _Beyond) -> Bounds:
@@ -595,7 +582,7 @@ class SpeedChange:
             lo1, hi1 = list(map(min, lo1, a1)), list(map(max, hi1, b1))
             lo2, hi2 = list(map(min, lo2, a2)), list(map(max, hi2, b2))
             lo3, hi3 = list(map(min, lo3, a3)), list(map(max, hi3, a3))
-        beyond = self._beyond(path, limits)
+        beyond = self._beyond()
         if end >= newest and beyond.ready:
             far = beyond.at(float(end - newest + 1))
             for bounds, other, pick in zip((lo1, hi1, lo2, hi2, lo3, hi3), far, (min, max) * 3):
@@ -609,6 +596,22 @@ class SpeedChange:
                 if x == -math.inf:
                     bounds[i] = 0.0
         return lo1, hi1, lo2, hi2, lo3, hi3
+
+
+def _let_go(alpha: float, rate: float) -> float:
+    """``alpha`` taken ``rate`` closer to 0, not past it."""
+    return alpha - rate if alpha > rate else (alpha + rate if alpha < -rate else 0.0)
+
+
+def _edge(good: float, bad: float, holds: Callable[[float], bool], halvings: int) -> float:
+    """The ``x`` nearest ``bad`` between ``good`` (where ``holds``) and ``bad`` that holds."""
+    for _ in range(halvings):
+        mid = 0.5 * (good + bad)
+        if holds(mid):
+            good = mid
+        else:
+            bad = mid
+    return good
 
 
 def _slope_room(l1: float, h1: float, above: float, below: float, sign: float) -> float:
