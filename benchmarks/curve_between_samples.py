@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from benchmarks.evaluate import desired_path
+from benchmarks.report import table, write_report
 from benchmarks.space.cases import draw_program
 from pathstop.curve import segment
 
@@ -97,21 +98,23 @@ def main(argv: Sequence[str] | None = None) -> int:
         f" constant speed and {PHASES} phases. Share of a limit: the largest acceleration or jerk"
         " (backward differences) over the limit, any axis.",
         "",
-        "| speed [samples/cycle] | curve | programs over a limit | largest share of a limit |"
-        " median / the samples' | largest / the samples' |",
-        "|---|---|---|---|---|---|",
     ]
     own = np.array([row["samples"] for row in rows])
+    cells = []
     for sigma in SPEEDS:
         for curve, label in (("quintic", "C2 quintic (`pathstop.curve`)"),
                              ("bspline", "cubic B-spline (not through the samples)")):  # fmt: skip
             share = np.array([row[f"{curve} {sigma}"] for row in rows])
             against = share / (own * sigma**2)  # the samples at this speed: acceleration x sigma^2
-            lines.append(
-                f"| {sigma} | {label} | {int(np.sum(share > 1.0 + 1e-6))} | "
-                f"{float(share.max()):.3f} | {float(np.median(against)):.4f} | "
-                f"{float(against.max()):.4f} |"
-            )
+            over = int(np.sum(share > 1.0 + 1e-6))
+            median, largest = float(np.median(against)), float(against.max())
+            cells.append((sigma, label, over, f"{float(share.max()):.3f}", f"{median:.4f}",
+                          f"{largest:.4f}"))  # fmt: skip
+    lines += table(
+        ("speed [samples/cycle]", "curve", "programs over a limit", "largest share of a limit",
+         "median / the samples'", "largest / the samples'"),
+        cells,
+    )  # fmt: skip
     lines += [
         "",
         f"The samples themselves use at most {float(own.max()):.3f} of a limit (median "
@@ -119,10 +122,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "samples' own at that speed (their acceleration share times the speed squared, which "
         "bounds their jerk share times its cube).",
     ]
-    text = "\n".join(lines) + "\n"
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(text)
-    print(text)
+    write_report(lines, args.out)
     return 0
 
 

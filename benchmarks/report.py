@@ -94,6 +94,15 @@ def table(header: Sequence[str], rows: Iterable[Sequence[Any]]) -> list[str]:
     return lines
 
 
+def write_report(lines: Sequence[str], out: Path) -> str:
+    """Write a Markdown report of ``lines`` to ``out`` (making its folder), print it, return it."""
+    text = "\n".join(lines) + "\n"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(text)
+    print(text)
+    return text
+
+
 def _status_text(status: dict[str, int]) -> str:
     order = ("stopped", "off_path", "infeasible", "path_end", "not_stopped")
     return ", ".join(f"{name} {status[name]}" for name in order if status.get(name))

@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 
 import pathstop
+from benchmarks.report import table, write_report
 from benchmarks.speed import random_events
 from pathstop import corpus
 from pathstop.baselines import TimeScaling
@@ -77,13 +78,11 @@ def _time_scaling_cycles(q_d: np.ndarray, limits: pathstop.Limits, events: dict[
         times["changing" if baseline.speed != before else "held"].append(elapsed)
 
 
-def _row(label: str, values: list[float]) -> str:
+def _row(label: str, values: list[float]) -> tuple[str, str, str, str]:
     if not values:
-        return f"| {label} | 0 | - | - |"
+        return label, "0", "-", "-"
     micro = np.asarray(values) * 1e6
-    return (
-        f"| {label} | {micro.size:,} | {np.median(micro):,.1f} | {np.percentile(micro, 99):,.1f} |"
-    )
+    return label, f"{micro.size:,}", f"{np.median(micro):,.1f}", f"{np.percentile(micro, 99):,.1f}"
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -110,19 +109,19 @@ def main(argv: Sequence[str] | None = None) -> int:
         f"{platform.python_version()}, `ali` stops in the {core}; the change of speed is "
         "Python). Per `update`, in microseconds:",
         "",
-        "| cycle | cycles | p50 [us] | p99 [us] |",
-        "|---|---|---|---|",
-        _row("ali, speed changing (`set_speed`)", ali["changing"]),
-        _row("ali, speed held at its target", ali["held"]),
-        _row("ali, a stop's braking step", ali["braking"]),
-        _row("ali, following the program", ali["following"]),
-        _row("time scaling, factor changing", scaling["changing"]),
-        _row("time scaling, factor held", scaling["held"]),
+        *table(
+            ("cycle", "cycles", "p50 [us]", "p99 [us]"),
+            (
+                _row("ali, speed changing (`set_speed`)", ali["changing"]),
+                _row("ali, speed held at its target", ali["held"]),
+                _row("ali, a stop's braking step", ali["braking"]),
+                _row("ali, following the program", ali["following"]),
+                _row("time scaling, factor changing", scaling["changing"]),
+                _row("time scaling, factor held", scaling["held"]),
+            ),
+        ),
     ]
-    text = "\n".join(lines) + "\n"
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(text)
-    print(text)
+    write_report(lines, args.out)
     return 0
 
 

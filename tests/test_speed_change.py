@@ -155,9 +155,9 @@ def test_events_are_validated():
         pathstop.simulate_speed(case.q_desired, [20], case.limits)  # type: ignore[list-item]
 
 
-def _traced(name: str):
+def _traced(name: str, seed: int = 7):
     """A corpus case whose speed changes were traced cycle by cycle."""
-    return next(case for case in corpus.generate(1000, seed=7) if case.name == name)
+    return next(case for case in corpus.generate(1000, seed=seed) if case.name == name)
 
 
 @pytest.mark.parametrize(
@@ -224,7 +224,7 @@ def test_a_resumed_program_runs_to_its_end_where_the_curve_between_samples_excee
 def test_a_stated_program_share_bounds_a_change_at_a_program_that_starts_at_rest():
     # at its first samples the program has used none of its limits: a change asked for there
     # plans with what the stated share allows beyond the newest sample, and holds its target
-    case = next(c for c in corpus.generate(1000, seed=8) if c.name == "line/1649881890/cruise@299")
+    case = _traced("line/1649881890/cruise@299", seed=8)
     events = [(1, 0.5364605784099239), (56, 0.0)]
     options = pathstop.AliOptions(program_share=0.9)
     result = pathstop.simulate_speed(case.q_desired, events, case.limits, options=options)

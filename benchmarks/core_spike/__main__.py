@@ -23,6 +23,8 @@ from typing import Any
 
 import numpy as np
 
+from benchmarks.report import table, write_report
+
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE.parent / "results"
 KERNELS = ("kernel_lists", "kernel_typed", "kernel_arrays", "kernel_flat")
@@ -120,15 +122,15 @@ def main(argv: list[str] | None = None) -> int:
         f"nearest feasible `s`, {N_AXES} axes; best of {ROUNDS} rounds, microseconds per "
         "bisection:",
         "",
-        "| kernel | run as | us per bisection | against the reference | same bits |",
-        "|---|---|---|---|---|",
+        *table(
+            ("kernel", "run as", "us per bisection", "against the reference", "same bits"),
+            (
+                (f"`{name}`", label, f"{micro:.2f}", f"{base / micro:.2f} x", same)
+                for name, label, micro, same in rows
+            ),
+        ),  # fmt: skip
     ]
-    for name, label, micro, same in rows:
-        lines.append(f"| `{name}` | {label} | {micro:.2f} | {base / micro:.2f} x | {same} |")
-    text = "\n".join(lines) + "\n"
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(text)
-    print(text)
+    write_report(lines, args.out)
     return 0
 
 
