@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -155,9 +156,14 @@ def test_events_are_validated():
         pathstop.simulate_speed(case.q_desired, [20], case.limits)  # type: ignore[list-item]
 
 
+@functools.cache
+def _corpus_of(seed: int):
+    return corpus.generate(1000, seed=seed)
+
+
 def _traced(name: str, seed: int = 7):
     """A corpus case whose speed changes were traced cycle by cycle."""
-    return next(case for case in corpus.generate(1000, seed=seed) if case.name == name)
+    return next(case for case in _corpus_of(seed) if case.name == name)
 
 
 @pytest.mark.parametrize(
