@@ -5,13 +5,15 @@ STAMP := $(VENV)/.installed
 N ?= 2000
 PROGRAMS ?= 500
 OUT ?= demo-out
+EXTRAS := dev,bench,progress,robots,rosbags,examples,distributed,docs
 
 .PHONY: test lint typecheck pytest docs demo bench bench-speed bench-quick fuzz space clean mutate
 
 $(STAMP): pyproject.toml setup.py src/pathstop/_ali_c.c
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[dev,bench,progress,robots,rosbags,examples,distributed,docs]'
+	# uv resolves and installs the same versions as pip in a third of the time; pip if uv fails
+	$(PY) -m pip install --quiet uv && $(PY) -m uv pip install --quiet --python $(PY) -e '.[$(EXTRAS)]' \
+		|| $(PY) -m pip install --quiet -e '.[$(EXTRAS)]'
 	touch $(STAMP)
 
 lint: $(STAMP)
