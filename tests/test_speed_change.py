@@ -334,7 +334,58 @@ def test_advance_needs_samples_ahead():
         stopper.advance()
 
 
-def test_revise_path_is_refused_at_an_overridden_speed():
+def _corrected_at_half_speed(case, size: float, width: float):
+    """At half speed, 60 cycles on, shift every sample from floor(s) + 2 on, smoothly over
+    ``width`` samples, by ``size`` times the largest step of an axis; feed the corrected
+    program to its end. Returns commands, corrected program, the cycle of the revision and
+    the statuses from it on."""
+    q = case.q_desired
+    n = q.shape[0]
+    trigger = n // 3
+    stopper = pathstop.Stopper(case.limits)
+    stopper.follow(q[:trigger])
+    stopper.set_speed(0.5)
+    corrected, rows, statuses, revised = q, [], [], None
+    for k in range(trigger, n + 3000):
+        if k == n:
+            stopper.end_path()
+        if revised is None and k >= trigger + 60:
+            assert stopper.state is StopperState.OVERRIDE
+            start = math.floor(stopper.s) + 2
+            ramp = np.clip((np.arange(n) - start) / width, 0.0, 1.0)
+            shift = size * np.abs(np.diff(q, axis=0)).max()
+            corrected = q + np.outer(ramp * ramp * (3.0 - 2.0 * ramp), np.full(q.shape[1], shift))
+            stopper.revise_path(start, corrected[start:k])
+            revised = k
+        rows.append(stopper.update(corrected[min(k, n - 1)]))
+        if revised is not None:
+            statuses.append(stopper.last_step.status)
+        if k >= n and stopper.state is StopperState.STOPPED:
+            break
+    return np.concatenate([q[:trigger], np.array(rows)]), corrected, trigger, revised, statuses
+
+
+@pytest.mark.parametrize("family", ["line/", "corner/", "spline/"])
+def test_a_correction_ahead_is_followed_at_an_overridden_speed(family):
+    case = _case(family)
+    q_c, corrected, trigger, revised, statuses = _corrected_at_half_speed(case, 2e-3, 40.0)
+    assert pathstop.check_limits(q_c, case.limits, start=trigger).ok
+    # the change of speed goes on along the corrected curve to the end of the program
+    # (PATH_END: the command reached the last sample of the ended program)
+    assert set(statuses[:-1]) <= {StepStatus.OVERRIDE, StepStatus.PATH_END}, set(statuses)
+    assert statuses[-1] is StepStatus.STOPPED
+    assert pathstop.path_deviation(q_c[revised:], corrected).max() < 2e-5
+    assert np.array_equal(q_c[-1], corrected[-1])
+
+
+def test_a_correction_too_sharp_to_follow_hands_over_to_a_stop_within_the_limits():
+    case = _case("line/")
+    q_c, corrected, trigger, revised, statuses = _corrected_at_half_speed(case, 0.5, 10.0)
+    assert pathstop.check_limits(q_c, case.limits, start=trigger).ok
+    assert StepStatus.BRAKING in statuses and statuses[-1] is StepStatus.STOPPED
+
+
+def test_revise_path_at_an_overridden_speed_keeps_the_segment_under_the_command():
     case = _case("line/")
     stopper = pathstop.Stopper(case.limits)
     stopper.follow(case.q_desired[:50])
@@ -342,5 +393,9 @@ def test_revise_path_is_refused_at_an_overridden_speed():
     for k in range(50, 80):
         stopper.update(case.q_desired[k])
     assert stopper.state is StopperState.OVERRIDE
-    with pytest.raises(pathstop.InvalidInputError, match="set_speed"):
-        stopper.revise_path(stopper.k, case.q_desired[stopper.k : stopper.k + 1])
+    under = math.floor(stopper.s) + 1  # the end of the segment the command is on
+    assert under < stopper.k
+    with pytest.raises(pathstop.InvalidInputError, match=f"from {under + 1} on"):
+        stopper.revise_path(under, case.q_desired[under : stopper.k + 1])
+    stopper.revise_path(under + 1, case.q_desired[under + 1 : stopper.k + 1])  # unchanged rows
+    assert stopper.state is StopperState.OVERRIDE

@@ -576,8 +576,9 @@ class Stopper:
         ----------
         start_index
             Index of the first sample replaced. It must lie ahead of the path parameter,
-            ``start_index > floor(s)``, and the samples replaced must have been received
-            (``start_index + len(samples) - 1 <= k``).
+            ``start_index > floor(s)`` (at an overridden speed ``start_index > floor(s) + 1``),
+            and the samples replaced must have been received (``start_index + len(samples) -
+            1 <= k``).
         samples
             The corrected samples [rad], shape ``(M, n_axes)``, finite.
 
@@ -585,25 +586,28 @@ class Stopper:
         -----
         The robot continues from where it is to the corrected path: the paper's ALI through its
         first piece from ``q_c(k-1)`` (eqs. (15), (19)), the robust ALI through a smooth join
-        onto the corrected curve before the next sample. While following, nothing received lies
+        onto the corrected curve before the next sample. At an overridden speed
+        (:meth:`set_speed`) the change of speed goes on along the corrected curve, every
+        command checked against the limits as before (where the correction leaves no command
+        within them, a stop takes over); the segment of the curve the command is on, up to
+        sample ``floor(s) + 1``, cannot be revised then. While following, nothing received lies
         ahead of the command, and DPI only ever aims at the newest sample: the next
         :meth:`update` carries a correction there. Raises :class:`InvalidInputError` naming the
-        index when it is behind ``floor(s)`` or beyond the newest sample.
+        index when it is behind those samples or beyond the newest sample.
         """
         rows = as_trajectory(samples, "samples", self._n)
         if isinstance(start_index, bool) or not isinstance(start_index, (int, np.integer)):
             raise InvalidInputError(f"start_index must be an integer, got {start_index!r}")
         start = int(start_index)
         newest = self._path.newest
-        if self._state is not _BRAKING or math.isnan(self._s):
+        overridden = self._state is _OVERRIDE
+        if not (self._state is _BRAKING or overridden) or math.isnan(self._s):
             lowest = newest + 1
             why = (
                 "while following"
                 if self._state is _FOLLOWING
                 else "once stopped"
                 if self._state is _STOPPED
-                else "at an overridden speed (set_speed)"
-                if self._state is _OVERRIDE
                 else "with DPI"
             )
             raise InvalidInputError(
@@ -611,19 +615,31 @@ class Stopper:
                 f"parameter can be, and none is (the first would be {lowest}); send the "
                 f"corrected sample with the next update()"
             )
-        lowest = math.floor(self._s) + 1
-        if start < lowest:
-            raise InvalidInputError(
-                f"start_index {start} is behind the path parameter s = {self._s:.6g}: only "
-                f"samples from {lowest} on can be revised"
-            )
+        if overridden:
+            # the change of speed runs on the curve as it is: the segment under the command,
+            # which ends at sample floor(s) + 1, must stay (a stop joins onto a new one)
+            lowest = math.floor(self._s) + 2
+            if start < lowest:
+                raise InvalidInputError(
+                    f"start_index {start} cannot be revised at an overridden speed (set_speed):"
+                    f" the command at s = {self._s:.6g} runs on the curve up to sample "
+                    f"{lowest - 1}; only samples from {lowest} on can be revised"
+                )
+        else:
+            lowest = math.floor(self._s) + 1
+            if start < lowest:
+                raise InvalidInputError(
+                    f"start_index {start} is behind the path parameter s = {self._s:.6g}: only "
+                    f"samples from {lowest} on can be revised"
+                )
         last = start + rows.shape[0] - 1
         if last > newest:
             raise InvalidInputError(
                 f"samples would replace up to index {last}, beyond the newest sample {newest}; "
                 f"later samples arrive through update()"
             )
-        self._method.before_revision(self._path)
+        if not overridden:
+            self._method.before_revision(self._path)
         path = self._path
         path.replace(start, rows.tolist())
         samples, offset = path.samples, path.offset
