@@ -19,6 +19,7 @@ programs, ``benchmarks/results/curve-between-samples.md``). A few minutes.
 from __future__ import annotations
 
 import argparse
+import math
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -33,6 +34,7 @@ from pathstop.curve import segment
 RESULTS = Path(__file__).resolve().parent / "results"
 SPEEDS = (1.0, 0.95, 0.9, 0.8)
 PHASES = 10
+GAIN_PHASES = 64
 
 
 def _quintic(q: np.ndarray) -> np.ndarray:
@@ -61,6 +63,54 @@ def _share(commands: np.ndarray, abar: np.ndarray, jbar: np.ndarray) -> float:
     acc = np.abs(np.diff(commands, 2, axis=0)) / abar
     jerk = np.abs(np.diff(commands, 3, axis=0)) / jbar
     return float(max(acc.max(), jerk.max()))
+
+
+def _step_weights(order: int, sigma: float, curve: str, phases: int) -> np.ndarray:
+    """``(samples, phases)``: a step's ``order``-th difference per unit difference of a sample.
+
+    The ``order``-th backward difference of the commands (2: acceleration, 3: jerk) at a
+    constant ``sigma``, divided by ``sigma**order``, is linear in the samples' ``order``-th
+    differences (each curve keeps polynomials of lower degree). Row ``j``: the samples whose only
+    nonzero difference is 1 at sample ``j``; column: the phase of the step within a sample.
+    """
+    samples, at = 24, 14.0
+    signs = [(-1) ** m * math.comb(order, m) for m in range(order + 1)]
+    s = at + np.arange(phases) / phases
+    weights = np.zeros((samples, phases))
+    for j in range(order, samples):
+        q = np.zeros(samples)
+        for i in range(order, samples):
+            q[i] = float(i == j) - sum(c * q[i - m] for m, c in enumerate(signs) if m > 0)
+        column = q[:, None]
+        coefficients = _quintic(column) if curve == "quintic" else None
+        for m, c in enumerate(signs):
+            x = s - m * sigma
+            point = _on_bspline(column, x) if coefficients is None else _on_quintic(coefficients, x)
+            weights[j] += c * point[:, 0]
+    return weights / sigma**order
+
+
+def worst_gain(order: int, sigma: float, curve: str, phases: int = GAIN_PHASES) -> float:
+    """The most a step on ``curve`` at speed ``sigma`` multiplies the samples' differences by.
+
+    The sum of the magnitudes of the weights of :func:`_step_weights`: the largest ratio of a
+    step's difference to the largest of the samples' over every desired, reached where the
+    samples' differences alternate in sign with the weights (for jerk: a desired whose jerk
+    switches every sample). Largest over ``phases`` phases of a sample.
+    """
+    return float(np.abs(_step_weights(order, sigma, curve, phases)).sum(axis=0).max())
+
+
+def switch_gain(sigma: float, curve: str, phases: int = GAIN_PHASES) -> float:
+    """The most a step's jerk exceeds the samples' where their jerk switches once, from 0 to 1.
+
+    The jerk a desired takes at the start or the end of each phase of a jerk-limited profile:
+    the samples' third differences are 0, then 1 from some sample on. Largest over that sample
+    and ``phases`` phases.
+    """
+    weights = _step_weights(3, sigma, curve, phases)
+    suffix = np.cumsum(weights[::-1], axis=0)  # the step's jerk with the switch at each sample
+    return float(np.abs(suffix).max())
 
 
 def measure(seed: int) -> dict[str, float]:
@@ -121,7 +171,34 @@ def main(argv: Sequence[str] | None = None) -> int:
         f"{float(np.median(own)):.3f}). The last two columns divide each curve's share by the "
         "samples' own at that speed (their acceleration share times the speed squared, which "
         "bounds their jerk share times its cube).",
+        "",
+        "## The worst case over every desired",
+        "",
+        "The most a step at a constant speed multiplies the largest of the samples' second "
+        "differences (acceleration) or third differences (jerk) by, over every desired and "
+        f"{GAIN_PHASES} phases (`worst_gain`: the sum of the magnitudes of the step's weights on "
+        "the samples' differences). It is reached where those differences alternate in sign, "
+        "for the jerk a desired whose jerk switches every sample, as one with a jerk limit of "
+        "about a cycle's acceleration may. The B-spline's step is an average of its "
+        "derivative, which lies within the samples' differences: 1 at every speed. The last two "
+        "columns: the jerk of a step where the samples' jerk switches once, from 0 to the "
+        "samples' jerk (`switch_gain`), as at the start and the end of each phase of a "
+        "jerk-limited profile.",
+        "",
     ]
+    gains = []
+    for sigma in (*SPEEDS, 0.5, 0.2):
+        row = [
+            worst_gain(order, sigma, curve) for curve in ("quintic", "bspline") for order in (2, 3)
+        ]
+        row += [switch_gain(sigma, curve) for curve in ("quintic", "bspline")]
+        gains.append((sigma, *(f"{gain:.3f}" for gain in row)))
+    lines += table(
+        ("speed [samples/cycle]", "C2 quintic: acceleration", "C2 quintic: jerk",
+         "B-spline: acceleration", "B-spline: jerk", "C2 quintic: one jerk switch",
+         "B-spline: one jerk switch"),
+        gains,
+    )  # fmt: skip
     write_report(lines, args.out)
     return 0
 
