@@ -35,12 +35,36 @@ RESULTS = Path(__file__).resolve().parent / "results"
 SPEEDS = (1.0, 0.95, 0.9, 0.8)
 PHASES = 10
 GAIN_PHASES = 64
+CURVES = (
+    ("quintic", "C2 quintic (`pathstop.curve`)"),
+    ("centred", "C2 quintic, centred estimates (one sample later)"),
+    ("bspline", "cubic B-spline (not through the samples)"),
+)
 
 
 def _quintic(q: np.ndarray) -> np.ndarray:
     """Coefficients ``(segments, 6, axes)`` of the curve of :mod:`pathstop.curve`."""
     path = desired_path(q)
     return np.array([segment(path, m) for m in range(3, q.shape[0] - 1)])
+
+
+def _quintic_centred(q: np.ndarray) -> np.ndarray:
+    """The same quintic Hermite segments with centred estimates at each sample,
+    ``T(m) = (q(m+1) - q(m-1)) / 2`` and ``C(m) = q(m+1) - 2 q(m) + q(m-1)``: segment ``m`` is
+    known once sample ``m + 2`` is, one sample later than :mod:`pathstop.curve`'s. Laid out as
+    :func:`_quintic` (segment ``m`` at ``m - 3``), the last one ending at sample ``len - 2``."""
+    tangent = np.zeros_like(q)
+    bend = np.zeros_like(q)
+    tangent[1:-1] = 0.5 * (q[2:] - q[:-2])
+    bend[1:-1] = q[2:] - 2.0 * q[1:-1] + q[:-2]
+    rows = []
+    for m in range(3, q.shape[0] - 2):
+        d, v0, v1, a0, a1 = q[m + 1] - q[m], tangent[m], tangent[m + 1], bend[m], bend[m + 1]
+        rows.append([q[m], v0, 0.5 * a0,
+                     10.0 * d - 6.0 * v0 - 4.0 * v1 - 1.5 * a0 + 0.5 * a1,
+                     -15.0 * d + 8.0 * v0 + 7.0 * v1 + 1.5 * a0 - a1,
+                     6.0 * d - 3.0 * v0 - 3.0 * v1 - 0.5 * a0 + 0.5 * a1])  # fmt: skip
+    return np.array(rows)
 
 
 def _on_quintic(coefficients: np.ndarray, s: np.ndarray) -> np.ndarray:
@@ -82,7 +106,8 @@ def _step_weights(order: int, sigma: float, curve: str, phases: int) -> np.ndarr
         for i in range(order, samples):
             q[i] = float(i == j) - sum(c * q[i - m] for m, c in enumerate(signs) if m > 0)
         column = q[:, None]
-        coefficients = _quintic(column) if curve == "quintic" else None
+        coefficients = {"quintic": _quintic, "centred": _quintic_centred}.get(curve)
+        coefficients = None if coefficients is None else coefficients(column)
         for m, c in enumerate(signs):
             x = s - m * sigma
             point = _on_bspline(column, x) if coefficients is None else _on_quintic(coefficients, x)
@@ -119,16 +144,21 @@ def measure(seed: int) -> dict[str, float]:
     q, limits = program.q_desired, program.limits
     abar, jbar = np.asarray(limits.abar), np.asarray(limits.jbar)
     row = {"samples": _share(q, abar, jbar)}
-    coefficients = _quintic(q)
+    backward, centred = _quintic(q), _quintic_centred(q)
+    curves = {
+        "quintic": lambda s: _on_quintic(backward, s),
+        "centred": lambda s: _on_quintic(centred, s),
+        "bspline": lambda s: _on_bspline(q, s),
+    }
     first, last = 4.0, float(q.shape[0] - 3)
     for sigma in SPEEDS:
-        worst_quintic = worst_bspline = 0.0
+        worst = dict.fromkeys(curves, 0.0)
         for phase in np.arange(PHASES) / PHASES:
             s = first + phase + np.arange(int((last - first - 1.0) / sigma)) * sigma
-            worst_quintic = max(worst_quintic, _share(_on_quintic(coefficients, s), abar, jbar))
-            worst_bspline = max(worst_bspline, _share(_on_bspline(q, s), abar, jbar))
-        row[f"quintic {sigma}"] = worst_quintic
-        row[f"bspline {sigma}"] = worst_bspline
+            for name, on in curves.items():
+                worst[name] = max(worst[name], _share(on(s), abar, jbar))
+        for name, share in worst.items():
+            row[f"{name} {sigma}"] = share
     return row
 
 
@@ -152,8 +182,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     own = np.array([row["samples"] for row in rows])
     cells = []
     for sigma in SPEEDS:
-        for curve, label in (("quintic", "C2 quintic (`pathstop.curve`)"),
-                             ("bspline", "cubic B-spline (not through the samples)")):  # fmt: skip
+        for curve, label in CURVES:
             share = np.array([row[f"{curve} {sigma}"] for row in rows])
             against = share / (own * sigma**2)  # the samples at this speed: acceleration x sigma^2
             over = int(np.sum(share > 1.0 + 1e-6))
@@ -180,25 +209,25 @@ def main(argv: Sequence[str] | None = None) -> int:
         "the samples' differences). It is reached where those differences alternate in sign, "
         "for the jerk a desired whose jerk switches every sample, as one with a jerk limit of "
         "about a cycle's acceleration may. The B-spline's step is an average of its "
-        "derivative, which lies within the samples' differences: 1 at every speed. The last two "
-        "columns: the jerk of a step where the samples' jerk switches once, from 0 to the "
+        "derivative, which lies within the samples' differences: 1 at every speed. The last "
+        "column: the jerk of a step where the samples' jerk switches once, from 0 to the "
         "samples' jerk (`switch_gain`), as at the start and the end of each phase of a "
-        "jerk-limited profile.",
+        "jerk-limited profile. The centred estimates need the sample after a segment's end, so "
+        "that segment is known one sample later.",
         "",
     ]
     gains = []
     for sigma in (*SPEEDS, 0.5, 0.2):
-        row = [
-            worst_gain(order, sigma, curve) for curve in ("quintic", "bspline") for order in (2, 3)
-        ]
-        row += [switch_gain(sigma, curve) for curve in ("quintic", "bspline")]
-        gains.append((sigma, *(f"{gain:.3f}" for gain in row)))
+        for curve, label in CURVES:
+            row = (
+                worst_gain(2, sigma, curve),
+                worst_gain(3, sigma, curve),
+                switch_gain(sigma, curve),
+            )
+            gains.append((sigma, label, *(f"{gain:.3f}" for gain in row)))
     lines += table(
-        ("speed [samples/cycle]", "C2 quintic: acceleration", "C2 quintic: jerk",
-         "B-spline: acceleration", "B-spline: jerk", "C2 quintic: one jerk switch",
-         "B-spline: one jerk switch"),
-        gains,
-    )  # fmt: skip
+        ("speed [samples/cycle]", "curve", "acceleration", "jerk", "jerk, one switch"), gains
+    )
     write_report(lines, args.out)
     return 0
 
