@@ -89,17 +89,20 @@ def _share(commands: np.ndarray, abar: np.ndarray, jbar: np.ndarray) -> float:
     return float(max(acc.max(), jerk.max()))
 
 
-def _step_weights(order: int, sigma: float, curve: str, phases: int) -> np.ndarray:
+def _step_weights(
+    order: int, sigma: float, curve: str, phases: int, behind: float | None = None
+) -> np.ndarray:
     """``(samples, phases)``: a step's ``order``-th difference per unit difference of a sample.
 
     The ``order``-th backward difference of the commands (2: acceleration, 3: jerk) at a
     constant ``sigma``, divided by ``sigma**order``, is linear in the samples' ``order``-th
     differences (each curve keeps polynomials of lower degree). Row ``j``: the samples whose only
-    nonzero difference is 1 at sample ``j``; column: the phase of the step within a sample.
+    nonzero difference is 1 at sample ``j``; column: the phase of the step within a sample
+    (``phases`` of them, or the one ``behind`` [samples] before a sample).
     """
     samples, at = 24, 14.0
     signs = [(-1) ** m * math.comb(order, m) for m in range(order + 1)]
-    s = at + np.arange(phases) / phases
+    s = at + np.arange(phases) / phases if behind is None else np.array([at - behind])
     weights = np.zeros((samples, phases))
     for j in range(order, samples):
         q = np.zeros(samples)
@@ -126,14 +129,16 @@ def worst_gain(order: int, sigma: float, curve: str, phases: int = GAIN_PHASES) 
     return float(np.abs(_step_weights(order, sigma, curve, phases)).sum(axis=0).max())
 
 
-def switch_gain(sigma: float, curve: str, phases: int = GAIN_PHASES) -> float:
+def switch_gain(
+    sigma: float, curve: str, phases: int = GAIN_PHASES, behind: float | None = None
+) -> float:
     """The most a step's jerk exceeds the samples' where their jerk switches once, from 0 to 1.
 
     The jerk a desired takes at the start or the end of each phase of a jerk-limited profile:
     the samples' third differences are 0, then 1 from some sample on. Largest over that sample
-    and ``phases`` phases.
+    and ``phases`` phases, or at the one phase ``behind`` [samples] before a sample.
     """
-    weights = _step_weights(3, sigma, curve, phases)
+    weights = _step_weights(3, sigma, curve, phases, behind)
     suffix = np.cumsum(weights[::-1], axis=0)  # the step's jerk with the switch at each sample
     return float(np.abs(suffix).max())
 

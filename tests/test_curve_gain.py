@@ -34,3 +34,11 @@ def test_one_switch_of_the_jerk_is_overshot_between_the_samples_of_the_quintic_o
     assert switch_gain(1.0, "quintic", phases=16) > 1.4
     assert switch_gain(0.9, "quintic", phases=16) > switch_gain(1.0, "quintic", phases=16)
     assert switch_gain(0.9, "bspline", phases=16) == pytest.approx(1.0, abs=1e-9)
+
+
+def test_the_excess_at_a_switch_depends_on_how_far_behind_the_samples_a_step_runs():
+    # a small fraction of a sample behind, a step takes little more than the samples' jerk
+    near = switch_gain(0.97, "quintic", behind=0.07)
+    assert 1.0 < near < 1.02
+    assert switch_gain(0.97, "quintic", behind=0.3) > 1.25
+    assert switch_gain(0.97, "quintic") >= switch_gain(0.97, "quintic", behind=0.3)
