@@ -286,10 +286,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     text = report_text(summary, command, seconds)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(text)
-    failures = [r for r in rows if r["ali"]["over_limit"] or r["ali"]["off_path"]
-                or r["ali"]["rebound"] or r["ali"]["overshoot"]]  # fmt: skip
+    ali = [r["ali"] for r in rows]
+    failures = [r for r, a in zip(rows, ali) if a["over_limit"] or a["off_path"] or a["rebound"]
+                or a["overshoot"] or a["unheld"] or a["unasked_stops"]]  # fmt: skip
     args.out.with_suffix(".json").write_text(
-        json.dumps({"summary": summary, "failures": failures[:50]}, indent=1, default=str)
+        json.dumps({"summary": summary, "failures": failures}, indent=1, default=str)
     )
     print(text)
     return 0
