@@ -1,5 +1,10 @@
 """Build the kernels with Cython in a temporary directory, check their bits, time them.
 
+Then the same for a module of the package compiled as it is: ``pathstop/speed_change.py``,
+untouched (Cython's pure-Python mode reads its annotations), swapped in for the change of speed
+of ``Stopper``, on random speed events of the corpus: the same commands bit for bit, and the
+cost of a cycle that changes the speed.
+
 Run: ``python -m benchmarks.core_spike [--out PATH]`` (needs Cython, the ``bench`` extra, and a
 C compiler; default output ``benchmarks/results/core-spike.md``). About a minute.
 """
@@ -7,6 +12,7 @@ C compiler; default output ``benchmarks/results/core-spike.md``). About a minute
 from __future__ import annotations
 
 import argparse
+import hashlib
 import importlib.util
 import platform
 import random
@@ -14,6 +20,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import time
 import timeit
 from array import array
 from collections.abc import Callable
@@ -64,6 +71,58 @@ def _build(work: Path) -> dict[str, ModuleType]:
     return built
 
 
+MODULE_SEQUENCES = 40
+"""Random speed-event sequences the module compiled as it is runs on (seed 1)."""
+
+
+def _build_module(work: Path) -> ModuleType:
+    """``pathstop/speed_change.py`` as it is, compiled."""
+    import pathstop.speed_change
+
+    shutil.copy(pathstop.speed_change.__file__, work / "compiled_speed_change.py")
+    (work / "setup_module.py").write_text(_SETUP.format(names=("speed_change",)))
+    subprocess.run([sys.executable, "setup_module.py"], cwd=work, check=True,
+                   capture_output=True)  # fmt: skip
+    (so,) = work.glob("compiled_speed_change*.so")
+    return _load("compiled_speed_change", so)
+
+
+def _changing_cycles(change: type) -> tuple[list[float], str]:
+    """Seconds of each ``update`` that changes the speed, and a digest of every command."""
+    import pathstop
+    import pathstop.stopper
+    from benchmarks.speed import random_events
+    from benchmarks.speed_timing import EXTRA_CYCLES
+    from pathstop import corpus
+    from pathstop.status import StepStatus
+
+    original = pathstop.stopper.SpeedChange
+    pathstop.stopper.SpeedChange = change  # type: ignore[misc]
+    digest, times = hashlib.sha256(), []
+    rng = np.random.default_rng(1)
+    try:
+        for case in corpus.generate(MODULE_SEQUENCES, seed=1):
+            q_d, n = case.q_desired, case.q_desired.shape[0]
+            events = dict(random_events(rng, n))
+            stopper = pathstop.Stopper(case.limits)
+            for k in range(n + EXTRA_CYCLES):
+                if k == n:
+                    stopper.end_path()
+                if k in events:
+                    stopper.set_speed(events[k])
+                before = stopper.speed
+                start = time.perf_counter()
+                digest.update(stopper.update(q_d[min(k, n - 1)]).tobytes())
+                elapsed = time.perf_counter() - start
+                step = stopper.last_step
+                assert step is not None
+                if step.status is StepStatus.OVERRIDE and stopper.speed != before:
+                    times.append(elapsed)
+    finally:
+        pathstop.stopper.SpeedChange = original  # type: ignore[misc]
+    return times, digest.hexdigest()
+
+
 def _inputs() -> tuple[tuple[Any, ...], tuple[Any, ...], tuple[Any, ...]]:
     """A segment and a command history whose feasible ``t`` ends at 0.4 on the last axis."""
     rng = random.Random(1)
@@ -110,6 +169,16 @@ def main(argv: list[str] | None = None) -> int:
                 calls = CALLS if label == "compiled" or name != "kernel_arrays" else CALLS // 10
                 micro = _time(lambda m=module, d=data: m.bisect(*d), calls)
                 rows.append((name, label, micro, same))
+        import pathstop.speed_change
+
+        module = _build_module(Path(work))
+        cycles = {
+            label: _changing_cycles(change)
+            for label, change in (
+                ("plain Python", pathstop.speed_change.SpeedChange),
+                ("compiled as it is", module.SpeedChange),
+            )
+        }
     base = rows[0][2]
     from Cython import __version__ as cython_version
 
@@ -127,6 +196,27 @@ def main(argv: list[str] | None = None) -> int:
             (
                 (f"`{name}`", label, f"{micro:.2f}", f"{base / micro:.2f} x", same)
                 for name, label, micro, same in rows
+            ),
+        ),  # fmt: skip
+        "",
+        "## A module compiled as it is",
+        "",
+        "`pathstop/speed_change.py`, unchanged, compiled by Cython with the same flags and "
+        "swapped in for `Stopper`'s change of speed; random speed events "
+        f"(`benchmarks.speed.random_events`) on `corpus.generate({MODULE_SEQUENCES}, seed=1)`, "
+        "one process. Per `update` that changes the speed:",
+        "",
+        *table(
+            ("change of speed", "cycles", "p50 [us]", "p99 [us]", "same commands"),
+            (
+                (
+                    label,
+                    f"{len(times):,}",
+                    f"{np.median(times) * 1e6:,.1f}",
+                    f"{np.percentile(times, 99) * 1e6:,.1f}",
+                    digest == cycles["plain Python"][1],
+                )
+                for label, (times, digest) in cycles.items()
             ),
         ),  # fmt: skip
     ]
