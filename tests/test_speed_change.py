@@ -280,8 +280,9 @@ def _fuzz(cases, seed):
     return failures, passed_target
 
 
-def test_random_speed_events_on_the_corpus_keep_limits_path_and_targets():
-    failures, passed_target = _fuzz(corpus.generate(40, seed=11), seed=11)
+@pytest.mark.parametrize("seed", [11, 13, 14, 15])
+def test_random_speed_events_on_the_corpus_keep_limits_path_and_targets(seed):
+    failures, passed_target = _fuzz(corpus.generate(50, seed=seed), seed=seed)
     assert failures == []
     assert passed_target == []
 
