@@ -115,7 +115,8 @@ def _record(**changes) -> sweep.StopRecord:
         name="x", seed=0, half="tune", family="ptp", n_axes=6, cycle_time=0.004, usage=0.5,
         min_ratio=5.0, status="stopped", stop_steps=10, lower_bound=8, violating=False,
         worst_ratio=0.9, deviation=0.0, curve_gap=0.0, off_path=False, off_path_status=False,
-        rebound=False, certificate="", certificate_steps=None, reason="", seconds=0.0,
+        rebound=False, rebound_certified=False, certificate="", certificate_steps=None,
+        reason="", seconds=0.0,
     )  # fmt: skip
     values.update(changes)
     return sweep.StopRecord(**values)
@@ -129,13 +130,16 @@ def test_sweep_counts_each_verdict_apart() -> None:
         _record(off_path=True, certificate="warp", deviation=2e-3),
         _record(off_path=True, certificate="none", deviation=5e-3),
         _record(rebound=True),
+        _record(rebound=True, rebound_certified=True, certificate="warp"),
     ]
     s = sweep.summarize(records)
-    assert (s["stops"], s["violating"], s["off_path"]) == (6, 1, 2)
-    assert (s["off_path_certified"], s["off_path_unavoidable"], s["rebounds"]) == (1, 1, 1)
-    assert s["failures"] == 2  # the violation and the certified stop off the path
+    assert (s["stops"], s["violating"], s["off_path"]) == (7, 1, 2)
+    assert (s["off_path_certified"], s["off_path_unavoidable"], s["rebounds"]) == (1, 1, 2)
+    assert s["rebounds_certified"] == 1
+    # the violation, the certified stop off the path and the certified rebound
+    assert s["failures"] == 3
     assert s["worst_deviation_mrad"] == pytest.approx(5.0)
-    # ratios of the stops within the limits and on the path only: 10/8, 12/8, and the rebound's
+    # ratios of the stops within the limits and on the path only: 10/8, 12/8, and the rebounds'
     assert s["ratio_median"] == pytest.approx(1.25) and s["ratio_max"] == pytest.approx(1.5)
 
 
@@ -152,3 +156,16 @@ def test_a_program_of_the_space_is_evaluated_stop_by_stop() -> None:
         assert not r.violating and r.half == "tune"
         assert r.off_path == (r.deviation > 1.01 * r.curve_gap + 1e-12)
         assert r.certificate == ("" if not (r.off_path or r.rebound) else r.certificate)
+
+
+def test_a_rebound_counts_against_the_method_only_where_a_stop_without_one_was_found() -> None:
+    # program 88 (one axis) turns back 6 samples after the trigger at 143, sooner than any stop
+    # can end (16 steps): the stop passes the turn on the path, and the only stop found is the
+    # program's own, which passes it too
+    records = {r.name: r for r in sweep.evaluate_program(88)}
+    turn = records["blend/88@143"]
+    assert turn.rebound and turn.lower_bound > 6 and turn.certificate == "program"
+    assert pathstop.has_rebound(cases.draw_program(88).q_desired, start=143)
+    assert not turn.rebound_certified and not turn.failure
+    for record in records.values():
+        assert record.rebound_certified <= record.rebound

@@ -64,6 +64,9 @@ class StopRecord:
     off_path_status: bool
     """Some step reported ``OFF_PATH``."""
     rebound: bool
+    rebound_certified: bool
+    """Rebounds although a certified stop without one was found (a warp or the optimiser, which
+    are checked for rebounds, or the program's own stop where the program does not turn back)."""
     certificate: str
     """``""`` (not searched), ``"warp"``, ``"optimiser"``, ``"program"`` or ``"none"``."""
     certificate_steps: int | None
@@ -72,8 +75,13 @@ class StopRecord:
 
     @property
     def failure(self) -> bool:
-        """Over a limit, or off the path although an on-path stop was certified."""
-        return self.violating or (self.off_path and self.certificate in CERTIFIED)
+        """Over a limit, off the path although an on-path stop was certified, or rebounding
+        although a stop without a rebound was certified."""
+        return (
+            self.violating
+            or (self.off_path and self.certificate in CERTIFIED)
+            or self.rebound_certified
+        )
 
 
 def evaluate_program(
@@ -117,6 +125,10 @@ def _evaluate_stop(
         found = certify(q_d, trigger, limits, bound)
         certificate = found.kind if found.found else "none"
         cert_steps, reason = found.steps, found.reason
+    # the program's own stop passes every turning point the program has
+    without_rebound = certificate in ("warp", "optimiser") or (
+        certificate == "program" and not pathstop.has_rebound(q_d, start=trigger)
+    )
     return StopRecord(
         name=f"{program.family}/{program.seed}@{trigger}",
         seed=program.seed,
@@ -136,6 +148,7 @@ def _evaluate_stop(
         off_path=bool(off_path),
         off_path_status=off_status,
         rebound=rebound,
+        rebound_certified=rebound and without_rebound,
         certificate=certificate,
         certificate_steps=cert_steps,
         reason=reason,
@@ -164,6 +177,7 @@ def summarize(records: list[StopRecord]) -> dict[str, Any]:
         "off_path_unavoidable": sum(r.certificate == "none" for r in off),
         "off_path_status": sum(r.off_path_status for r in records),
         "rebounds": sum(r.rebound for r in records),
+        "rebounds_certified": sum(r.rebound_certified for r in records),
         "failures": sum(r.failure for r in records),
         "ratio_median": _quantile(ratios, 0.5),
         "ratio_p95": _quantile(ratios, 0.95),
@@ -187,15 +201,18 @@ def markdown(groups: dict[str, list[StopRecord]], command: str, method: str) -> 
         "",
         "Off the path: farther from the sample polyline than 1.01 x the chord gap of the C2 curve",
         "(+1e-12 rad). Certified: an on-path stop within the limits was found with hindsight (a",
-        "method failure). Unavoidable: none was found. Ratio: stop steps / per-axis lower bound",
-        "of the stops within the limits and on the path.",
+        "method failure). Unavoidable: none was found. Rebounds: a velocity that turns back",
+        "(`pathstop.has_rebound`), also where the stop passes a turning point of the path;",
+        "certified: a stop without one was found (a warp or the optimiser, checked for rebounds,",
+        "or the program's own stop where the program does not turn back). Ratio: stop steps /",
+        "per-axis lower bound of the stops within the limits and on the path.",
         "",
     ]
     header = (
         "| | stops | over a limit | off the path | certified | unavoidable | OFF_PATH status "
-        "| rebounds | ratio median | p95 | max |"
+        "| rebounds | certified | ratio median | p95 | max |"
     )
-    rule = "|---|---|---|---|---|---|---|---|---|---|---|"
+    rule = "|---|---|---|---|---|---|---|---|---|---|---|---|"
     for title, records in groups.items():
         lines += [f"## {title}", "", header, rule]
         rows: list[tuple[str, list[StopRecord]]] = [("all", records)]
@@ -216,7 +233,8 @@ def markdown(groups: dict[str, list[StopRecord]], command: str, method: str) -> 
             lines.append(
                 f"| {label} | {n:,} | {_share(s['violating'], n)} | {_share(s['off_path'], n)} "
                 f"| {s['off_path_certified']:,} | {s['off_path_unavoidable']:,} "
-                f"| {s['off_path_status']:,} | {s['rebounds']:,} | {s['ratio_median']:.3f} "
+                f"| {s['off_path_status']:,} | {s['rebounds']:,} | {s['rebounds_certified']:,} "
+                f"| {s['ratio_median']:.3f} "
                 f"| {s['ratio_p95']:.3f} | {s['ratio_max']:.2f} |"
             )
         failures = [r for r in records if r.failure or r.off_path or r.rebound]
