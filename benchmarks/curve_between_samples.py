@@ -103,14 +103,14 @@ def _step_weights(
     samples, at = 24, 14.0
     signs = [(-1) ** m * math.comb(order, m) for m in range(order + 1)]
     s = at + np.arange(phases) / phases if behind is None else np.array([at - behind])
-    weights = np.zeros((samples, phases))
+    weights = np.zeros((samples, s.size))
+    quintic = {"quintic": _quintic, "centred": _quintic_centred}.get(curve)  # else the B-spline
     for j in range(order, samples):
         q = np.zeros(samples)
         for i in range(order, samples):
             q[i] = float(i == j) - sum(c * q[i - m] for m, c in enumerate(signs) if m > 0)
         column = q[:, None]
-        coefficients = {"quintic": _quintic, "centred": _quintic_centred}.get(curve)
-        coefficients = None if coefficients is None else coefficients(column)
+        coefficients = None if quintic is None else quintic(column)
         for m, c in enumerate(signs):
             x = s - m * sigma
             point = _on_bspline(column, x) if coefficients is None else _on_quintic(coefficients, x)

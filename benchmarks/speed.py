@@ -286,9 +286,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     text = report_text(summary, command, seconds)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(text)
-    ali = [r["ali"] for r in rows]
-    failures = [r for r, a in zip(rows, ali) if a["over_limit"] or a["off_path"] or a["rebound"]
-                or a["overshoot"] or a["unheld"] or a["unasked_stops"]]  # fmt: skip
+    failing = ("over_limit", "off_path", "rebound", "overshoot", "unheld", "unasked_stops")
+    failures = [r for r in rows if any(r["ali"][key] for key in failing)]
     args.out.with_suffix(".json").write_text(
         json.dumps({"summary": summary, "failures": failures}, indent=1, default=str)
     )

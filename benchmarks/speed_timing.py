@@ -25,6 +25,7 @@ import platform
 import time
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -41,8 +42,10 @@ EXTRA_CYCLES = 300
 """Cycles run past the program's last sample (a slow command is still on its way there)."""
 
 
-def _ali_cycles(q_d: np.ndarray, limits: pathstop.Limits, events: dict[int, float],
-                times: dict[str, list[float]]) -> None:  # fmt: skip
+def ali_cycles(q_d: np.ndarray, limits: pathstop.Limits, events: dict[int, float],
+                times: dict[str, list[float]], digest: Any = None) -> None:  # fmt: skip
+    """Time each ``update`` into ``times`` by what the stopper did; every command also into
+    ``digest`` (a :mod:`hashlib` hash) where one is given."""
     stopper = pathstop.Stopper(limits)
     n = q_d.shape[0]
     for k in range(n + EXTRA_CYCLES):
@@ -52,8 +55,10 @@ def _ali_cycles(q_d: np.ndarray, limits: pathstop.Limits, events: dict[int, floa
             stopper.set_speed(events[k])
         before = stopper.speed
         start = time.perf_counter()
-        stopper.update(q_d[min(k, n - 1)])
+        command = stopper.update(q_d[min(k, n - 1)])
         elapsed = time.perf_counter() - start
+        if digest is not None:
+            digest.update(command.tobytes())
         step = stopper.last_step
         assert step is not None
         if step.status is StepStatus.OVERRIDE:
@@ -97,7 +102,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     start = time.perf_counter()
     for case in corpus.generate(args.sequences, seed=args.seed):
         events = dict(random_events(rng, case.q_desired.shape[0]))
-        _ali_cycles(case.q_desired, case.limits, events, ali)
+        ali_cycles(case.q_desired, case.limits, events, ali)
         _time_scaling_cycles(case.q_desired, case.limits, events, scaling)
     seconds = time.perf_counter() - start
     command = f"python -m benchmarks.speed_timing --sequences {args.sequences} --seed {args.seed}"

@@ -20,7 +20,6 @@ import shutil
 import subprocess
 import sys
 import tempfile
-import time
 import timeit
 from array import array
 from collections.abc import Callable
@@ -89,38 +88,23 @@ def _build_module(work: Path) -> ModuleType:
 
 def _changing_cycles(change: type) -> tuple[list[float], str]:
     """Seconds of each ``update`` that changes the speed, and a digest of every command."""
-    import pathstop
     import pathstop.stopper
     from benchmarks.speed import random_events
-    from benchmarks.speed_timing import EXTRA_CYCLES
+    from benchmarks.speed_timing import ali_cycles
     from pathstop import corpus
-    from pathstop.status import StepStatus
 
     original = pathstop.stopper.SpeedChange
     pathstop.stopper.SpeedChange = change  # type: ignore[misc]
-    digest, times = hashlib.sha256(), []
+    digest = hashlib.sha256()
+    times: dict[str, list[float]] = {"changing": [], "held": [], "braking": [], "following": []}
     rng = np.random.default_rng(1)
     try:
         for case in corpus.generate(MODULE_SEQUENCES, seed=1):
-            q_d, n = case.q_desired, case.q_desired.shape[0]
-            events = dict(random_events(rng, n))
-            stopper = pathstop.Stopper(case.limits)
-            for k in range(n + EXTRA_CYCLES):
-                if k == n:
-                    stopper.end_path()
-                if k in events:
-                    stopper.set_speed(events[k])
-                before = stopper.speed
-                start = time.perf_counter()
-                digest.update(stopper.update(q_d[min(k, n - 1)]).tobytes())
-                elapsed = time.perf_counter() - start
-                step = stopper.last_step
-                assert step is not None
-                if step.status is StepStatus.OVERRIDE and stopper.speed != before:
-                    times.append(elapsed)
+            events = dict(random_events(rng, case.q_desired.shape[0]))
+            ali_cycles(case.q_desired, case.limits, events, times, digest)
     finally:
         pathstop.stopper.SpeedChange = original  # type: ignore[misc]
-    return times, digest.hexdigest()
+    return times["changing"], digest.hexdigest()
 
 
 def _inputs() -> tuple[tuple[Any, ...], tuple[Any, ...], tuple[Any, ...]]:
